@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled because PCL's VTK config needs the MPI C target (build-notes.md).
+project(pipescan VERSION 0.1.0 DESCRIPTION "Synthetic underwater laser scans of pipe structures" LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PIPESCAN_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
+option(PIPESCAN_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PIPESCAN_BUILD_BENCH "Build the benchmarks" ON)
+set(PIPESCAN_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+include(PipescanTarget)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(assimp REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io features filters search kdtree sample_consensus segmentation)
+find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+find_library(STB_LIBRARY stb REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(models)
+add_subdirectory(sim)
+add_subdirectory(recognition)
+add_subdirectory(tools)
+
+if(PIPESCAN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PIPESCAN_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(PipescanInstall)

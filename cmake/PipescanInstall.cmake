@@ -1,0 +1,13 @@
+include(CMakePackageConfigHelpers)
+configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/pipescanConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/pipescanConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pipescan)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/pipescanConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pipescanConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/pipescanConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pipescan)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pipescan/models
+  FILES_MATCHING PATTERN "*.glb" PATTERN "catalog.json" PATTERN "src" EXCLUDE PATTERN "include" EXCLUDE)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pipescan/scenes
+  FILES_MATCHING PATTERN "*.yaml")

@@ -1,0 +1,74 @@
+#include "pipescan/core/Image.hpp"
+
+#include <stb_easy_font.h>
+#include <stb_image_write.h>
+
+#include <set>
+#include <stdexcept>
+
+#include "pipescan/core/AtomicFile.hpp"
+#include "pipescan/core/Error.hpp"
+
+namespace pipescan::core {
+
+Image::Image(int width_px, int height_px, Rgb fill) : width(width_px), height(height_px) {
+  PIPESCAN_CHECK_GT(width_px, 0);
+  PIPESCAN_CHECK_GT(height_px, 0);
+  rgb.resize(static_cast<std::size_t>(width) * height * 3);
+  for (std::size_t i = 0; i < rgb.size(); i += 3) {
+    rgb[i] = fill[0];
+    rgb[i + 1] = fill[1];
+    rgb[i + 2] = fill[2];
+  }
+}
+
+void Image::set(int x, int y, Rgb c) {
+  if (x < 0 || y < 0 || x >= width || y >= height) return;
+  const std::size_t i = (static_cast<std::size_t>(y) * width + x) * 3;
+  rgb[i] = c[0];
+  rgb[i + 1] = c[1];
+  rgb[i + 2] = c[2];
+}
+
+Rgb Image::at(int x, int y) const {
+  PIPESCAN_CHECK(x >= 0 && y >= 0 && x < width && y < height);
+  const std::size_t i = (static_cast<std::size_t>(y) * width + x) * 3;
+  return {rgb[i], rgb[i + 1], rgb[i + 2]};
+}
+
+void Image::fillRect(int x0, int y0, int w, int h, Rgb c) {
+  for (int y = y0; y < y0 + h; ++y)
+    for (int x = x0; x < x0 + w; ++x) set(x, y, c);
+}
+
+void Image::drawText(int x, int y, const std::string& text, Rgb c, int scale) {
+  // stb_easy_font emits quads (4 vertices of 16 bytes: x, y, z floats and a colour).
+  std::vector<char> buffer(text.size() * 300 + 64);
+  const int quads = stb_easy_font_print(0.0f, 0.0f, const_cast<char*>(text.c_str()), nullptr,
+                                        buffer.data(), static_cast<int>(buffer.size()));
+  for (int q = 0; q < quads; ++q) {
+    const float* v0 = reinterpret_cast<const float*>(buffer.data() + q * 64);
+    const float* v2 = reinterpret_cast<const float*>(buffer.data() + q * 64 + 32);
+    const int qx = static_cast<int>(v0[0]), qy = static_cast<int>(v0[1]);
+    const int qw = static_cast<int>(v2[0]) - qx, qh = static_cast<int>(v2[1]) - qy;
+    fillRect(x + qx * scale, y + qy * scale, qw * scale, qh * scale, c);
+  }
+}
+
+std::size_t Image::distinctColors() const {
+  std::set<std::uint32_t> colors;
+  for (std::size_t i = 0; i < rgb.size(); i += 3)
+    colors.insert((std::uint32_t{rgb[i]} << 16) | (std::uint32_t{rgb[i + 1]} << 8) | rgb[i + 2]);
+  return colors.size();
+}
+
+void writePng(const Image& image, const std::filesystem::path& path) {
+  PIPESCAN_CHECK_EQ(image.rgb.size(), static_cast<std::size_t>(image.width) * image.height * 3);
+  AtomicFile file(path);
+  if (!stbi_write_png(file.tempPath().c_str(), image.width, image.height, 3, image.rgb.data(),
+                      image.width * 3))
+    throw std::runtime_error(str(path.string(), ": cannot write PNG"));
+  file.commit();
+}
+
+}  // namespace pipescan::core

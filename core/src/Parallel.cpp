@@ -1,0 +1,34 @@
+#include "pipescan/core/Parallel.hpp"
+
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <thread>
+
+#include "pipescan/core/Error.hpp"
+
+namespace pipescan::core {
+
+struct ThreadLimit::Impl {
+  std::unique_ptr<tbb::global_control> control;
+};
+
+ThreadLimit::ThreadLimit(int threads) : impl_(std::make_unique<Impl>()) {
+  PIPESCAN_CHECK_GE(threads, 0);
+  if (threads > 0)
+    impl_->control = std::make_unique<tbb::global_control>(
+        tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+}
+
+ThreadLimit::~ThreadLimit() = default;
+
+void parallelFor(std::size_t n, const std::function<void(std::size_t)>& body) {
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) { body(i); });
+}
+
+int hardwareThreads() {
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : static_cast<int>(n);
+}
+
+}  // namespace pipescan::core

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Installs every system package pipescan needs, from Debian 12's archive only.
+# Idempotent: packages already present are skipped and apt is not touched at all.
+# Usage: scripts/install-deps.sh   (as root, or through sudo otherwise)
+set -euo pipefail
+
+# The single list of what the project needs. Keep it sorted; build-notes.md explains each.
+packages=(
+  build-essential
+  clang-format
+  cmake
+  libassimp-dev
+  libbenchmark-dev
+  libcli11-dev
+  libeigen3-dev
+  libembree-dev
+  libgmock-dev
+  libgtest-dev
+  libpcl-dev
+  libstb-dev
+  libtbb-dev
+  libtinygltf-dev
+  libyaml-cpp-dev
+  ninja-build
+  nlohmann-json3-dev
+  pkg-config
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+
+sudo_cmd=()
+if [ "$(id -u)" -ne 0 ]; then
+  command -v sudo >/dev/null || { echo "install-deps: not root and no sudo to install: ${missing[*]}" >&2; exit 2; }
+  sudo_cmd=(sudo)
+fi
+
+echo "install-deps: installing ${#missing[@]} package(s): ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -q
+"${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"

@@ -1,0 +1,145 @@
+#include "pipescan/sim/Render.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "Embree.hpp"
+#include "pipescan/core/Error.hpp"
+#include "pipescan/core/Parallel.hpp"
+#include "pipescan/models/Builtin.hpp"
+
+namespace pipescan::sim {
+namespace {
+
+struct CameraBasis {
+  Eigen::Vector3d eye, forward, right, up;
+  double tan_half_fov;
+};
+
+CameraBasis basis(const ViewCamera& c) {
+  CameraBasis b;
+  b.eye = c.eye_m;
+  b.forward = (c.look_at_m - c.eye_m).normalized();
+  b.right = b.forward.cross(c.up).normalized();
+  b.up = b.right.cross(b.forward);
+  b.tan_half_fov = std::tan(0.5 * c.fov_y_rad);
+  return b;
+}
+
+}  // namespace
+
+core::Rgb classColor(int label) {
+  // Okabe-Ito-like palette: distinguishable, also for colour-blind readers.
+  static const core::Rgb palette[] = {
+      {230, 159, 0},   // 1 Ball-Valve
+      {86, 180, 233},  // 2 Elbow
+      {0, 158, 115},   // 3 R-Tee
+      {240, 228, 66},  // 4 R-Socket
+      {0, 114, 178},   // 5 Butterfly-Valve
+      {213, 94, 0},    // 6 3-Way-Ball-Valve
+      {204, 121, 167}, // 7
+      {150, 150, 150}, // 8
+      {120, 100, 80},  // 9
+      {180, 180, 160}, // 10
+  };
+  if (label >= 1 && label <= 10) return palette[label - 1];
+  return {128, 128, 128};
+}
+
+core::Image render(const std::vector<RenderItem>& items, const ViewCamera& camera,
+                   const RenderConfig& config) {
+  PIPESCAN_CHECK_GE(config.supersample, 1);
+  embree::Device device;
+  embree::Scene scene(device);
+  std::vector<core::Rgb> colors;
+  for (const auto& item : items) {
+    PIPESCAN_CHECK(item.mesh != nullptr);
+    if (item.mesh->triangles.empty()) continue;
+    PIPESCAN_CHECK_EQ(scene.addMesh(*item.mesh), colors.size());
+    colors.push_back(item.color);
+  }
+  scene.commit();
+
+  const CameraBasis b = basis(camera);
+  const Eigen::Vector3d key_light = (b.up * 0.8 - b.right * 0.5 - b.forward * 0.3).normalized();
+  const int w = config.width_px, h = config.height_px, s = config.supersample;
+  const double aspect = double(w) / h;
+  core::Image image(w, h, config.background);
+  core::parallelFor(static_cast<std::size_t>(h), [&](std::size_t row) {
+    embree::setFlushDenormals();
+    const int y = static_cast<int>(row);
+    for (int x = 0; x < w; ++x) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (int sy = 0; sy < s; ++sy) {
+        for (int sx = 0; sx < s; ++sx) {
+          const double px = ((x + (sx + 0.5) / s) / w * 2.0 - 1.0) * b.tan_half_fov * aspect;
+          const double py = (1.0 - (y + (sy + 0.5) / s) / h * 2.0) * b.tan_half_fov;
+          const Eigen::Vector3d dir = (b.forward + px * b.right + py * b.up).normalized();
+          const RTCRayHit rh =
+              embree::intersect(scene, embree::makeRayHit(b.eye.cast<float>(), dir.cast<float>()));
+          Eigen::Vector3d c(config.background[0], config.background[1], config.background[2]);
+          if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
+            Eigen::Vector3d n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+            n.normalize();
+            if (n.dot(dir) > 0) n = -n;  // back faces shade like front faces
+            const double head = std::max(0.0, -n.dot(dir));
+            const double key = std::max(0.0, n.dot(key_light));
+            const double shade = 0.18 + 0.55 * head + 0.35 * key;
+            const core::Rgb base = colors[rh.hit.geomID];
+            c = Eigen::Vector3d(base[0], base[1], base[2]) * std::min(shade, 1.15);
+          }
+          sum += c;
+        }
+      }
+      sum /= double(s * s);
+      image.set(x, y,
+                {static_cast<std::uint8_t>(std::clamp(sum.x(), 0.0, 255.0)),
+                 static_cast<std::uint8_t>(std::clamp(sum.y(), 0.0, 255.0)),
+                 static_cast<std::uint8_t>(std::clamp(sum.z(), 0.0, 255.0))});
+    }
+  });
+  return image;
+}
+
+ViewCamera threeQuarterView(const Eigen::Vector3d& min_m, const Eigen::Vector3d& max_m,
+                            double fov_y_rad, double aspect) {
+  ViewCamera c;
+  c.look_at_m = 0.5 * (min_m + max_m);
+  const double radius = 0.5 * (max_m - min_m).norm();
+  // Distance at which the bounding sphere fits the narrower field of view.
+  const double half = 0.5 * fov_y_rad * std::min(1.0, aspect);
+  const double distance = radius / std::sin(half) * 0.85;
+  const Eigen::Vector3d dir = Eigen::Vector3d(1.0, -1.3, 0.9).normalized();
+  c.eye_m = c.look_at_m + distance * dir;
+  c.fov_y_rad = fov_y_rad;
+  return c;
+}
+
+core::Image renderModelPreview(const models::Model& model, const RenderConfig& config) {
+  const models::Bounds bb = models::bounds(model.mesh);
+  // Each port is shown as a short stub of pipe, so the connections can be checked by eye.
+  std::vector<models::TriangleMesh> stubs;
+  for (const auto& port : model.ports) {
+    models::TriangleMesh stub = models::pipeMesh(0.03, port.pipe_diameter_m * 0.5);
+    const Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), port.axis);
+    stub.transform(q.toRotationMatrix(), port.position_m);
+    stubs.push_back(std::move(stub));
+  }
+  std::vector<RenderItem> items{{&model.mesh, classColor(model.class_id)}};
+  for (const auto& s : stubs) items.push_back({&s, {200, 30, 30}});
+  const Eigen::Vector3d margin = Eigen::Vector3d::Constant(0.03);
+  const ViewCamera camera = threeQuarterView(bb.min - margin, bb.max + margin, 0.6,
+                                             double(config.width_px) / config.height_px);
+  core::Image image = render(items, camera, config);
+  const Eigen::Vector3d size = bb.size() * 1e3;
+  image.drawText(12, 12, core::str(model.class_id, " ", model.name), {30, 30, 30}, 3);
+  char dims[96];
+  std::snprintf(dims, sizeof dims, "%.1f x %.1f x %.1f mm (x y z), %zu triangles", size.x(),
+                size.y(), size.z(), model.mesh.triangles.size());
+  image.drawText(12, 44, dims, {60, 60, 60}, 2);
+  image.drawText(12, config.height_px - 28, "red: ports (pipe connections)", {200, 30, 30}, 2);
+  return image;
+}
+
+}  // namespace pipescan::sim

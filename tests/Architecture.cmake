@@ -1,0 +1,10 @@
+# Fails when anything under recognition/ includes a sim header or names the sim target.
+file(GLOB_RECURSE files ${SOURCE_DIR}/recognition/*)
+foreach(f IN LISTS files)
+  file(STRINGS ${f} lines REGEX "pipescan/sim/|pipescan::sim|pipescan_sim")
+  if(lines)
+    message(FATAL_ERROR "${f} uses sim: ${lines}")
+  endif()
+endforeach()
+list(LENGTH files n)
+message(STATUS "${n} files under recognition/ checked: none uses sim")

@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(pipescan_tests
+  cli/CliTest.cpp
+  core/AtomicFileTest.cpp
+  core/RandomTest.cpp
+  models/BuiltinTest.cpp
+  models/ModelFileTest.cpp
+  models/PrimitivesTest.cpp
+  recognition/ChiSquareTest.cpp
+  TestUtil.cpp)
+target_link_libraries(pipescan_tests PRIVATE pipescan::sim pipescan::recognition GTest::gtest_main
+  assimp::assimp)
+target_compile_definitions(pipescan_tests PRIVATE
+  PIPESCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PIPESCAN_EXE="$<TARGET_FILE:pipescan>")
+add_dependencies(pipescan_tests pipescan)
+pipescan_target_options(pipescan_tests)
+gtest_discover_tests(pipescan_tests DISCOVERY_TIMEOUT 60)
+
+# Architecture: recognition must run on real scans, so it never includes or links sim.
+add_test(NAME Architecture.RecognitionDoesNotUseSim
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/Architecture.cmake)
+
+# Installs into a temporary prefix and builds a consumer project that links pipescan::sim.
+add_test(NAME Install.ConsumerFindsPackage
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-test
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/InstallConsumer.cmake)
+set_tests_properties(Install.ConsumerFindsPackage PROPERTIES TIMEOUT 600)

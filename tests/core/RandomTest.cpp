@@ -1,0 +1,66 @@
+#include "pipescan/core/Random.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace pipescan::test {
+namespace {
+
+TEST(Rng, SameSeedAndStreamGiveSameSequence) {
+  core::Rng a(42, 7), b(42, 7);
+  for (int i = 0; i < 1000; ++i) ASSERT_EQ(a.next(), b.next());
+}
+
+TEST(Rng, StreamsAndSeedsDiffer) {
+  core::Rng a(42, 0), b(42, 1), c(43, 0);
+  int same_ab = 0, same_ac = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const auto x = a.next();
+    same_ab += x == b.next();
+    same_ac += x == c.next();
+  }
+  EXPECT_EQ(same_ab, 0);
+  EXPECT_EQ(same_ac, 0);
+}
+
+TEST(Rng, GoldenValuesNeverChange) {
+  // Data files (scans, databases) depend on these exact numbers: a change of algorithm or
+  // seeding breaks every user's reproducibility and must be deliberate.
+  core::Rng r(1, 0);
+  EXPECT_EQ(r.next(), 17154914556750032435ULL);
+  EXPECT_EQ(r.next(), 15481925071032317162ULL);
+  core::Rng q(2024, 3);
+  EXPECT_DOUBLE_EQ(q.normal(), 2.0986100144171993);
+}
+
+TEST(Rng, NormalHasUnitMomentsAndUniformIsInRange) {
+  // n = 200000: the standard error of the mean is 0.0022 and of the variance 0.0032, so
+  // 0.01 bounds are about 4.5 sigma (no flaky failures) yet catch a wrong scale or offset.
+  core::Rng r(123, 4);
+  const int n = 200000;
+  double sum = 0, sum2 = 0, usum = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = r.normal();
+    sum += x;
+    sum2 += x * x;
+    const double u = r.uniform();
+    ASSERT_GE(u, 0.0);
+    ASSERT_LT(u, 1.0);
+    usum += u;
+  }
+  EXPECT_NEAR(sum / n, 0.0, 0.01);
+  EXPECT_NEAR(sum2 / n, 1.0, 0.015);
+  EXPECT_NEAR(usum / n, 0.5, 0.003);
+}
+
+TEST(Rng, BelowIsUniformOverSmallRange) {
+  core::Rng r(9, 9);
+  int counts[5] = {};
+  for (int i = 0; i < 50000; ++i) ++counts[r.below(5)];
+  // Expected 10000 each, sigma about 89: 500 is over 5 sigma.
+  for (int c : counts) EXPECT_NEAR(c, 10000, 500);
+}
+
+}  // namespace
+}  // namespace pipescan::test

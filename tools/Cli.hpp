@@ -1,0 +1,32 @@
+#pragma once
+
+// Conventions shared by every subcommand: --quiet, --seed, --threads, progress on stderr.
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "pipescan/core/Parallel.hpp"
+#include "pipescan/core/Progress.hpp"
+
+namespace pipescan::tools {
+
+struct CommonOptions {
+  bool quiet = false;        ///< no progress lines
+  std::uint64_t seed = 1;    ///< every random draw derives from it
+  int threads = 0;           ///< worker threads, 0 = all cores
+};
+
+void addQuietOption(CLI::App* app, CommonOptions& options);
+void addSeedOption(CLI::App* app, CommonOptions& options);
+void addThreadsOption(CLI::App* app, CommonOptions& options);
+
+/// A progress line on stderr, shown only when stderr is a terminal and --quiet is off.
+std::unique_ptr<core::Progress> makeProgress(const CommonOptions& options, std::string label,
+                                             std::size_t total);
+
+/// Each subcommand file registers itself on the root app.
+void registerModelsCommand(CLI::App& app);
+
+}  // namespace pipescan::tools

@@ -1,0 +1,44 @@
+// pipescan: git-style subcommands over the sim and recognition libraries. Each subcommand
+// parses and validates its input, then calls a library; no algorithm lives here.
+
+#include <cstdio>
+#include <exception>
+
+#include "Cli.hpp"
+#include "pipescan/core/Error.hpp"
+#include "pipescan/core/Version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"pipescan: synthetic underwater laser scans of pipe structures, and the "
+               "recognition stack that runs on them"};
+  app.name("pipescan");
+  app.set_version_flag("--version", std::string("pipescan ") + pipescan::core::version());
+  app.require_subcommand(1);
+  app.fallthrough(false);
+  pipescan::tools::registerModelsCommand(app);
+
+  // CLI11 would only say "a subcommand is required": name the word it did not know.
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    for (const auto* sub : app.get_subcommands([](CLI::App*) { return true; }))
+      known = known || sub->get_name() == argv[1];
+    if (!known) {
+      std::fprintf(stderr, "pipescan: unknown subcommand '%s' (see 'pipescan --help')\n", argv[1]);
+      return 2;
+    }
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::fprintf(stderr, "pipescan: %s (see 'pipescan --help')\n", e.what());
+    return 2;
+  } catch (const pipescan::core::InputError& e) {
+    std::fprintf(stderr, "pipescan: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pipescan: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
