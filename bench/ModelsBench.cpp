@@ -1,5 +1,6 @@
 // Build time of the parametric CAD and of a model preview.
-// Run: build/release/bench/pipescan_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
+// Run: build/release/bench/pipescan_bench --benchmark_repetitions=5
+// --benchmark_report_aggregates_only
 
 #include <benchmark/benchmark.h>
 

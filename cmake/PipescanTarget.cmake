@@ -6,7 +6,8 @@ function(pipescan_target_options target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${PIPESCAN_WERROR}>:-Werror>)
   if(PIPESCAN_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=${PIPESCAN_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
-    target_link_options(${target} PUBLIC $<BUILD_INTERFACE:-fsanitize=${PIPESCAN_SANITIZE}>)
+    # Public: whoever links a sanitized static library needs the sanitizer runtime too.
+    target_link_options(${target} PUBLIC -fsanitize=${PIPESCAN_SANITIZE})
   endif()
 endfunction()
 

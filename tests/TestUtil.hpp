@@ -28,6 +28,8 @@ RunResult runPipescan(const std::string& args);
 
 std::string readText(const std::filesystem::path& path);
 
-inline std::filesystem::path sourceDir() { return PIPESCAN_SOURCE_DIR; }
+inline std::filesystem::path sourceDir() {
+  return PIPESCAN_SOURCE_DIR;
+}
 
 }  // namespace pipescan::test

@@ -13,9 +13,9 @@
 namespace pipescan::tools {
 
 struct CommonOptions {
-  bool quiet = false;        ///< no progress lines
-  std::uint64_t seed = 1;    ///< every random draw derives from it
-  int threads = 0;           ///< worker threads, 0 = all cores
+  bool quiet = false;      ///< no progress lines
+  std::uint64_t seed = 1;  ///< every random draw derives from it
+  int threads = 0;         ///< worker threads, 0 = all cores
 };
 
 void addQuietOption(CLI::App* app, CommonOptions& options);
@@ -28,5 +28,6 @@ std::unique_ptr<core::Progress> makeProgress(const CommonOptions& options, std::
 
 /// Each subcommand file registers itself on the root app.
 void registerModelsCommand(CLI::App& app);
+void registerSceneCommand(CLI::App& app);
 
 }  // namespace pipescan::tools

@@ -9,13 +9,15 @@
 #include "pipescan/core/Version.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"pipescan: synthetic underwater laser scans of pipe structures, and the "
-               "recognition stack that runs on them"};
+  CLI::App app{
+      "pipescan: synthetic underwater laser scans of pipe structures, and the "
+      "recognition stack that runs on them"};
   app.name("pipescan");
   app.set_version_flag("--version", std::string("pipescan ") + pipescan::core::version());
   app.require_subcommand(1);
   app.fallthrough(false);
   pipescan::tools::registerModelsCommand(app);
+  pipescan::tools::registerSceneCommand(app);
 
   // CLI11 would only say "a subcommand is required": name the word it did not know.
   if (argc > 1 && argv[1][0] != '-') {

@@ -15,7 +15,10 @@ std::string formatWhat(const std::string& reason, const std::string& file, int l
 }  // namespace
 
 InputError::InputError(const std::string& reason, const std::string& file, int line)
-    : std::runtime_error(formatWhat(reason, file, line)), file_(file), line_(line), reason_(reason) {}
+    : std::runtime_error(formatWhat(reason, file, line)),
+      file_(file),
+      line_(line),
+      reason_(reason) {}
 
 namespace detail {
 

@@ -17,7 +17,9 @@ Progress::Progress(std::string label, std::size_t total, bool enabled)
       enabled_(enabled),
       start_(std::chrono::steady_clock::now()) {}
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+  finish();
+}
 
 void Progress::reset(std::string label, std::size_t total) {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -60,6 +62,8 @@ void Progress::draw(bool force) {
   drawn_ = true;
 }
 
-bool stderrIsTerminal() { return ::isatty(STDERR_FILENO) == 1; }
+bool stderrIsTerminal() {
+  return ::isatty(STDERR_FILENO) == 1;
+}
 
 }  // namespace pipescan::core

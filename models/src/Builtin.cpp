@@ -17,8 +17,12 @@ namespace {
 constexpr double kPipeRadiusMm = 32.0;    // 64 mm pipe
 constexpr double kSocketRadiusMm = 38.5;  // 77 mm socket (Elbow and R-Tee thickness)
 
-double mm(double v) { return v * 1e-3; }
-Eigen::Vector3d mm(double x, double y, double z) { return Eigen::Vector3d(x, y, z) * 1e-3; }
+double mm(double v) {
+  return v * 1e-3;
+}
+Eigen::Vector3d mm(double x, double y, double z) {
+  return Eigen::Vector3d(x, y, z) * 1e-3;
+}
 
 struct Builder {
   double chord;
@@ -71,8 +75,7 @@ void leverOnTop(Builder& b, double stem_from, double hub_from, double top, doubl
   const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
   b.revolveMm({{stem_from, 0}, {stem_from, 11}, {hub_from, 11}, {hub_from, 0}}, {0, 0, 0}, z);
   b.revolveMm({{hub_from, 0}, {hub_from, 18}, {top, 18}, {top, 0}}, {0, 0, 0}, z);
-  b.boxMm({lever_x0, -lever_half_width, top - lever_thickness},
-          {lever_x1, lever_half_width, top});
+  b.boxMm({lever_x0, -lever_half_width, top - lever_thickness}, {lever_x1, lever_half_width, top});
 }
 
 // Ball-Valve, 198 x 160 x 120: x = run (198), y = ball diameter (120), z = ball + lever (160).
@@ -148,10 +151,10 @@ void butterflyValve(Builder& b) {
                {half, 0}},
               {0, 0, 0}, Eigen::Vector3d::UnitX());
   const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
-  b.revolveMm({{45, 0}, {45, 18}, {155, 18}, {155, 0}}, {0, 0, 0}, z);  // neck
-  b.boxMm({-45, -35, 150}, {45, 35, 200});                               // gear box
-  b.revolveMm({{195, 0}, {195, 20}, {227, 20}, {227, 0}}, {0, 0, 0}, z); // handle hub
-  b.boxMm({-40, -16, 210}, {115, 16, 227});                              // handle
+  b.revolveMm({{45, 0}, {45, 18}, {155, 18}, {155, 0}}, {0, 0, 0}, z);    // neck
+  b.boxMm({-45, -35, 150}, {45, 35, 200});                                // gear box
+  b.revolveMm({{195, 0}, {195, 20}, {227, 20}, {227, 0}}, {0, 0, 0}, z);  // handle hub
+  b.boxMm({-40, -16, 210}, {115, 16, 227});                               // handle
   b.port("a", {-half, 0, 0}, -Eigen::Vector3d::UnitX());
   b.port("b", {half, 0, 0}, Eigen::Vector3d::UnitX());
 }
@@ -209,12 +212,24 @@ Model buildBuiltin(int class_id, double max_chord_error_m) {
   b.model.slug = info->slug;
   b.model.name = info->name;
   switch (class_id) {
-    case kBallValve: ballValve(b); break;
-    case kElbow: elbow(b); break;
-    case kRTee: rTee(b); break;
-    case kRSocket: rSocket(b); break;
-    case kButterflyValve: butterflyValve(b); break;
-    case kThreeWayBallValve: threeWayBallValve(b); break;
+    case kBallValve:
+      ballValve(b);
+      break;
+    case kElbow:
+      elbow(b);
+      break;
+    case kRTee:
+      rTee(b);
+      break;
+    case kRSocket:
+      rSocket(b);
+      break;
+    case kButterflyValve:
+      butterflyValve(b);
+      break;
+    case kThreeWayBallValve:
+      threeWayBallValve(b);
+      break;
   }
   return b.model;
 }

@@ -3,11 +3,11 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "Rounding.hpp"
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/models/Builtin.hpp"
 #include "pipescan/models/ModelFile.hpp"
-#include "Rounding.hpp"
 
 namespace pipescan::models {
 std::vector<Model> generateBuiltinCatalog(const std::filesystem::path& dir) {
@@ -33,8 +33,9 @@ void writeCatalog(const std::vector<Model>& models, const std::filesystem::path&
   const nlohmann::json catalog = {
       {"format", "pipescan-model-catalog"},
       {"version", 1},
-      {"frame", "model frame: metres, Z up, origin where the port axes meet; .glb files hold "
-                "glTF's Y-up axes: (x, y, z) = (x_gltf, -z_gltf, y_gltf)"},
+      {"frame",
+       "model frame: metres, Z up, origin where the port axes meet; .glb files hold "
+       "glTF's Y-up axes: (x, y, z) = (x_gltf, -z_gltf, y_gltf)"},
       {"pipe", {{"outer_diameter_m", kPipeDiameterM}}},
       {"models", list}};
   core::writeFileAtomic(dir / "catalog.json", catalog.dump(2) + "\n");

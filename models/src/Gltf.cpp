@@ -23,12 +23,17 @@ tinygltf::Value toValue(const nlohmann::json& j) {
       for (const auto& v : j) a.push_back(toValue(v));
       return tinygltf::Value(std::move(a));
     }
-    case nlohmann::json::value_t::string: return tinygltf::Value(j.get<std::string>());
-    case nlohmann::json::value_t::boolean: return tinygltf::Value(j.get<bool>());
+    case nlohmann::json::value_t::string:
+      return tinygltf::Value(j.get<std::string>());
+    case nlohmann::json::value_t::boolean:
+      return tinygltf::Value(j.get<bool>());
     case nlohmann::json::value_t::number_integer:
-    case nlohmann::json::value_t::number_unsigned: return tinygltf::Value(j.get<int>());
-    case nlohmann::json::value_t::number_float: return tinygltf::Value(j.get<double>());
-    default: return tinygltf::Value();
+    case nlohmann::json::value_t::number_unsigned:
+      return tinygltf::Value(j.get<int>());
+    case nlohmann::json::value_t::number_float:
+      return tinygltf::Value(j.get<double>());
+    default:
+      return tinygltf::Value();
   }
 }
 
@@ -40,7 +45,8 @@ nlohmann::json fromValue(const tinygltf::Value& v) {
   }
   if (v.IsArray()) {
     nlohmann::json a = nlohmann::json::array();
-    for (std::size_t i = 0; i < v.ArrayLen(); ++i) a.push_back(fromValue(v.Get(static_cast<int>(i))));
+    for (std::size_t i = 0; i < v.ArrayLen(); ++i)
+      a.push_back(fromValue(v.Get(static_cast<int>(i))));
     return a;
   }
   if (v.IsString()) return v.Get<std::string>();
@@ -58,8 +64,12 @@ void appendBytes(std::vector<unsigned char>& buffer, const T* data, std::size_t 
 
 }  // namespace
 
-Eigen::Vector3d zUpFromGltf(const Eigen::Vector3d& v) { return {v.x(), -v.z(), v.y()}; }
-Eigen::Vector3d gltfFromZUp(const Eigen::Vector3d& v) { return {v.x(), v.z(), -v.y()}; }
+Eigen::Vector3d zUpFromGltf(const Eigen::Vector3d& v) {
+  return {v.x(), -v.z(), v.y()};
+}
+Eigen::Vector3d gltfFromZUp(const Eigen::Vector3d& v) {
+  return {v.x(), v.z(), -v.y()};
+}
 
 void writeGlb(const std::vector<GltfNode>& nodes, const std::filesystem::path& path) {
   tinygltf::Model model;
@@ -165,9 +175,9 @@ nlohmann::json readGltfNodeExtras(const std::filesystem::path& path) {
   const auto size = static_cast<unsigned>(bytes.size());
   const std::string base_dir = path.parent_path().string();
   const bool binary = path.extension() == ".glb";
-  const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, size, base_dir)
-                         : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), size,
-                                                      base_dir);
+  const bool ok =
+      binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, size, base_dir)
+             : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), size, base_dir);
   if (!ok) {
     const auto end = err.find('\n');
     throw core::InputError(core::str("not a readable glTF file (", err.substr(0, end), ")"),

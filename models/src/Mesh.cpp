@@ -93,9 +93,12 @@ MeshReport analyze(const TriangleMesh& mesh) {
     // Each undirected edge is visited twice (once per direction present); count it once.
     if (reverse > 0 && a > b) continue;
     const int uses = count + reverse;
-    if (uses == 1) ++r.boundary_edges;
-    else if (uses > 2) ++r.non_manifold_edges;
-    else if (count == 2) ++r.misoriented_edges;  // two triangles with the same direction
+    if (uses == 1)
+      ++r.boundary_edges;
+    else if (uses > 2)
+      ++r.non_manifold_edges;
+    else if (count == 2)
+      ++r.misoriented_edges;  // two triangles with the same direction
   }
   return r;
 }
@@ -105,8 +108,8 @@ ClosestPoint closestPoint(const TriangleMesh& mesh, const Eigen::Vector3d& p) {
   best.distance = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
     const auto& t = mesh.triangles[i];
-    const Eigen::Vector3d q = closestOnTriangle(p, vertex(mesh, t[0]), vertex(mesh, t[1]),
-                                                vertex(mesh, t[2]));
+    const Eigen::Vector3d q =
+        closestOnTriangle(p, vertex(mesh, t[0]), vertex(mesh, t[1]), vertex(mesh, t[2]));
     const double d = (q - p).norm();
     if (d < best.distance) best = {q, d, i};
   }

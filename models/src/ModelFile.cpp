@@ -1,17 +1,17 @@
 #include "pipescan/models/ModelFile.hpp"
 
-#include <yaml-cpp/yaml.h>
-
-#include <assimp/Importer.hpp>
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <yaml-cpp/yaml.h>
+
+#include <assimp/Importer.hpp>
 #include <cmath>
 
+#include "Rounding.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/models/Builtin.hpp"
 #include "pipescan/models/Gltf.hpp"
-#include "Rounding.hpp"
 
 namespace pipescan::models {
 namespace {
@@ -19,7 +19,9 @@ namespace {
 using core::InputError;
 using core::str;
 
-nlohmann::json vec(const Eigen::Vector3d& v) { return {roundMicro(v.x()), roundMicro(v.y()), roundMicro(v.z())}; }
+nlohmann::json vec(const Eigen::Vector3d& v) {
+  return {roundMicro(v.x()), roundMicro(v.y()), roundMicro(v.z())};
+}
 
 bool isGltf(const std::filesystem::path& p) {
   const auto e = p.extension().string();
@@ -112,10 +114,12 @@ Metadata readSidecar(const std::filesystem::path& path) {
       if (port.axis.norm() < 1e-9)
         throw InputError("port axis is zero", file, p["axis"].Mark().line + 1);
       port.axis.normalize();
-      if (!p["pipe_diameter"]) throw InputError("port without pipe_diameter", file, p.Mark().line + 1);
+      if (!p["pipe_diameter"])
+        throw InputError("port without pipe_diameter", file, p.Mark().line + 1);
       port.pipe_diameter_m = yamlScalar<double>(p["pipe_diameter"], file, "pipe_diameter");
       if (!(port.pipe_diameter_m > 0.0))
-        throw InputError("pipe_diameter must be positive", file, p["pipe_diameter"].Mark().line + 1);
+        throw InputError("pipe_diameter must be positive", file,
+                         p["pipe_diameter"].Mark().line + 1);
       m.ports.push_back(port);
     }
   }
@@ -159,13 +163,12 @@ TriangleMesh readMesh(const std::filesystem::path& path) {
                                   aiComponent_COLORS | aiComponent_TEXCOORDS);
   // Welding makes edge topology checkable on formats that repeat vertices (STL); pre-transform
   // flattens the node hierarchy into the file's own frame.
-  const aiScene* scene = importer.ReadFile(
-      path.string(), aiProcess_RemoveComponent | aiProcess_Triangulate |
-                         aiProcess_JoinIdenticalVertices |
-                         aiProcess_PreTransformVertices | aiProcess_SortByPType);
+  const aiScene* scene =
+      importer.ReadFile(path.string(), aiProcess_RemoveComponent | aiProcess_Triangulate |
+                                           aiProcess_JoinIdenticalVertices |
+                                           aiProcess_PreTransformVertices | aiProcess_SortByPType);
   if (!scene || !scene->mRootNode)
-    throw InputError(str("assimp cannot read it (", importer.GetErrorString(), ")"),
-                     path.string());
+    throw InputError(str("assimp cannot read it (", importer.GetErrorString(), ")"), path.string());
   TriangleMesh mesh;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh* am = scene->mMeshes[m];
@@ -195,10 +198,8 @@ nlohmann::json modelMetadata(const Model& model, bool gltf_axes) {
                      {"axis", vec(axis)},
                      {"pipe_diameter_m", roundMicro(p.pipe_diameter_m)}});
   }
-  return {{"class_id", model.class_id},
-          {"name", model.name},
-          {"slug", model.slug},
-          {"ports", ports}};
+  return {
+      {"class_id", model.class_id}, {"name", model.name}, {"slug", model.slug}, {"ports", ports}};
 }
 
 void writeModelGlb(const Model& model, const std::filesystem::path& path) {
@@ -228,8 +229,10 @@ Model loadModel(const std::filesystem::path& mesh_file,
   const std::string file = mesh_file.string();
   if (!std::filesystem::exists(mesh_file)) throw InputError("file not found", file);
   Metadata meta;
-  if (sidecar) meta = readSidecar(*sidecar);
-  else if (isGltf(mesh_file)) meta = metadataFromExtras(readGltfNodeExtras(mesh_file), file);
+  if (sidecar)
+    meta = readSidecar(*sidecar);
+  else if (isGltf(mesh_file))
+    meta = metadataFromExtras(readGltfNodeExtras(mesh_file), file);
   if (!meta.has_class)
     throw InputError("no class id: give a sidecar (--sidecar FILE, see models/README.md)", file);
   // glTF is Y up whatever the sidecar says; other formats default to Z up.
@@ -239,7 +242,8 @@ Model loadModel(const std::filesystem::path& mesh_file,
   if (mesh.triangles.empty()) throw InputError("mesh has no triangles", file);
   for (const auto& v : mesh.vertices)
     if (!v.allFinite()) throw InputError("mesh has a NaN or infinite vertex", file);
-  if (!(analyze(mesh).area_m2 > 0.0)) throw InputError("mesh has no area (all triangles degenerate)", file);
+  if (!(analyze(mesh).area_m2 > 0.0))
+    throw InputError("mesh has no area (all triangles degenerate)", file);
 
   Model model;
   model.class_id = meta.class_id;

@@ -85,9 +85,9 @@ Profile& Profile::arc(double axial_c, double radius_c, double radius_m, double a
   const Eigen::Vector2d d = points_.back() - c;
   const double angle0 = std::atan2(d.y(), d.x());
   const double sweep = angle1_rad - angle0;
-  const int n = std::max(
-      1, static_cast<int>(std::ceil(std::abs(sweep) / (2.0 * M_PI) *
-                                    circleSegments(radius_m, max_chord_error_m))));
+  const int n =
+      std::max(1, static_cast<int>(std::ceil(std::abs(sweep) / (2.0 * M_PI) *
+                                             circleSegments(radius_m, max_chord_error_m))));
   for (int i = 1; i <= n; ++i) {
     const double a = angle0 + sweep * i / n;
     points_.emplace_back(c + radius_m * Eigen::Vector2d(std::cos(a), std::sin(a)));
@@ -118,10 +118,10 @@ TriangleMesh torusBend(const Eigen::Vector3d& center, const Eigen::Vector3d& sta
   const Eigen::Vector3d e1 = start_dir.normalized(), e2 = toward_dir.normalized();
   const Eigen::Vector3d n = e1.cross(e2);
   // The outer equator (radius R + r) has the largest chords: size the sweep steps on it.
-  const int steps = std::max(
-      2, static_cast<int>(std::ceil(angle_rad / (2.0 * M_PI) *
-                                    circleSegments(bend_radius_m + tube_radius_m,
-                                                   max_chord_error_m))));
+  const int steps =
+      std::max(2, static_cast<int>(
+                      std::ceil(angle_rad / (2.0 * M_PI) *
+                                circleSegments(bend_radius_m + tube_radius_m, max_chord_error_m))));
   std::vector<Ring> rings;
   for (int i = 0; i <= steps; ++i) {
     const double t = angle_rad * i / steps;
@@ -138,8 +138,7 @@ TriangleMesh torusBend(const Eigen::Vector3d& center, const Eigen::Vector3d& sta
 TriangleMesh box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   TriangleMesh mesh;
   for (int i = 0; i < 8; ++i)
-    mesh.vertices.emplace_back(Eigen::Vector3d((i & 1) ? hi.x() : lo.x(),
-                                               (i & 2) ? hi.y() : lo.y(),
+    mesh.vertices.emplace_back(Eigen::Vector3d((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(),
                                                (i & 4) ? hi.z() : lo.z())
                                    .cast<float>());
   // Faces as quads (counter-clockwise from outside), split into two triangles each.

@@ -32,16 +32,16 @@ CameraBasis basis(const ViewCamera& c) {
 core::Rgb classColor(int label) {
   // Okabe-Ito-like palette: distinguishable, also for colour-blind readers.
   static const core::Rgb palette[] = {
-      {230, 159, 0},   // 1 Ball-Valve
-      {86, 180, 233},  // 2 Elbow
-      {0, 158, 115},   // 3 R-Tee
-      {240, 228, 66},  // 4 R-Socket
-      {0, 114, 178},   // 5 Butterfly-Valve
-      {213, 94, 0},    // 6 3-Way-Ball-Valve
-      {204, 121, 167}, // 7
-      {150, 150, 150}, // 8
-      {120, 100, 80},  // 9
-      {180, 180, 160}, // 10
+      {230, 159, 0},    // 1 Ball-Valve
+      {86, 180, 233},   // 2 Elbow
+      {0, 158, 115},    // 3 R-Tee
+      {240, 228, 66},   // 4 R-Socket
+      {0, 114, 178},    // 5 Butterfly-Valve
+      {213, 94, 0},     // 6 3-Way-Ball-Valve
+      {204, 121, 167},  // 7
+      {150, 150, 150},  // 8
+      {120, 100, 80},   // 9
+      {180, 180, 160},  // 10
   };
   if (label >= 1 && label <= 10) return palette[label - 1];
   return {128, 128, 128};
@@ -52,12 +52,12 @@ core::Image render(const std::vector<RenderItem>& items, const ViewCamera& camer
   PIPESCAN_CHECK_GE(config.supersample, 1);
   embree::Device device;
   embree::Scene scene(device);
-  std::vector<core::Rgb> colors;
+  std::vector<const RenderItem*> by_geometry;
   for (const auto& item : items) {
     PIPESCAN_CHECK(item.mesh != nullptr);
     if (item.mesh->triangles.empty()) continue;
-    PIPESCAN_CHECK_EQ(scene.addMesh(*item.mesh), colors.size());
-    colors.push_back(item.color);
+    PIPESCAN_CHECK_EQ(scene.addMesh(*item.mesh), by_geometry.size());
+    by_geometry.push_back(&item);
   }
   scene.commit();
 
@@ -76,17 +76,26 @@ core::Image render(const std::vector<RenderItem>& items, const ViewCamera& camer
           const double px = ((x + (sx + 0.5) / s) / w * 2.0 - 1.0) * b.tan_half_fov * aspect;
           const double py = (1.0 - (y + (sy + 0.5) / s) / h * 2.0) * b.tan_half_fov;
           const Eigen::Vector3d dir = (b.forward + px * b.right + py * b.up).normalized();
-          const RTCRayHit rh =
-              embree::intersect(scene, embree::makeRayHit(b.eye.cast<float>(), dir.cast<float>()));
+          RTCRayHit rh;
+          float tnear = 0.0f;
+          Eigen::Vector3d n;
+          // Culled back faces let the ray go on through them (a few at most: the walls).
+          for (int pass = 0; pass < 8; ++pass) {
+            rh = embree::intersect(
+                scene, embree::makeRayHit(b.eye.cast<float>(), dir.cast<float>(), tnear));
+            if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
+            n = Eigen::Vector3d(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized();
+            if (!(by_geometry[rh.hit.geomID]->cull_back_faces && n.dot(dir) > 0)) break;
+            tnear = rh.ray.tfar * 1.0001f + 1e-5f;
+            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+          }
           Eigen::Vector3d c(config.background[0], config.background[1], config.background[2]);
           if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
-            Eigen::Vector3d n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
-            n.normalize();
             if (n.dot(dir) > 0) n = -n;  // back faces shade like front faces
             const double head = std::max(0.0, -n.dot(dir));
             const double key = std::max(0.0, n.dot(key_light));
             const double shade = 0.18 + 0.55 * head + 0.35 * key;
-            const core::Rgb base = colors[rh.hit.geomID];
+            const core::Rgb base = by_geometry[rh.hit.geomID]->color;
             c = Eigen::Vector3d(base[0], base[1], base[2]) * std::min(shade, 1.15);
           }
           sum += c;
@@ -100,6 +109,19 @@ core::Image render(const std::vector<RenderItem>& items, const ViewCamera& camer
     }
   });
   return image;
+}
+
+void drawLegend(core::Image& image, const std::vector<LegendEntry>& entries) {
+  const int line_h = 22, x0 = 10, y0 = 10;
+  int width = 0;
+  for (const auto& e : entries) width = std::max(width, static_cast<int>(e.text.size()) * 12);
+  image.fillRect(x0, y0, width + 50, line_h * static_cast<int>(entries.size()) + 10,
+                 {255, 255, 255});
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const int y = y0 + 6 + line_h * static_cast<int>(i);
+    image.fillRect(x0 + 6, y, 24, 16, entries[i].color);
+    image.drawText(x0 + 38, y + 1, entries[i].text, {20, 20, 20}, 2);
+  }
 }
 
 ViewCamera threeQuarterView(const Eigen::Vector3d& min_m, const Eigen::Vector3d& max_m,
@@ -122,7 +144,8 @@ core::Image renderModelPreview(const models::Model& model, const RenderConfig& c
   std::vector<models::TriangleMesh> stubs;
   for (const auto& port : model.ports) {
     models::TriangleMesh stub = models::pipeMesh(0.03, port.pipe_diameter_m * 0.5);
-    const Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), port.axis);
+    const Eigen::Quaterniond q =
+        Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), port.axis);
     stub.transform(q.toRotationMatrix(), port.position_m);
     stubs.push_back(std::move(stub));
   }

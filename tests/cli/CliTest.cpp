@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "../TestUtil.hpp"
 #include "pipescan/core/Version.hpp"
 
@@ -19,7 +21,8 @@ TEST(Cli, HelpListsSubcommandsAndExitsZero) {
 }
 
 TEST(Cli, EverySubcommandHasHelp) {
-  for (const char* sub : {"models", "models generate", "models check"}) {
+  for (const char* sub : {"models", "models generate", "models check", "scene", "scene check",
+                          "scene random", "scene export", "scene render"}) {
     const auto r = runPipescan(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << ": " << r.out;
@@ -54,6 +57,31 @@ TEST(Cli, MissingInputFileNamesTheFile) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(lineCount(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("/nonexistent/valve.stl"), std::string::npos) << r.err;
+}
+
+TEST(Cli, InvalidSceneGivesFileLineReasonAndExit2) {
+  TempDir dir;
+  const auto scene = dir.path() / "bad.yaml";
+  std::ofstream(scene) << "objects:\n  - {id: a, model: gate-valve, position: [0, 0, 1]}\n";
+  const auto r = runPipescan("scene check " + scene.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(lineCount(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("bad.yaml:2: unknown model 'gate-valve'"), std::string::npos) << r.err;
+}
+
+TEST(Cli, SceneRandomIsReproducibleAndRenderWritesPng) {
+  TempDir dir;
+  const auto a = dir.path() / "a.yaml", b = dir.path() / "b.yaml", png = dir.path() / "a.png";
+  ASSERT_EQ(runPipescan("scene random --seed 11 --out " + a.string()).exit_code, 0);
+  ASSERT_EQ(runPipescan("scene random --seed 11 --out " + b.string()).exit_code, 0);
+  EXPECT_EQ(readText(a), readText(b));
+  const auto r =
+      runPipescan("scene render " + a.string() + " --width 160 --height 120 --out " + png.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_GT(std::filesystem::file_size(png), 1000u);
+  const auto c = runPipescan("scene check " + a.string());
+  EXPECT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_NE(c.out.find("objects:    10"), std::string::npos) << c.out;
 }
 
 }  // namespace

@@ -1,8 +1,7 @@
-#include "pipescan/core/AtomicFile.hpp"
-
 #include <gtest/gtest.h>
 
 #include "../TestUtil.hpp"
+#include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 
 namespace pipescan::test {

@@ -1,8 +1,8 @@
-#include "pipescan/core/Random.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "pipescan/core/Random.hpp"
 
 namespace pipescan::test {
 namespace {

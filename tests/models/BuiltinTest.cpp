@@ -1,11 +1,10 @@
-#include "pipescan/models/Builtin.hpp"
-
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
 
 #include "../TestUtil.hpp"
+#include "pipescan/models/Builtin.hpp"
 #include "pipescan/models/Catalog.hpp"
 
 namespace pipescan::test {
@@ -75,7 +74,9 @@ TEST_P(BuiltinModel, PortCountAndGeometryAsInTable1) {
       EXPECT_TRUE(orthogonal(p[0], p[2]));
       EXPECT_TRUE(orthogonal(p[1], p[2]));
       break;
-    case models::kRSocket: ASSERT_EQ(p.size(), 1u); break;
+    case models::kRSocket:
+      ASSERT_EQ(p.size(), 1u);
+      break;
   }
   // Axes of connected ports meet at the model origin (the object position of Algorithm 2).
   if (p.size() >= 2) {

@@ -1,10 +1,8 @@
-#include "pipescan/models/ModelFile.hpp"
-
+#include <assimp/scene.h>
 #include <gtest/gtest.h>
 
 #include <assimp/Exporter.hpp>
 #include <assimp/Importer.hpp>
-#include <assimp/scene.h>
 #include <cmath>
 #include <fstream>
 
@@ -12,6 +10,7 @@
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/models/Builtin.hpp"
+#include "pipescan/models/ModelFile.hpp"
 
 namespace pipescan::test {
 namespace {
@@ -80,14 +79,15 @@ TEST_F(ModelFile, MillimetreStlWithSidecarLoadsAtMetreSize) {
   exportStlMillimetres(glb, stl);
   // The STL holds glTF's Y-up axes: port b (+y in pipescan) is +z there... and 84 mm out.
   const auto sidecar = dir.path() / "elbow-mm.yaml";
-  core::writeFileAtomic(sidecar,
-                        "class_id: 2\n"
-                        "name: Vendor-Elbow\n"
-                        "unit_scale: 0.001\n"
-                        "up_axis: y\n"
-                        "ports:\n"
-                        "  - {name: a, position: [84, 0, 0], axis: [1, 0, 0], pipe_diameter: 64}\n"
-                        "  - {name: b, position: [0, 0, -84], axis: [0, 0, -1], pipe_diameter: 64}\n");
+  core::writeFileAtomic(
+      sidecar,
+      "class_id: 2\n"
+      "name: Vendor-Elbow\n"
+      "unit_scale: 0.001\n"
+      "up_axis: y\n"
+      "ports:\n"
+      "  - {name: a, position: [84, 0, 0], axis: [1, 0, 0], pipe_diameter: 64}\n"
+      "  - {name: b, position: [0, 0, -84], axis: [0, 0, -1], pipe_diameter: 64}\n");
   const auto loaded = models::loadModel(stl, sidecar);
   EXPECT_EQ(loaded.name, "Vendor-Elbow");
   const auto a = models::bounds(elbow.mesh), b = models::bounds(loaded.mesh);
@@ -109,13 +109,14 @@ TEST_F(ModelFile, BadInputsAreRejectedWithAReason) {
     core::writeFileAtomic(p, text);
     return p;
   };
-  EXPECT_NE(expectInputError([&] { models::loadModel(dir.path() / "missing.stl"); })
-                .find("not found"),
-            std::string::npos);
+  EXPECT_NE(
+      expectInputError([&] { models::loadModel(dir.path() / "missing.stl"); }).find("not found"),
+      std::string::npos);
   EXPECT_NE(expectInputError([&] { models::loadModel(stl); }).find("no class id"),
             std::string::npos);
-  EXPECT_NE(expectInputError([&] { models::loadModel(stl, sidecar("class_id: 42\n")); })
-                .find("unknown class id 42"),
+  EXPECT_NE(expectInputError([&] {
+              models::loadModel(stl, sidecar("class_id: 42\n"));
+            }).find("unknown class id 42"),
             std::string::npos);
   const std::string off_mesh = expectInputError([&] {
     models::loadModel(stl, sidecar("class_id: 2\nunit_scale: 0.001\nports:\n"
@@ -129,8 +130,8 @@ TEST_F(ModelFile, BadInputsAreRejectedWithAReason) {
                                    "pipe_diameter: 64}\n"));
   });
   EXPECT_NE(inward.find("does not point out"), std::string::npos) << inward;
-  const std::string line = expectInputError(
-      [&] { models::loadModel(stl, sidecar("class_id: 2\nunit_scale: -1\n")); });
+  const std::string line =
+      expectInputError([&] { models::loadModel(stl, sidecar("class_id: 2\nunit_scale: -1\n")); });
   EXPECT_NE(line.find("s.yaml:2:"), std::string::npos) << line;
 
   const auto nan_stl = dir.path() / "nan.stl";
@@ -141,12 +142,14 @@ TEST_F(ModelFile, BadInputsAreRejectedWithAReason) {
 
   const auto flat = dir.path() / "flat.obj";
   core::writeFileAtomic(flat, "v 0 0 0\nv 1 0 0\nf 1 2 1\n");
-  const std::string f = expectInputError([&] { models::loadModel(flat, sidecar("class_id: 2\n")); });
+  const std::string f =
+      expectInputError([&] { models::loadModel(flat, sidecar("class_id: 2\n")); });
   EXPECT_NE(f.find("flat.obj"), std::string::npos) << f;
 
   const auto empty = dir.path() / "empty.obj";
   core::writeFileAtomic(empty, "# nothing\n");
-  const std::string e = expectInputError([&] { models::loadModel(empty, sidecar("class_id: 2\n")); });
+  const std::string e =
+      expectInputError([&] { models::loadModel(empty, sidecar("class_id: 2\n")); });
   EXPECT_NE(e.find("empty.obj"), std::string::npos) << e;
 }
 

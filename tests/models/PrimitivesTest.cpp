@@ -1,11 +1,10 @@
-#include "pipescan/models/Primitives.hpp"
-
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
 
 #include "pipescan/core/Random.hpp"
+#include "pipescan/models/Primitives.hpp"
 
 namespace pipescan::test {
 namespace {

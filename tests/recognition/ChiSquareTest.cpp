@@ -1,8 +1,7 @@
-#include "pipescan/recognition/ChiSquare.hpp"
-
 #include <gtest/gtest.h>
 
 #include "pipescan/core/Random.hpp"
+#include "pipescan/recognition/ChiSquare.hpp"
 
 namespace pipescan::test {
 namespace {

@@ -39,20 +39,20 @@ namespace detail {
 
 // Programmer errors (broken invariants, not bad input): print the expression and its operands,
 // then abort. They stay on in release builds because a wrong simulation is worse than none.
-#define PIPESCAN_CHECK(cond)                                                                   \
-  do {                                                                                         \
+#define PIPESCAN_CHECK(cond)                                                                    \
+  do {                                                                                          \
     if (!(cond)) ::pipescan::core::detail::checkFailed(__FILE__, __LINE__, "CHECK(" #cond ")"); \
   } while (false)
 
-#define PIPESCAN_CHECK_OP(a, op, b)                                                          \
-  do {                                                                                       \
-    const auto& pipescan_check_a = (a);                                                      \
-    const auto& pipescan_check_b = (b);                                                      \
-    if (!(pipescan_check_a op pipescan_check_b))                                             \
-      ::pipescan::core::detail::checkFailed(                                                 \
-          __FILE__, __LINE__,                                                                \
+#define PIPESCAN_CHECK_OP(a, op, b)                                                              \
+  do {                                                                                           \
+    const auto& pipescan_check_a = (a);                                                          \
+    const auto& pipescan_check_b = (b);                                                          \
+    if (!(pipescan_check_a op pipescan_check_b))                                                 \
+      ::pipescan::core::detail::checkFailed(                                                     \
+          __FILE__, __LINE__,                                                                    \
           ::pipescan::core::str("CHECK(" #a " " #op " " #b ") with " #a " = ", pipescan_check_a, \
-                                ", " #b " = ", pipescan_check_b));                           \
+                                ", " #b " = ", pipescan_check_b));                               \
   } while (false)
 
 #define PIPESCAN_CHECK_EQ(a, b) PIPESCAN_CHECK_OP(a, ==, b)

@@ -19,9 +19,9 @@ Eigen::Vector3d gltfFromZUp(const Eigen::Vector3d& v);
 /// One mesh node of a binary glTF file.
 struct GltfNode {
   std::string name;
-  const TriangleMesh* mesh = nullptr;   ///< Z-up metres; converted to glTF axes on write
+  const TriangleMesh* mesh = nullptr;              ///< Z-up metres; converted to glTF axes on write
   std::array<double, 4> rgba{0.8, 0.8, 0.8, 1.0};  ///< base colour (linear), alpha
-  nlohmann::json extras;                ///< written as the node's `extras`
+  nlohmann::json extras;                           ///< written as the node's `extras`
 };
 
 /// Writes a .glb (tinygltf) atomically. The output depends only on the arguments: no dates,

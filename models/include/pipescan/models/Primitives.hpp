@@ -33,8 +33,7 @@ class Profile {
 
 /// Closed solid of revolution of `profile` about the line through `origin` along `axis`.
 TriangleMesh revolve(const Profile& profile, const Eigen::Vector3d& origin,
-                     const Eigen::Vector3d& axis,
-                     double max_chord_error_m = kDefaultChordErrorM);
+                     const Eigen::Vector3d& axis, double max_chord_error_m = kDefaultChordErrorM);
 
 /// Closed, capped part of a torus: a tube of radius `tube_radius_m` along a circular arc of
 /// radius `bend_radius_m` about `center`, starting at center + R * start_dir and turning by

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "pipescan/core/Image.hpp"
@@ -11,24 +12,34 @@ namespace pipescan::sim {
 
 /// A pinhole view for pictures (not the scanner's camera).
 struct ViewCamera {
-  Eigen::Vector3d eye_m = Eigen::Vector3d(3, -3, 2);     ///< world position of the eye
-  Eigen::Vector3d look_at_m = Eigen::Vector3d::Zero();   ///< point at the image centre
-  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();         ///< world up (Z)
-  double fov_y_rad = 0.6;                                ///< vertical field of view
+  Eigen::Vector3d eye_m = Eigen::Vector3d(3, -3, 2);    ///< world position of the eye
+  Eigen::Vector3d look_at_m = Eigen::Vector3d::Zero();  ///< point at the image centre
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();        ///< world up (Z)
+  double fov_y_rad = 0.6;                               ///< vertical field of view
 };
 
 struct RenderConfig {
-  int width_px = 800;                       ///< image width
-  int height_px = 600;                      ///< image height
-  int supersample = 2;                      ///< rays per pixel along each axis (anti-aliasing)
-  core::Rgb background{236, 240, 245};      ///< colour where no surface is hit
+  int width_px = 800;                   ///< image width
+  int height_px = 600;                  ///< image height
+  int supersample = 2;                  ///< rays per pixel along each axis (anti-aliasing)
+  core::Rgb background{236, 240, 245};  ///< colour where no surface is hit
 };
 
 /// A mesh to draw and its base colour.
 struct RenderItem {
   const models::TriangleMesh* mesh = nullptr;
   core::Rgb color{200, 200, 200};
+  bool cull_back_faces = false;  ///< seen only from the front (tank walls seen from outside)
 };
+
+/// One line of a picture's legend: a colour swatch and its meaning.
+struct LegendEntry {
+  core::Rgb color;
+  std::string text;
+};
+
+/// Draws a legend box in the top-left corner.
+void drawLegend(core::Image& image, const std::vector<LegendEntry>& entries);
 
 /// Ray-traces the meshes with Embree (headlight plus a key light, Lambert shading).
 core::Image render(const std::vector<RenderItem>& items, const ViewCamera& camera,

@@ -1,0 +1,32 @@
+#pragma once
+
+#include <map>
+#include <vector>
+
+#include "Embree.hpp"
+#include "pipescan/sim/RayScene.hpp"
+
+namespace pipescan::sim {
+
+/// What a top-level geometry id stands for.
+struct GeometryTruth {
+  unsigned label = 0;
+  unsigned instance = 0;
+  Eigen::Matrix3d R_world_geometry = Eigen::Matrix3d::Identity();  ///< turns Ng into world
+};
+
+struct RayScene::Impl {
+  const Scene& scene;
+  embree::Device device;
+  std::vector<std::unique_ptr<embree::Scene>> model_scenes;  // one per distinct model
+  embree::Scene top;
+  std::vector<GeometryTruth> truth;  // by top-level geometry id
+
+  explicit Impl(const Scene& s) : scene(s), top(device) {}
+
+  /// Ground truth and world normal of a hit (rh must have hit).
+  SurfaceHit resolve(const RTCRayHit& rh, const Eigen::Vector3d& origin,
+                     const Eigen::Vector3d& unit_dir, double scale) const;
+};
+
+}  // namespace pipescan::sim
