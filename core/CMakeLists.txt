@@ -4,6 +4,7 @@ pipescan_add_library(core
     src/AtomicFile.cpp
     src/Error.cpp
     src/Image.cpp
+    src/LabelledCloud.cpp
     src/Labels.cpp
     src/Parallel.cpp
     src/Paths.cpp
@@ -11,7 +12,8 @@ pipescan_add_library(core
     src/Random.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/Version.cpp
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS TBB::tbb ${STB_LIBRARY})
+  PRIVATE_DEPS TBB::tbb ${STB_LIBRARY} ${PCL_IO_SO} ${PCL_COMMON_SO})
 target_include_directories(pipescan_core SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 set_source_files_properties(src/Paths.cpp PROPERTIES COMPILE_DEFINITIONS
   "PIPESCAN_SOURCE_DATA_DIR=\"${PROJECT_SOURCE_DIR}\";PIPESCAN_INSTALL_DATA_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/pipescan\"")
+target_include_directories(pipescan_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

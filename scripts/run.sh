@@ -11,5 +11,9 @@ mkdir -p out
 "$pipescan" scene check "$scene"
 "$pipescan" scene render "$scene" --out out/test-structure.png
 "$pipescan" scene export "$scene" --out out/test-structure.glb
+"$pipescan" scan "$scene" --seed 1 --out out/scan.pcd --png out/scan.png
+"$pipescan" scan "$scene" --seed 1 --yaw-rate 1 --out out/scan-yaw.pcd --png out/scan-yaw-error.png --color error
+"$pipescan" bench scan
 echo
-echo "main job done: out/models/ (CAD, catalog, previews), out/test-structure.png, out/test-structure.glb"
+echo "main job done: out/models/ (CAD, catalog, previews), out/test-structure.{png,glb},"
+echo "out/scan.{pcd,json,png} (a scan from 3 m), out/scan-yaw.* (1 deg/s yaw, coloured by error)"

@@ -9,5 +9,11 @@ pipescan_add_library(sim
     src/SceneFile.cpp
     src/SceneMeshes.cpp
     src/SceneTruth.cpp
-  PUBLIC_DEPS pipescan::core pipescan::models Eigen3::Eigen
+    src/Refraction.cpp
+    src/ScanBenchmark.cpp
+    src/ScanOutput.cpp
+    src/Scanner.cpp
+    src/ScannerModel.cpp
+    src/ScannerProfile.cpp
+  PUBLIC_DEPS pipescan::core pipescan::models Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE_DEPS embree TBB::tbb yaml-cpp)

@@ -9,6 +9,7 @@ add_executable(pipescan_tests
   models/ModelFileTest.cpp
   models/PrimitivesTest.cpp
   recognition/ChiSquareTest.cpp
+  sim/ScannerTest.cpp
   sim/SceneTest.cpp
   TestUtil.cpp)
 target_link_libraries(pipescan_tests PRIVATE pipescan::sim pipescan::recognition GTest::gtest_main

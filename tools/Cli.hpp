@@ -29,5 +29,7 @@ std::unique_ptr<core::Progress> makeProgress(const CommonOptions& options, std::
 /// Each subcommand file registers itself on the root app.
 void registerModelsCommand(CLI::App& app);
 void registerSceneCommand(CLI::App& app);
+void registerScanCommand(CLI::App& app);
+void registerBenchCommand(CLI::App& app);
 
 }  // namespace pipescan::tools

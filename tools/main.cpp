@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
   pipescan::tools::registerModelsCommand(app);
   pipescan::tools::registerSceneCommand(app);
+  pipescan::tools::registerScanCommand(app);
+  pipescan::tools::registerBenchCommand(app);
 
   // CLI11 would only say "a subcommand is required": name the word it did not know.
   if (argc > 1 && argv[1][0] != '-') {

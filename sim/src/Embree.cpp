@@ -4,6 +4,7 @@
 #include <xmmintrin.h>
 
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 #include "pipescan/core/Error.hpp"
@@ -26,6 +27,11 @@ Device::Device() : device_(rtcNewDevice(nullptr)) {
 
 Device::~Device() {
   rtcReleaseDevice(device_);
+}
+
+const Device& sharedDevice() {
+  static const Device device;
+  return device;
 }
 
 Scene::Scene(const Device& device) : device_(device), scene_(rtcNewScene(device.get())) {
@@ -56,6 +62,84 @@ unsigned Scene::addMesh(const models::TriangleMesh& mesh) {
 
 void Scene::commit() {
   rtcCommitScene(scene_);
+}
+
+void intersectBatch(const Scene& scene, const Eigen::Vector3f* o, const Eigen::Vector3f* d,
+                    std::size_t n, BatchHit* out) {
+  RTCIntersectContext context;
+  for (std::size_t base = 0; base < n; base += 16) {
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[16];
+    for (int k = 0; k < 16; ++k) {
+      const std::size_t i = base + k;
+      const bool use = i < n && d[i].squaredNorm() > 0.0f;
+      valid[k] = use ? -1 : 0;
+      const Eigen::Vector3f org = use ? o[i] : Eigen::Vector3f::Zero();
+      const Eigen::Vector3f dir = use ? d[i] : Eigen::Vector3f::UnitZ();
+      rh.ray.org_x[k] = org.x();
+      rh.ray.org_y[k] = org.y();
+      rh.ray.org_z[k] = org.z();
+      rh.ray.dir_x[k] = dir.x();
+      rh.ray.dir_y[k] = dir.y();
+      rh.ray.dir_z[k] = dir.z();
+      rh.ray.tnear[k] = 0.0f;
+      rh.ray.tfar[k] = std::numeric_limits<float>::infinity();
+      rh.ray.time[k] = 0.0f;
+      rh.ray.mask[k] = 0xFFFFFFFFu;
+      rh.ray.id[k] = static_cast<unsigned>(k);
+      rh.ray.flags[k] = 0;
+      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect16(valid, scene.get(), &context, &rh);
+    for (int k = 0; k < 16 && base + k < n; ++k) {
+      BatchHit& h = out[base + k];
+      h.geom = valid[k] ? rh.hit.geomID[k] : RTC_INVALID_GEOMETRY_ID;
+      h.inst = rh.hit.instID[0][k];
+      h.t = rh.ray.tfar[k];
+      h.ng[0] = rh.hit.Ng_x[k];
+      h.ng[1] = rh.hit.Ng_y[k];
+      h.ng[2] = rh.hit.Ng_z[k];
+    }
+  }
+}
+
+void occludedBatch(const Scene& scene, const Eigen::Vector3f* o, const Eigen::Vector3f* d,
+                   const float* tfar, std::size_t n, float tnear, bool* occluded) {
+  RTCIntersectContext context;
+  for (std::size_t base = 0; base < n; base += 16) {
+    alignas(64) RTCRay16 ray;
+    alignas(64) int valid[16];
+    for (int k = 0; k < 16; ++k) {
+      const std::size_t i = base + k;
+      const bool use = i < n && tfar[i] > tnear;
+      valid[k] = use ? -1 : 0;
+      const Eigen::Vector3f org = use ? o[i] : Eigen::Vector3f::Zero();
+      const Eigen::Vector3f dir = use ? d[i] : Eigen::Vector3f::UnitZ();
+      ray.org_x[k] = org.x();
+      ray.org_y[k] = org.y();
+      ray.org_z[k] = org.z();
+      ray.dir_x[k] = dir.x();
+      ray.dir_y[k] = dir.y();
+      ray.dir_z[k] = dir.z();
+      ray.tnear[k] = tnear;
+      ray.tfar[k] = use ? tfar[i] : 0.0f;
+      ray.time[k] = 0.0f;
+      ray.mask[k] = 0xFFFFFFFFu;
+      ray.id[k] = static_cast<unsigned>(k);
+      ray.flags[k] = 0;
+    }
+    rtcInitIntersectContext(&context);
+    // Visibility rays start on scattered surface points, so they are not flagged coherent
+    // (flagged, Embree 3.13.5 was seen to stall in rtcOccluded16 in the test suite).
+    rtcOccluded16(valid, scene.get(), &context, &ray);
+    // Embree sets tfar to -inf where something blocks the segment.
+    for (int k = 0; k < 16 && base + k < n; ++k)
+      occluded[base + k] = valid[k] && ray.tfar[k] < 0.0f;
+  }
 }
 
 void setFlushDenormals() {

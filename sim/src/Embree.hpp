@@ -23,6 +23,10 @@ class Device {
   RTCDevice device_;
 };
 
+/// The process's Embree device: Embree wants one per application (its thread pool and kernel
+/// selection are per device).
+const Device& sharedDevice();
+
 /// A committed-on-demand scene of triangle meshes (the meshes are copied into Embree buffers).
 class Scene {
  public:
@@ -73,6 +77,25 @@ inline RTCRayHit intersect(const Scene& scene, RTCRayHit rh) {
   rtcIntersect1(scene.get(), &context, &rh);
   return rh;
 }
+
+/// Result of one ray of a batch.
+struct BatchHit {
+  float t = 0.0f;                           ///< distance along the (unit) direction
+  unsigned geom = RTC_INVALID_GEOMETRY_ID;  ///< geometry id (in the instanced scene if inst is set)
+  unsigned inst = RTC_INVALID_GEOMETRY_ID;  ///< instance id in the top scene
+  float ng[3] = {0, 0, 0};                  ///< unnormalised geometric normal (instance frame)
+  bool hit() const { return geom != RTC_INVALID_GEOMETRY_ID; }
+};
+
+/// Closest hits of n rays, traced as coherent 16-wide packets (the fast path for a fan).
+/// Directions must be unit; rays with a zero direction are skipped (no hit).
+void intersectBatch(const Scene& scene, const Eigen::Vector3f* origins,
+                    const Eigen::Vector3f* directions, std::size_t n, BatchHit* out);
+
+/// Occlusion of n segments origin + t dir, t in (tnear, tfar[i]), as 16-wide packets.
+void occludedBatch(const Scene& scene, const Eigen::Vector3f* origins,
+                   const Eigen::Vector3f* directions, const float* tfar, std::size_t n, float tnear,
+                   bool* occluded);
 
 /// Sets flush-to-zero and denormals-are-zero on the calling thread (Embree's advice).
 void setFlushDenormals();

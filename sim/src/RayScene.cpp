@@ -7,20 +7,18 @@
 
 namespace pipescan::sim {
 
-SurfaceHit RayScene::Impl::resolve(const RTCRayHit& rh, const Eigen::Vector3d& origin,
-                                   const Eigen::Vector3d& unit_dir, double scale) const {
-  // Instanced hits report the instance in instID[0]; world meshes in geomID.
-  const unsigned top_id =
-      rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID ? rh.hit.instID[0] : rh.hit.geomID;
+SurfaceHit RayScene::Impl::resolve(const embree::BatchHit& hit, const Eigen::Vector3d& origin,
+                                   const Eigen::Vector3d& unit_dir) const {
+  // Instanced hits report the instance in inst; world meshes in geom.
+  const unsigned top_id = hit.inst != RTC_INVALID_GEOMETRY_ID ? hit.inst : hit.geom;
   PIPESCAN_CHECK_LT(top_id, truth.size());
   const GeometryTruth& g = truth[top_id];
   SurfaceHit h;
   h.hit = true;
-  h.distance_m = rh.ray.tfar * scale;
+  h.distance_m = hit.t;
   h.point_m = origin + h.distance_m * unit_dir;
   // Embree's Ng is unnormalised and, for instances, in the instance's frame.
-  h.normal =
-      (g.R_world_geometry * Eigen::Vector3d(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z)).normalized();
+  h.normal = (g.R_world_geometry * Eigen::Vector3d(hit.ng[0], hit.ng[1], hit.ng[2])).normalized();
   if (h.normal.dot(unit_dir) > 0) h.normal = -h.normal;
   h.label = g.label;
   h.instance = g.instance;
@@ -75,8 +73,14 @@ SurfaceHit RayScene::intersect(const Eigen::Vector3d& origin, const Eigen::Vecto
                                      static_cast<float>(tnear * scale),
                                      static_cast<float>(std::min(tfar * scale, 1e30))));
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return {};
-  SurfaceHit h = impl_->resolve(rh, origin, unit, 1.0);
-  return h;
+  embree::BatchHit hit;
+  hit.t = rh.ray.tfar;
+  hit.geom = rh.hit.geomID;
+  hit.inst = rh.hit.instID[0];
+  hit.ng[0] = rh.hit.Ng_x;
+  hit.ng[1] = rh.hit.Ng_y;
+  hit.ng[2] = rh.hit.Ng_z;
+  return impl_->resolve(hit, origin, unit);
 }
 
 bool RayScene::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tnear,

@@ -17,16 +17,16 @@ struct GeometryTruth {
 
 struct RayScene::Impl {
   const Scene& scene;
-  embree::Device device;
+  const embree::Device& device = embree::sharedDevice();
   std::vector<std::unique_ptr<embree::Scene>> model_scenes;  // one per distinct model
   embree::Scene top;
   std::vector<GeometryTruth> truth;  // by top-level geometry id
 
   explicit Impl(const Scene& s) : scene(s), top(device) {}
 
-  /// Ground truth and world normal of a hit (rh must have hit).
-  SurfaceHit resolve(const RTCRayHit& rh, const Eigen::Vector3d& origin,
-                     const Eigen::Vector3d& unit_dir, double scale) const;
+  /// Ground truth and world normal of a hit (it must have hit).
+  SurfaceHit resolve(const embree::BatchHit& hit, const Eigen::Vector3d& origin,
+                     const Eigen::Vector3d& unit_dir) const;
 };
 
 }  // namespace pipescan::sim

@@ -3,9 +3,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "Embree.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/Labels.hpp"
 #include "pipescan/core/Parallel.hpp"
 #include "pipescan/models/Builtin.hpp"
 
@@ -47,11 +49,55 @@ core::Rgb classColor(int label) {
   return {128, 128, 128};
 }
 
+core::Rgb labelColor(unsigned label) {
+  switch (label) {
+    case core::kLabelPipe:
+      return {225, 225, 220};
+    case core::kLabelSupport:
+      return {120, 100, 80};
+    case core::kLabelFloor:
+      return {170, 165, 150};
+    case core::kLabelWall:
+      return {150, 175, 190};
+    default:
+      return classColor(static_cast<int>(label));
+  }
+}
+
+core::Image renderPoints(const std::vector<Eigen::Vector3f>& points,
+                         const std::vector<core::Rgb>& colors, const ViewCamera& camera,
+                         const RenderConfig& config, int splat_px) {
+  PIPESCAN_CHECK_EQ(points.size(), colors.size());
+  const CameraBasis b = basis(camera);
+  const int w = config.width_px, h = config.height_px;
+  const double aspect = double(w) / h;
+  core::Image image(w, h, config.background);
+  std::vector<float> depth(static_cast<std::size_t>(w) * h, std::numeric_limits<float>::infinity());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d d = points[i].cast<double>() - b.eye;
+    const double z = d.dot(b.forward);
+    if (z <= 1e-6) continue;
+    const int px =
+        static_cast<int>((d.dot(b.right) / (z * b.tan_half_fov * aspect) + 1.0) * 0.5 * w);
+    const int py = static_cast<int>((1.0 - d.dot(b.up) / (z * b.tan_half_fov)) * 0.5 * h);
+    for (int dy = 0; dy < splat_px; ++dy)
+      for (int dx = 0; dx < splat_px; ++dx) {
+        const int x = px + dx, y = py + dy;
+        if (x < 0 || y < 0 || x >= w || y >= h) continue;
+        float& zb = depth[static_cast<std::size_t>(y) * w + x];
+        if (z < zb) {
+          zb = static_cast<float>(z);
+          image.set(x, y, colors[i]);
+        }
+      }
+  }
+  return image;
+}
+
 core::Image render(const std::vector<RenderItem>& items, const ViewCamera& camera,
                    const RenderConfig& config) {
   PIPESCAN_CHECK_GE(config.supersample, 1);
-  embree::Device device;
-  embree::Scene scene(device);
+  embree::Scene scene(embree::sharedDevice());
   std::vector<const RenderItem*> by_geometry;
   for (const auto& item : items) {
     PIPESCAN_CHECK(item.mesh != nullptr);

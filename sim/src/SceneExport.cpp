@@ -9,30 +9,11 @@
 #include "pipescan/models/Gltf.hpp"
 
 namespace pipescan::sim {
-namespace {
-
-core::Rgb partColor(unsigned label) {
-  switch (label) {
-    case core::kLabelPipe:
-      return {225, 225, 220};
-    case core::kLabelSupport:
-      return {120, 100, 80};
-    case core::kLabelFloor:
-      return {170, 165, 150};
-    case core::kLabelWall:
-      return {150, 175, 190};
-    default:
-      return classColor(static_cast<int>(label));
-  }
-}
-
-}  // namespace
-
 void exportSceneGlb(const Scene& scene, const std::filesystem::path& path, bool with_tank) {
   const auto parts = sceneMeshes(scene, with_tank);
   std::vector<models::GltfNode> nodes;
   for (const auto& part : parts) {
-    const core::Rgb c = partColor(part.label);
+    const core::Rgb c = labelColor(part.label);
     // glTF base colours are linear; the palette is sRGB.
     auto linear = [](std::uint8_t v) { return std::pow(v / 255.0, 2.2); };
     nodes.push_back({part.name,
@@ -58,15 +39,16 @@ core::Image renderScene(const Scene& scene, const ViewCamera& camera, const Rend
   std::vector<RenderItem> items;
   std::set<unsigned> labels;
   for (const auto& part : parts) {
-    items.push_back({&part.mesh, partColor(part.label), part.label == core::kLabelWall});
+    items.push_back({&part.mesh, labelColor(part.label), part.label == core::kLabelWall});
     labels.insert(part.label);
   }
   core::Image image = render(items, camera, config);
   std::vector<LegendEntry> legend;
   for (unsigned label : labels)
     if (label != core::kLabelWall && label != core::kLabelFloor)
-      legend.push_back({partColor(label), label <= 6 ? core::str(label, " ", core::labelName(label))
-                                                     : core::labelName(label)});
+      legend.push_back({labelColor(label), label <= 6
+                                               ? core::str(label, " ", core::labelName(label))
+                                               : core::labelName(label)});
   drawLegend(image, legend);
   return image;
 }

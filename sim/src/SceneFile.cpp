@@ -5,6 +5,7 @@
 #include <set>
 
 #include "SceneCheck.hpp"
+#include "YamlReader.hpp"
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/models/ModelFile.hpp"
@@ -17,67 +18,6 @@ using core::InputError;
 using core::str;
 
 constexpr double kDeg = M_PI / 180.0;
-
-// Reads typed values out of YAML nodes; every error carries the file and the node's line.
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& reason) const {
-    throw InputError(reason, file_, at.IsDefined() ? at.Mark().line + 1 : 0);
-  }
-
-  void allowKeys(const YAML::Node& map, std::initializer_list<const char*> keys,
-                 const char* what) const {
-    if (!map.IsMap()) fail(map, str(what, " must be a mapping"));
-    for (const auto& kv : map) {
-      const auto key = kv.first.as<std::string>();
-      bool ok = false;
-      for (const char* k : keys) ok = ok || key == k;
-      if (!ok) {
-        std::string list;
-        for (const char* k : keys) list += std::string(list.empty() ? "" : ", ") + k;
-        throw InputError(str("unknown key '", key, "' in ", what, " (known: ", list, ")"), file_,
-                         kv.first.Mark().line + 1);
-      }
-    }
-  }
-
-  double number(const YAML::Node& n, const char* what) const {
-    double v = 0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(n, str(what, " must be a number"));
-    }
-    if (!std::isfinite(v)) fail(n, str(what, " is not a finite number"));
-    return v;
-  }
-
-  double positive(const YAML::Node& n, const char* what) const {
-    const double v = number(n, what);
-    if (!(v > 0.0)) fail(n, str(what, " must be positive (got ", v, ")"));
-    return v;
-  }
-
-  std::string text(const YAML::Node& n, const char* what) const {
-    if (!n.IsScalar()) fail(n, str(what, " must be a string"));
-    return n.as<std::string>();
-  }
-
-  Eigen::VectorXd vector(const YAML::Node& n, int size, const char* what) const {
-    if (!n.IsSequence() || static_cast<int>(n.size()) != size)
-      fail(n, str(what, " must be a list of ", size, " numbers"));
-    Eigen::VectorXd v(size);
-    for (int i = 0; i < size; ++i) v[i] = number(n[i], what);
-    return v;
-  }
-
-  const std::string& file() const { return file_; }
-
- private:
-  std::string file_;
-};
 
 Eigen::Matrix3d rotationRpy(const Eigen::Vector3d& rpy_rad) {
   return (Eigen::AngleAxisd(rpy_rad.z(), Eigen::Vector3d::UnitZ()) *

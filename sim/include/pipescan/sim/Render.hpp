@@ -52,7 +52,14 @@ ViewCamera threeQuarterView(const Eigen::Vector3d& min_m, const Eigen::Vector3d&
 /// Shaded preview of a model with its name, size and ports drawn in (models generate).
 core::Image renderModelPreview(const models::Model& model, const RenderConfig& config = {});
 
-/// The colour of each class id in every picture pipescan makes (1..6, then scene labels).
+/// The colour of each class id in every picture pipescan makes (1..6).
 core::Rgb classColor(int label);
+/// The colour of a point label: classes 1..6, then pipe, support, floor, wall.
+core::Rgb labelColor(unsigned label);
+
+/// Points drawn as small z-buffered squares, seen from `camera` (world frame).
+core::Image renderPoints(const std::vector<Eigen::Vector3f>& points,
+                         const std::vector<core::Rgb>& colors, const ViewCamera& camera,
+                         const RenderConfig& config = {}, int splat_px = 2);
 
 }  // namespace pipescan::sim

@@ -1,0 +1,45 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+
+namespace pipescan::sim {
+
+/// Vector form of Snell's law (scanner-model.md §3). `d` unit incoming direction, `n` unit
+/// normal facing the incoming side (n.d < 0), eta = n1 / n2. Empty on total internal reflection.
+std::optional<Eigen::Vector3d> refract(const Eigen::Vector3d& d, const Eigen::Vector3d& n,
+                                       double eta);
+
+/// A flat viewport: a glass slab between the air inside the housing and the water.
+struct FlatPort {
+  Eigen::Vector3d point = Eigen::Vector3d(0, 0, 0.05);  ///< on the inner (air) face, scanner frame
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();    ///< unit, from the air into the water
+  double thickness_m = 0.012;                           ///< glass thickness tau
+  double n_air = 1.0;                                   ///< refractive index inside the housing
+  double n_glass = 1.49;                                ///< acrylic
+  double n_water = 1.333;
+};
+
+/// A ray in water: where it leaves the port's outer face and its unit direction.
+struct WaterRay {
+  Eigen::Vector3d origin;
+  Eigen::Vector3d direction;
+};
+
+/// Traces an air ray from `origin` (inside the housing) through the port into the water.
+/// Empty when the ray misses the port's side or is totally reflected.
+std::optional<WaterRay> throughPort(const FlatPort& port, const Eigen::Vector3d& origin,
+                                    const Eigen::Vector3d& direction);
+
+/// The refracted path from a water point X back to the centre `center` behind the port
+/// (scanner-model.md §4.4): the unit air direction leaving `center` toward X, and the point
+/// where the path crosses the port's outer face. Solved in one dimension for the Snell
+/// invariant s = n sin(phi) by safeguarded Newton. Empty when X is not in front of the port.
+struct PortPath {
+  Eigen::Vector3d air_direction;
+  Eigen::Vector3d outer_point;
+};
+std::optional<PortPath> pathToCenter(const FlatPort& port, const Eigen::Vector3d& center,
+                                     const Eigen::Vector3d& water_point);
+
+}  // namespace pipescan::sim

@@ -1,0 +1,75 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "pipescan/sim/Refraction.hpp"
+#include "pipescan/sim/ScannerProfile.hpp"
+
+namespace pipescan::sim {
+
+/// The scanner's optics in its own frame S: laser fan rays through the laser port, the
+/// refractive projection of a water point into the camera, and the back-projection of a pixel.
+class ScannerGeometry {
+ public:
+  explicit ScannerGeometry(const ScannerProfile& profile);
+
+  /// Water ray of the fan ray at fan angle alpha, mirror angle theta (scanner-model.md §4.2-3).
+  std::optional<WaterRay> laserRay(double mirror_angle_rad, double alpha_rad) const;
+  /// The same from the line's central direction (profile().laserCentral), computed once a line.
+  std::optional<WaterRay> laserRayFromCentral(const Eigen::Vector3d& central,
+                                              double alpha_rad) const;
+
+  struct Projection {
+    Eigen::Vector2d pixel;        ///< (u, v): column, row; pixel centres at i + 0.5
+    Eigen::Vector3d outer_point;  ///< where the camera path leaves the water (port face)
+  };
+  /// Refractive projection of a water point; empty when it is behind the port or off the image.
+  std::optional<Projection> project(const Eigen::Vector3d& X_S) const;
+  /// The water ray a pixel sees (back-projection through the camera port).
+  std::optional<WaterRay> cameraRay(const Eigen::Vector2d& pixel) const;
+
+  const ScannerProfile& profile() const { return profile_; }
+
+ private:
+  ScannerProfile profile_;
+  Eigen::Vector3d fan_axis_;
+};
+
+/// How measured (pixel, mirror angle) pairs become 3D points.
+enum class ReconstructionModel {
+  kExact,    ///< ray-based through the ports (the default)
+  kPinhole,  ///< pinhole camera and one planar sheet per line, fitted underwater
+};
+
+class Reconstructor {
+ public:
+  virtual ~Reconstructor() = default;
+  /// The 3D point (scanner frame) measured at `pixel` on line `line` (mirror angle as commanded).
+  virtual std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel,
+                                                     int line) const = 0;
+};
+
+/// What the scanner's software believes: the profile with its calibration errors applied.
+ScannerProfile believedProfile(const ScannerProfile& profile);
+
+/// Builds the reconstruction; the pinhole model is calibrated here by least squares against
+/// the exact model over the working range (`min_range_m` to `max_range_m`).
+std::unique_ptr<Reconstructor> makeReconstructor(ReconstructionModel model,
+                                                 const ScannerProfile& believed,
+                                                 double min_range_m = 2.0,
+                                                 double max_range_m = 3.5);
+
+/// The fitted pinhole calibration (for reports and tests).
+struct PinholeCalibration {
+  double fx_px = 0, fy_px = 0;          ///< effective underwater focal lengths
+  double center_z_m = 0;                ///< effective projection centre on the optical axis
+  std::vector<Eigen::Vector4d> planes;  ///< per line: n (unit) and d with n . x = d
+  double rms_px = 0;                    ///< residual of the camera fit
+};
+PinholeCalibration calibratePinhole(const ScannerGeometry& geometry, double min_range_m,
+                                    double max_range_m);
+
+}  // namespace pipescan::sim

@@ -1,0 +1,264 @@
+#include "pipescan/sim/Scanner.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "RaySceneImpl.hpp"
+#include "pipescan/core/Error.hpp"
+#include "pipescan/core/Labels.hpp"
+#include "pipescan/core/Parallel.hpp"
+#include "pipescan/core/Random.hpp"
+
+namespace pipescan::sim {
+namespace {
+
+// Offset of visibility rays from the surface and the port, so they do not hit either.
+constexpr float kOcclusionEpsM = 1e-4f;
+// A stripe is continuous between two fan rays only within these gaps (else a depth edge).
+constexpr double kMaxRowGapPx = 4.0;
+constexpr double kMaxPointGapM = 0.03;
+
+double albedo(const ScannerProfile& p, unsigned label) {
+  switch (label) {
+    case core::kLabelPipe:
+      return p.albedo_pipe;
+    case core::kLabelSupport:
+      return p.albedo_support;
+    case core::kLabelFloor:
+      return p.albedo_floor;
+    case core::kLabelWall:
+      return p.albedo_wall;
+    default:
+      return p.albedo_object;
+  }
+}
+
+// What one fan ray produced, if its spot is lit, seen and bright enough.
+struct Return {
+  bool valid = false;
+  Eigen::Vector2d pixel;
+  Eigen::Vector3d world;  // true surface point
+  double intensity = 0;
+  unsigned label = 0, instance = 0;
+};
+
+// The strongest stripe sample of an image row, interpolated to the row's centre.
+struct RowPeak {
+  bool valid = false;
+  double u = 0, intensity = 0;
+  Eigen::Vector3d world;
+  unsigned label = 0, instance = 0;
+};
+
+ScannerProfile withWater(ScannerProfile p, const Water& water) {
+  p.camera_port.n_water = water.refractive_index;
+  p.laser_port.n_water = water.refractive_index;
+  return p;
+}
+
+}  // namespace
+
+Eigen::Isometry3d ConstantMotion::T_world_body(double t) const {
+  Eigen::Isometry3d T = T0_;
+  T.linear() =
+      Eigen::AngleAxisd(w_ * t, Eigen::Vector3d::UnitZ()).toRotationMatrix() * T0_.linear();
+  T.translation() = T0_.translation() + v_ * t;
+  return T;
+}
+
+Eigen::Isometry3d lookAtScanner(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  // Image rows (y) point as far down the world as the view allows.
+  Eigen::Vector3d y = -Eigen::Vector3d::UnitZ() + z.z() * z;
+  if (y.norm() < 1e-6) y = Eigen::Vector3d::UnitY() - z.y() * z;
+  y.normalize();
+  const Eigen::Vector3d x = y.cross(z);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() << x, y, z;
+  T.translation() = eye;
+  return T;
+}
+
+Scanner::Scanner(const ScannerProfile& profile, const Water& water, ReconstructionModel model)
+    : profile_(profile),
+      truth_geometry_(withWater(profile, water)),
+      attenuation_per_m_(water.attenuation_per_m),
+      model_(model),
+      reconstructor_(makeReconstructor(model, believedProfile(profile))) {}
+
+Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
+                   const Eigen::Isometry3d& T_body_scanner, double t_start,
+                   const ScanConfig& config, const PoseSource* assumed, ScanRays* rays) const {
+  PIPESCAN_CHECK(config.deskew != Deskew::kPose || assumed != nullptr);
+  const ScannerProfile& p = profile_;
+  const RayScene::Impl& impl = scene.impl();
+  const int lines = p.lines;
+  const int rows = p.height_px;
+  const int fan = static_cast<int>(std::ceil(rows * p.rays_per_row));
+  const double ns = config.noise_scale;
+
+  auto T_world_scanner = [&](const PoseSource& source, double t) {
+    return source.T_world_body(t) * T_body_scanner;
+  };
+  Scan result;
+  result.t_start = t_start;
+  result.T_world_scanner_true = T_world_scanner(truth, t_start);
+  result.T_world_scanner_assumed =
+      assumed ? T_world_scanner(*assumed, t_start) : result.T_world_scanner_true;
+  const Eigen::Isometry3d true_ref_inv = result.T_world_scanner_true.inverse();
+  const Eigen::Isometry3d assumed_ref_inv = result.T_world_scanner_assumed.inverse();
+
+  std::vector<core::LabelledCloud> per_line(lines);
+  std::vector<ScanRays> line_rays(rays ? lines : 0);
+  core::parallelFor(static_cast<std::size_t>(lines), [&](std::size_t k_index) {
+    embree::setFlushDenormals();
+    const int k = static_cast<int>(k_index);
+    core::Rng rng(config.seed, (config.scan_index << 20) | static_cast<std::uint64_t>(k));
+    const double t = t_start + k * p.linePeriod();
+    const Eigen::Isometry3d T_ws = T_world_scanner(truth, t);
+    const double theta = p.mirrorAngle(k) + ns * p.mirror_jitter_rad * rng.normal();
+
+    // 1. The fan through the laser port into the water (scanner-model.md §4.2-3).
+    std::vector<Eigen::Vector3f> origin(fan, Eigen::Vector3f::Zero()),
+        direction(fan, Eigen::Vector3f::Zero());
+    const Eigen::Vector3d central = p.laserCentral(theta);
+    for (int i = 0; i < fan; ++i) {
+      const double alpha = p.fan_half_angle_rad * (2.0 * (i + 0.5) / fan - 1.0);
+      const auto ray = truth_geometry_.laserRayFromCentral(central, alpha);
+      if (!ray) continue;  // totally reflected in the port: a zero direction is skipped
+      origin[i] = (T_ws * ray->origin).cast<float>();
+      direction[i] = (T_ws.linear() * ray->direction).cast<float>();
+    }
+    std::vector<embree::BatchHit> hits(fan);
+    embree::intersectBatch(impl.top, origin.data(), direction.data(), fan, hits.data());
+
+    // 2. Where the camera sees each lit spot, through its port (§4.4), and its brightness.
+    std::vector<Return> returns(fan);
+    std::vector<Eigen::Vector3f> occ_origin(fan, Eigen::Vector3f::Zero()),
+        occ_direction(fan, Eigen::Vector3f::UnitZ());
+    std::vector<float> occ_length(fan, 0.0f);
+    const Eigen::Isometry3d T_sw = T_ws.inverse();
+    for (int i = 0; i < fan; ++i) {
+      if (!hits[i].hit()) continue;
+      const Eigen::Vector3d o = origin[i].cast<double>(), d = direction[i].cast<double>();
+      const SurfaceHit h = impl.resolve(hits[i], o, d);
+      const auto proj = truth_geometry_.project(T_sw * h.point_m);
+      if (!proj) continue;
+      // Return strength (§4.5): albedo, incidence, two-way attenuation, spreading.
+      const double R = h.distance_m;
+      const double intensity = albedo(p, h.label) * std::abs(h.normal.dot(d)) *
+                               std::exp(-2.0 * attenuation_per_m_ * R) / (R * R);
+      if (intensity < p.detection_threshold) continue;
+      Return& r = returns[i];
+      r.valid = true;
+      r.pixel = proj->pixel;
+      r.world = h.point_m;
+      r.intensity = intensity;
+      r.label = h.label;
+      r.instance = h.instance;
+      const Eigen::Vector3d to_port = T_ws * proj->outer_point - h.point_m;
+      const double length = to_port.norm();
+      occ_origin[i] = h.point_m.cast<float>();
+      occ_direction[i] = (to_port / length).cast<float>();
+      occ_length[i] = static_cast<float>(length) - kOcclusionEpsM;
+    }
+    std::vector<char> blocked(fan, 0);
+    {
+      std::unique_ptr<bool[]> b(new bool[fan]);
+      embree::occludedBatch(impl.top, occ_origin.data(), occ_direction.data(), occ_length.data(),
+                            fan, kOcclusionEpsM, b.get());
+      for (int i = 0; i < fan; ++i) blocked[i] = b[i];
+    }
+    for (int i = 0; i < fan; ++i)
+      if (blocked[i]) returns[i].valid = false;  // the triangulation shadow
+
+    // 3. Peak detection: per image row the strongest stripe sample, interpolated between the
+    // two fan rays that bracket the row centre on one continuous surface (§4.6).
+    std::vector<RowPeak> peaks(rows);
+    for (int i = 0; i + 1 < fan; ++i) {
+      const Return &a = returns[i], &b = returns[i + 1];
+      if (!a.valid || !b.valid || a.instance != b.instance || a.label != b.label) continue;
+      const double dv = b.pixel.y() - a.pixel.y();
+      if (std::abs(dv) > kMaxRowGapPx || std::abs(dv) < 1e-12 ||
+          (b.world - a.world).norm() > kMaxPointGapM)
+        continue;
+      const double v_lo = std::min(a.pixel.y(), b.pixel.y()),
+                   v_hi = std::max(a.pixel.y(), b.pixel.y());
+      for (int row = static_cast<int>(std::ceil(v_lo - 0.5)); row + 0.5 < v_hi; ++row) {
+        if (row < 0 || row >= rows) continue;
+        const double w = (row + 0.5 - a.pixel.y()) / dv;
+        const double intensity = a.intensity + w * (b.intensity - a.intensity);
+        RowPeak& peak = peaks[row];
+        if (peak.valid && peak.intensity >= intensity) continue;
+        peak.valid = true;
+        peak.u = a.pixel.x() + w * (b.pixel.x() - a.pixel.x());
+        peak.intensity = intensity;
+        peak.world = a.world + w * (b.world - a.world);
+        peak.label = a.label;
+        peak.instance = a.instance;
+      }
+    }
+
+    // 4. Measurement noise, reconstruction (§4.7) and assembly in the start frame (§6).
+    Eigen::Isometry3d T_line_to_ref = Eigen::Isometry3d::Identity();
+    if (config.deskew == Deskew::kTruth) T_line_to_ref = true_ref_inv * T_ws;
+    if (config.deskew == Deskew::kPose)
+      T_line_to_ref = assumed_ref_inv * T_world_scanner(*assumed, t);
+    core::LabelledCloud& out = per_line[k];
+    for (int row = 0; row < rows; ++row) {
+      const RowPeak& peak = peaks[row];
+      if (!peak.valid) continue;
+      const Eigen::Vector2d measured(peak.u + ns * p.peak_sigma_px * rng.normal(), row + 0.5);
+      const Eigen::Vector3d jitter(rng.normal(), rng.normal(), rng.normal());
+      const auto X = reconstructor_->reconstruct(measured, k);
+      if (!X || !X->allFinite()) continue;
+      const Eigen::Vector3d x_ref = T_line_to_ref * (*X + ns * p.extra_sigma_m * jitter);
+      const Eigen::Vector3d g_ref = true_ref_inv * peak.world;
+      core::LabelledPoint q;
+      q.x = static_cast<float>(x_ref.x());
+      q.y = static_cast<float>(x_ref.y());
+      q.z = static_cast<float>(x_ref.z());
+      q.intensity = static_cast<float>(peak.intensity);
+      q.label = peak.label;
+      q.instance = peak.instance;
+      q.line = static_cast<std::uint32_t>(k);
+      q.t = static_cast<float>(t - t_start);
+      q.gx = static_cast<float>(g_ref.x());
+      q.gy = static_cast<float>(g_ref.y());
+      q.gz = static_cast<float>(g_ref.z());
+      out.push_back(q);
+    }
+    if (rays) {
+      ScanRays& r = line_rays[k];
+      r.laser_origin = origin;
+      r.laser_direction = direction;
+      for (int i = 0; i < fan; ++i)
+        if (occ_length[i] > 0.0f) {
+          r.occlusion_origin.push_back(occ_origin[i]);
+          r.occlusion_direction.push_back(occ_direction[i]);
+          r.occlusion_length.push_back(occ_length[i]);
+        }
+    }
+  });
+
+  for (int k = 0; k < lines; ++k) {
+    result.points.insert(result.points.end(), per_line[k].begin(), per_line[k].end());
+    result.laser_rays += static_cast<std::size_t>(fan);
+  }
+  if (rays) {
+    for (auto& r : line_rays) {
+      auto append = [](auto& to, const auto& from) {
+        to.insert(to.end(), from.begin(), from.end());
+      };
+      append(rays->laser_origin, r.laser_origin);
+      append(rays->laser_direction, r.laser_direction);
+      append(rays->occlusion_origin, r.occlusion_origin);
+      append(rays->occlusion_direction, r.occlusion_direction);
+      append(rays->occlusion_length, r.occlusion_length);
+    }
+    result.occlusion_rays = rays->occlusion_origin.size();
+  }
+  return result;
+}
+
+}  // namespace pipescan::sim

@@ -1,0 +1,236 @@
+#include "pipescan/sim/ScannerModel.hpp"
+
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <cmath>
+
+#include "pipescan/core/Error.hpp"
+
+namespace pipescan::sim {
+namespace {
+
+// Closest points of two lines; returns their midpoint and the gap between them.
+Eigen::Vector3d lineMidpoint(const WaterRay& a, const WaterRay& b, double* gap = nullptr) {
+  const Eigen::Vector3d w0 = a.origin - b.origin;
+  const double A = a.direction.dot(a.direction), B = a.direction.dot(b.direction),
+               C = b.direction.dot(b.direction), D = a.direction.dot(w0), E = b.direction.dot(w0);
+  const double denom = A * C - B * B;
+  const double s = denom > 1e-15 ? (B * E - C * D) / denom : 0.0;
+  const double t = denom > 1e-15 ? (A * E - B * D) / denom : E / C;
+  const Eigen::Vector3d pa = a.origin + s * a.direction, pb = b.origin + t * b.direction;
+  if (gap) *gap = (pa - pb).norm();
+  return 0.5 * (pa + pb);
+}
+
+// Signed distance between the camera ray and the laser ray of fan angle alpha: zero where
+// the camera ray meets the laser sheet.
+double sheetDistance(const ScannerGeometry& g, const WaterRay& camera,
+                     const Eigen::Vector3d& central, double alpha, bool& ok) {
+  const auto laser = g.laserRayFromCentral(central, alpha);
+  if (!laser) {
+    ok = false;
+    return 0.0;
+  }
+  const Eigen::Vector3d n = camera.direction.cross(laser->direction);
+  return (laser->origin - camera.origin).dot(n) / n.norm();
+}
+
+class ExactReconstructor final : public Reconstructor {
+ public:
+  explicit ExactReconstructor(const ScannerProfile& believed) : geometry_(believed) {
+    for (int k = 0; k < believed.lines; ++k)
+      central_.push_back(believed.laserCentral(believed.mirrorAngle(k)));
+  }
+
+  std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel,
+                                             int line) const override {
+    const auto camera = geometry_.cameraRay(pixel);
+    if (!camera) return std::nullopt;
+    if (line < 0 || line >= static_cast<int>(central_.size())) return std::nullopt;
+    const ScannerProfile& p = geometry_.profile();
+    // The camera ray's elevation is close to the fan angle that lights its point: a secant
+    // search from there converges in a few steps.
+    const Eigen::Vector3d& central = central_[line];
+    double a0 = std::atan(central.z() * (pixel.y() - p.cy_px) / p.fy_px);
+    double a1 = a0 + 1e-3;
+    bool ok = true;
+    double f0 = sheetDistance(geometry_, *camera, central, a0, ok);
+    double f1 = sheetDistance(geometry_, *camera, central, a1, ok);
+    for (int i = 0; i < 30 && ok && std::abs(f1) > 1e-12 && f1 != f0; ++i) {
+      const double a2 = a1 - f1 * (a1 - a0) / (f1 - f0);
+      a0 = a1;
+      f0 = f1;
+      a1 = a2;
+      f1 = sheetDistance(geometry_, *camera, central, a1, ok);
+    }
+    if (!ok || !(std::abs(f1) < 1e-6)) return std::nullopt;
+    const auto laser = geometry_.laserRayFromCentral(central, a1);
+    if (!laser) return std::nullopt;
+    return lineMidpoint(*camera, *laser);
+  }
+
+ private:
+  ScannerGeometry geometry_;
+  std::vector<Eigen::Vector3d> central_;  // per line, as commanded
+};
+
+class PinholeReconstructor final : public Reconstructor {
+ public:
+  PinholeReconstructor(const ScannerProfile& believed, double min_range, double max_range)
+      : profile_(believed),
+        calib_(calibratePinhole(ScannerGeometry(believed), min_range, max_range)) {}
+
+  std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel,
+                                             int line) const override {
+    if (line < 0 || line >= static_cast<int>(calib_.planes.size())) return std::nullopt;
+    const Eigen::Vector3d c(0, 0, calib_.center_z_m);
+    const Eigen::Vector3d d((pixel.x() - profile_.cx_px) / calib_.fx_px,
+                            (pixel.y() - profile_.cy_px) / calib_.fy_px, 1.0);
+    const Eigen::Vector4d& plane = calib_.planes[line];
+    const Eigen::Vector3d n = plane.head<3>();
+    const double denom = n.dot(d);
+    if (std::abs(denom) < 1e-12) return std::nullopt;
+    return c + ((plane.w() - n.dot(c)) / denom) * d;
+  }
+
+ private:
+  ScannerProfile profile_;
+  PinholeCalibration calib_;
+};
+
+}  // namespace
+
+ScannerGeometry::ScannerGeometry(const ScannerProfile& profile)
+    : profile_(profile), fan_axis_(profile.mirror_axis.normalized()) {}
+
+std::optional<WaterRay> ScannerGeometry::laserRayFromCentral(const Eigen::Vector3d& central,
+                                                             double alpha) const {
+  // The fan spreads along the mirror axis (scanner-model.md §4.2).
+  const Eigen::Vector3d d = std::cos(alpha) * central + std::sin(alpha) * fan_axis_;
+  return throughPort(profile_.laser_port, profile_.mirror_m, d);
+}
+
+std::optional<WaterRay> ScannerGeometry::laserRay(double mirror_angle_rad, double alpha) const {
+  return laserRayFromCentral(profile_.laserCentral(mirror_angle_rad), alpha);
+}
+
+std::optional<ScannerGeometry::Projection> ScannerGeometry::project(
+    const Eigen::Vector3d& X) const {
+  const auto path = pathToCenter(profile_.camera_port, Eigen::Vector3d::Zero(), X);
+  if (!path || path->air_direction.z() <= 1e-9) return std::nullopt;
+  const Eigen::Vector3d& d = path->air_direction;
+  const Eigen::Vector2d pixel(profile_.cx_px + profile_.fx_px * d.x() / d.z(),
+                              profile_.cy_px + profile_.fy_px * d.y() / d.z());
+  if (pixel.x() < 0 || pixel.y() < 0 || pixel.x() >= profile_.width_px ||
+      pixel.y() >= profile_.height_px)
+    return std::nullopt;
+  return Projection{pixel, path->outer_point};
+}
+
+std::optional<WaterRay> ScannerGeometry::cameraRay(const Eigen::Vector2d& pixel) const {
+  const Eigen::Vector3d d((pixel.x() - profile_.cx_px) / profile_.fx_px,
+                          (pixel.y() - profile_.cy_px) / profile_.fy_px, 1.0);
+  return throughPort(profile_.camera_port, Eigen::Vector3d::Zero(), d.normalized());
+}
+
+ScannerProfile believedProfile(const ScannerProfile& profile) {
+  ScannerProfile b = profile;
+  b.mirror_m.x() += profile.calib_baseline_error_m;
+  b.mirror_start_rad += profile.calib_angle_error_rad;
+  b.mirror_end_rad += profile.calib_angle_error_rad;
+  return b;
+}
+
+PinholeCalibration calibratePinhole(const ScannerGeometry& g, double min_range, double max_range) {
+  const ScannerProfile& p = g.profile();
+  PinholeCalibration calib;
+  // Calibration targets: points on every line's true sheet, across the fan and the range.
+  struct Sample {
+    Eigen::Vector3d X;
+    Eigen::Vector2d pixel;
+  };
+  std::vector<Sample> camera_samples;
+  const int fan_steps = 41, range_steps = 7;
+  for (int line = 0; line < p.lines; ++line) {
+    const double theta = p.mirrorAngle(line);
+    std::vector<Eigen::Vector3d> sheet;
+    for (int i = 0; i < fan_steps; ++i) {
+      const double alpha = p.fan_half_angle_rad * (2.0 * i / (fan_steps - 1) - 1.0);
+      const auto ray = g.laserRay(theta, alpha);
+      if (!ray) continue;
+      for (int j = 0; j < range_steps; ++j) {
+        // Ranges measured as depth along the optical axis.
+        const double z = min_range + (max_range - min_range) * j / (range_steps - 1);
+        const double t = (z - ray->origin.z()) / ray->direction.z();
+        const Eigen::Vector3d X = ray->origin + t * ray->direction;
+        const auto proj = g.project(X);
+        if (!proj) continue;
+        // Calibration targets cover the central half of the image, as a checkerboard held
+        // in front of the scanner does: the fit is best there, extrapolated beyond.
+        // (Rows only for the sheets: each line's stripe has its own column.)
+        if (std::abs(proj->pixel.y() - p.cy_px) > 0.25 * p.height_px) continue;
+        sheet.push_back(X);
+        if (line % 4 == 0 && std::abs(proj->pixel.x() - p.cx_px) <= 0.25 * p.width_px)
+          camera_samples.push_back({X, proj->pixel});
+      }
+    }
+    Eigen::Vector4d plane(0, 0, 1, 0);
+    if (sheet.size() >= 3) {
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const auto& X : sheet) mean += X;
+      mean /= static_cast<double>(sheet.size());
+      Eigen::MatrixXd A(sheet.size(), 3);
+      for (std::size_t i = 0; i < sheet.size(); ++i) A.row(i) = (sheet[i] - mean).transpose();
+      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinV);
+      const Eigen::Vector3d n = svd.matrixV().col(2);
+      plane << n, n.dot(mean);
+    }
+    calib.planes.push_back(plane);
+  }
+  PIPESCAN_CHECK_GT(camera_samples.size(), 10u);
+  // Camera: u - cx = fx X / (Z - cz); linear in fx, fy for a given cz; golden-section on cz.
+  auto fit = [&](double cz, double& fx, double& fy) {
+    double sxx = 0, sxu = 0, syy = 0, syv = 0;
+    for (const auto& s : camera_samples) {
+      const double a = s.X.x() / (s.X.z() - cz), b = s.X.y() / (s.X.z() - cz);
+      sxx += a * a;
+      sxu += a * (s.pixel.x() - p.cx_px);
+      syy += b * b;
+      syv += b * (s.pixel.y() - p.cy_px);
+    }
+    fx = sxu / sxx;
+    fy = syv / syy;
+    double sse = 0;
+    for (const auto& s : camera_samples) {
+      const double du = p.cx_px + fx * s.X.x() / (s.X.z() - cz) - s.pixel.x();
+      const double dv = p.cy_px + fy * s.X.y() / (s.X.z() - cz) - s.pixel.y();
+      sse += du * du + dv * dv;
+    }
+    return sse;
+  };
+  double lo = -0.5, hi = 0.5, fx = 0, fy = 0;
+  const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
+  for (int i = 0; i < 80; ++i) {
+    const double m1 = hi - golden * (hi - lo), m2 = lo + golden * (hi - lo);
+    if (fit(m1, fx, fy) < fit(m2, fx, fy))
+      hi = m2;
+    else
+      lo = m1;
+  }
+  calib.center_z_m = 0.5 * (lo + hi);
+  calib.rms_px = std::sqrt(fit(calib.center_z_m, calib.fx_px, calib.fy_px) /
+                           static_cast<double>(camera_samples.size()));
+  (void)fx;
+  (void)fy;
+  return calib;
+}
+
+std::unique_ptr<Reconstructor> makeReconstructor(ReconstructionModel model,
+                                                 const ScannerProfile& believed, double min_range_m,
+                                                 double max_range_m) {
+  if (model == ReconstructionModel::kPinhole)
+    return std::make_unique<PinholeReconstructor>(believed, min_range_m, max_range_m);
+  return std::make_unique<ExactReconstructor>(believed);
+}
+
+}  // namespace pipescan::sim

@@ -1,0 +1,131 @@
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "Cli.hpp"
+#include "pipescan/core/Error.hpp"
+#include "pipescan/core/Paths.hpp"
+#include "pipescan/sim/ScanOutput.hpp"
+#include "pipescan/sim/Scanner.hpp"
+
+namespace pipescan::tools {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+struct ScanArgs {
+  CommonOptions common;
+  std::filesystem::path scene;
+  std::filesystem::path out;
+  std::filesystem::path profile;
+  std::filesystem::path png;
+  std::filesystem::path models = core::dataDir() / "models";
+  std::vector<double> from, look_at, velocity;
+  double yaw_rate_deg_s = 0.0;
+  double noise_scale = 1.0;
+  std::string reconstruction = "exact";
+  std::string deskew = "none";
+  std::string color = "label";
+};
+
+Eigen::Vector3d vec3(const std::vector<double>& v) {
+  return {v[0], v[1], v[2]};
+}
+
+void runScan(const ScanArgs& a) {
+  core::ThreadLimit limit(a.common.threads);
+  if (!(a.noise_scale >= 0)) throw core::InputError("--noise-scale must not be negative");
+  const sim::Scene scene = sim::loadScene(a.scene, a.models);
+  const sim::ScannerProfile profile =
+      a.profile.empty() ? sim::ScannerProfile{} : sim::loadProfile(a.profile);
+  if (a.profile.empty()) sim::validateProfile(profile, "built-in profile");
+  const auto model = a.reconstruction == "pinhole" ? sim::ReconstructionModel::kPinhole
+                                                   : sim::ReconstructionModel::kExact;
+  // Default view: 3 m from the structure's centre, from the -y side and above.
+  const auto box = scene.structureBounds();
+  const Eigen::Vector3d target =
+      a.look_at.empty() ? Eigen::Vector3d(box.center()) : vec3(a.look_at);
+  const Eigen::Vector3d eye =
+      a.from.empty() ? Eigen::Vector3d(target + Eigen::Vector3d(0.8, -2.75, 1.0)) : vec3(a.from);
+  if ((eye - target).norm() < 1e-6)
+    throw core::InputError("--from and --look-at are the same point");
+
+  auto progress = makeProgress(a.common, "scan", 3);
+  const sim::RayScene rays(scene);
+  const sim::Scanner scanner(profile, scene.water, model);
+  progress->advance();
+  const sim::ConstantMotion motion(sim::lookAtScanner(eye, target),
+                                   a.velocity.empty() ? Eigen::Vector3d::Zero() : vec3(a.velocity),
+                                   a.yaw_rate_deg_s * kDeg);
+  sim::ScanConfig config;
+  config.noise_scale = a.noise_scale;
+  config.reconstruction = model;
+  config.deskew = a.deskew == "truth" ? sim::Deskew::kTruth : sim::Deskew::kNone;
+  config.seed = a.common.seed;
+  const sim::Scan scan = scanner.scan(rays, motion, Eigen::Isometry3d::Identity(), 0.0, config);
+  progress->advance();
+  nlohmann::json meta = {
+      {"scene", a.scene.string()},
+      {"profile", sim::profileJson(profile)},
+      {"profile_file", a.profile.string()},
+      {"seed", a.common.seed},
+      {"noise_scale", a.noise_scale},
+      {"reconstruction", a.reconstruction},
+      {"deskew", a.deskew},
+      {"velocity_mps", a.velocity.empty() ? std::vector<double>{0, 0, 0} : a.velocity},
+      {"yaw_rate_deg_s", a.yaw_rate_deg_s}};
+  sim::writeScan(scan, a.out, meta);
+  if (!a.png.empty())
+    core::writePng(
+        sim::renderScan(scan, a.color == "error" ? sim::ScanColor::kError : sim::ScanColor::kLabel),
+        a.png);
+  progress->finish();
+  std::map<unsigned, std::size_t> per_label;
+  for (const auto& p : scan.points) ++per_label[p.label];
+  std::printf("wrote %s: %zu points from %zu laser rays over %d lines\n", a.out.string().c_str(),
+              scan.points.size(), scan.laser_rays, profile.lines);
+}
+
+}  // namespace
+
+void registerScanCommand(CLI::App& app) {
+  auto a = std::make_shared<ScanArgs>();
+  auto* scan = app.add_subcommand(
+      "scan", "Simulate one scan of the galvo laser scanner: labelled PCD with ground truth");
+  scan->add_option("SCENE", a->scene, "Scene YAML")->required();
+  scan->add_option("--out", a->out,
+                   "Output cloud (.pcd binary, or .ply); a .json sidecar beside it")
+      ->required();
+  scan->add_option("--from", a->from, "Scanner position X,Y,Z, m (default: 3 m off the structure)")
+      ->delimiter(',')
+      ->expected(3);
+  scan->add_option("--look-at", a->look_at, "Point the optical axis aims at, X,Y,Z")
+      ->delimiter(',')
+      ->expected(3);
+  scan->add_option("--profile", a->profile, "Scanner profile YAML (default: the paper's device)");
+  scan->add_option("--noise-scale", a->noise_scale, "Multiplies every noise source; 0 = noiseless")
+      ->capture_default_str();
+  scan->add_option("--reconstruction", a->reconstruction, "exact (ray-based) or pinhole")
+      ->check(CLI::IsMember({"exact", "pinhole"}))
+      ->capture_default_str();
+  scan->add_option("--velocity", a->velocity,
+                   "Constant velocity during the scan, VX,VY,VZ m/s (world)")
+      ->delimiter(',')
+      ->expected(3);
+  scan->add_option("--yaw-rate", a->yaw_rate_deg_s, "Constant yaw rate during the scan, deg/s")
+      ->capture_default_str();
+  scan->add_option("--deskew", a->deskew, "none (motion distorts the scan) or truth")
+      ->check(CLI::IsMember({"none", "truth"}))
+      ->capture_default_str();
+  scan->add_option("--png", a->png, "Also write a picture of the scan");
+  scan->add_option("--color", a->color, "Picture colours: label or error")
+      ->check(CLI::IsMember({"label", "error"}))
+      ->capture_default_str();
+  scan->add_option("--models", a->models, "Model catalog folder")->capture_default_str();
+  addSeedOption(scan, a->common);
+  addThreadsOption(scan, a->common);
+  addQuietOption(scan, a->common);
+  scan->callback([a] { runScan(*a); });
+}
+
+}  // namespace pipescan::tools
