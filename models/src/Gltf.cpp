@@ -56,10 +56,19 @@ nlohmann::json fromValue(const tinygltf::Value& v) {
   return nullptr;
 }
 
+// Appends the elements to buffer 0 as a new buffer view; returns the view's index.
 template <typename T>
-void appendBytes(std::vector<unsigned char>& buffer, const T* data, std::size_t count) {
+int addBufferView(tinygltf::Model& model, const T* data, std::size_t count, int target) {
+  auto& buffer = model.buffers[0].data;
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = buffer.size();
   const auto* bytes = reinterpret_cast<const unsigned char*>(data);
   buffer.insert(buffer.end(), bytes, bytes + count * sizeof(T));
+  view.byteLength = buffer.size() - view.byteOffset;
+  view.target = target;
+  model.bufferViews.push_back(view);
+  return static_cast<int>(model.bufferViews.size()) - 1;
 }
 
 }  // namespace
@@ -76,7 +85,6 @@ void writeGlb(const std::vector<GltfNode>& nodes, const std::filesystem::path& p
   model.asset.version = "2.0";
   model.asset.generator = "pipescan";
   model.buffers.emplace_back();
-  auto& buffer = model.buffers[0].data;
   tinygltf::Scene scene;
 
   for (const GltfNode& node : nodes) {
@@ -95,22 +103,9 @@ void writeGlb(const std::vector<GltfNode>& nodes, const std::filesystem::path& p
     indices.reserve(mesh.triangles.size() * 3);
     for (const auto& t : mesh.triangles) indices.insert(indices.end(), t.begin(), t.end());
 
-    const int position_view = static_cast<int>(model.bufferViews.size());
-    tinygltf::BufferView pv;
-    pv.buffer = 0;
-    pv.byteOffset = buffer.size();
-    appendBytes(buffer, positions.data(), positions.size());
-    pv.byteLength = buffer.size() - pv.byteOffset;
-    pv.target = TINYGLTF_TARGET_ARRAY_BUFFER;
-    model.bufferViews.push_back(pv);
-
-    tinygltf::BufferView iv;
-    iv.buffer = 0;
-    iv.byteOffset = buffer.size();
-    appendBytes(buffer, indices.data(), indices.size());
-    iv.byteLength = buffer.size() - iv.byteOffset;
-    iv.target = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
-    model.bufferViews.push_back(iv);
+    const int position_view =
+        addBufferView(model, positions.data(), positions.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
+    addBufferView(model, indices.data(), indices.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
 
     tinygltf::Accessor pa;
     pa.bufferView = position_view;
