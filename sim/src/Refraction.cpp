@@ -41,7 +41,7 @@ std::optional<WaterRay> throughPort(const FlatPort& port, const Eigen::Vector3d&
 }
 
 std::optional<PortPath> pathToCenter(const FlatPort& port, const Eigen::Vector3d& center,
-                                     const Eigen::Vector3d& X) {
+                                     const Eigen::Vector3d& X, double* warm_s) {
   const Eigen::Vector3d& N = port.normal;
   const double d_air = (port.point - center).dot(N);
   const Eigen::Vector3d cx = X - center;
@@ -55,7 +55,9 @@ std::optional<PortPath> pathToCenter(const FlatPort& port, const Eigen::Vector3d
   // monotonically on [0, s_max): Newton from the paraxial guess, kept inside a bracket.
   const double s_max = std::min({na, ng, nw});
   double lo = 0.0, hi = s_max * (1.0 - 1e-12);
-  double s = std::min(r / (d_air / na + tau / ng + d_water / nw), 0.5 * (lo + hi));
+  double s = warm_s && *warm_s > lo && *warm_s < hi
+                 ? *warm_s
+                 : std::min(r / (d_air / na + tau / ng + d_water / nw), 0.5 * (lo + hi));
   for (int i = 0; i < 60; ++i) {
     const double f =
         d_air * tanAsin(s / na) + tau * tanAsin(s / ng) + d_water * tanAsin(s / nw) - r;
@@ -75,6 +77,7 @@ std::optional<PortPath> pathToCenter(const FlatPort& port, const Eigen::Vector3d
     }
     s = next;
   }
+  if (warm_s) *warm_s = s;
   const Eigen::Vector3d rho = r > 0.0 ? Eigen::Vector3d(radial / r) : Eigen::Vector3d::Zero();
   auto direction = [&](double n) {
     const double sin_phi = s / n;

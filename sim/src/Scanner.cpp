@@ -84,7 +84,15 @@ Scanner::Scanner(const ScannerProfile& profile, const Water& water, Reconstructi
       truth_geometry_(withWater(profile, water)),
       attenuation_per_m_(water.attenuation_per_m),
       model_(model),
-      reconstructor_(makeReconstructor(model, believedProfile(profile))) {}
+      reconstructor_(makeReconstructor(model, believedProfile(profile))) {
+  // The fan's angles are the same on every line: evenly spread over the fan's opening.
+  const int fan = static_cast<int>(std::ceil(profile.height_px * profile.rays_per_row));
+  for (int i = 0; i < fan; ++i) {
+    const double alpha = profile.fan_half_angle_rad * (2.0 * (i + 0.5) / fan - 1.0);
+    fan_cos_.push_back(std::cos(alpha));
+    fan_sin_.push_back(std::sin(alpha));
+  }
+}
 
 Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
                    const Eigen::Isometry3d& T_body_scanner, double t_start,
@@ -94,7 +102,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
   const RayScene::Impl& impl = scene.impl();
   const int lines = p.lines;
   const int rows = p.height_px;
-  const int fan = static_cast<int>(std::ceil(rows * p.rays_per_row));
+  const int fan = static_cast<int>(fan_cos_.size());
   const double ns = config.noise_scale;
 
   auto T_world_scanner = [&](const PoseSource& source, double t) {
@@ -123,8 +131,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
         direction(fan, Eigen::Vector3f::Zero());
     const Eigen::Vector3d central = p.laserCentral(theta);
     for (int i = 0; i < fan; ++i) {
-      const double alpha = p.fan_half_angle_rad * (2.0 * (i + 0.5) / fan - 1.0);
-      const auto ray = truth_geometry_.laserRayFromCentral(central, alpha);
+      const auto ray = truth_geometry_.laserRayFromCentral(central, fan_cos_[i], fan_sin_[i]);
       if (!ray) continue;  // totally reflected in the port: a zero direction is skipped
       origin[i] = (T_ws * ray->origin).cast<float>();
       direction[i] = (T_ws.linear() * ray->direction).cast<float>();
@@ -138,11 +145,12 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
         occ_direction(fan, Eigen::Vector3f::UnitZ());
     std::vector<float> occ_length(fan, 0.0f);
     const Eigen::Isometry3d T_sw = T_ws.inverse();
+    double warm_s = std::nan("");  // Snell invariant of the previous fan ray's spot
     for (int i = 0; i < fan; ++i) {
       if (!hits[i].hit()) continue;
       const Eigen::Vector3d o = origin[i].cast<double>(), d = direction[i].cast<double>();
       const SurfaceHit h = impl.resolve(hits[i], o, d);
-      const auto proj = truth_geometry_.project(T_sw * h.point_m);
+      const auto proj = truth_geometry_.project(T_sw * h.point_m, &warm_s);
       if (!proj) continue;
       // Return strength (§4.5): albedo, incidence, two-way attenuation, spreading.
       const double R = h.distance_m;
@@ -205,12 +213,17 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     if (config.deskew == Deskew::kPose)
       T_line_to_ref = assumed_ref_inv * T_world_scanner(*assumed, t);
     core::LabelledCloud& out = per_line[k];
+    double warm_alpha = std::nan("");  // the previous row's fan angle
     for (int row = 0; row < rows; ++row) {
       const RowPeak& peak = peaks[row];
       if (!peak.valid) continue;
       const Eigen::Vector2d measured(peak.u + ns * p.peak_sigma_px * rng.normal(), row + 0.5);
       const Eigen::Vector3d jitter(rng.normal(), rng.normal(), rng.normal());
-      const auto X = reconstructor_->reconstruct(measured, k);
+      auto X = reconstructor_->reconstruct(measured, k, &warm_alpha);
+      if (!X && std::isfinite(warm_alpha)) {  // a bad start: search again from the pixel alone
+        warm_alpha = std::nan("");
+        X = reconstructor_->reconstruct(measured, k, &warm_alpha);
+      }
       if (!X || !X->allFinite()) continue;
       const Eigen::Vector3d x_ref = T_line_to_ref * (*X + ns * p.extra_sigma_m * jitter);
       const Eigen::Vector3d g_ref = true_ref_inv * peak.world;

@@ -42,8 +42,8 @@ class ExactReconstructor final : public Reconstructor {
       central_.push_back(believed.laserCentral(believed.mirrorAngle(k)));
   }
 
-  std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel,
-                                             int line) const override {
+  std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel, int line,
+                                             double* warm_alpha) const override {
     const auto camera = geometry_.cameraRay(pixel);
     if (!camera) return std::nullopt;
     if (line < 0 || line >= static_cast<int>(central_.size())) return std::nullopt;
@@ -51,8 +51,10 @@ class ExactReconstructor final : public Reconstructor {
     // The camera ray's elevation is close to the fan angle that lights its point: a secant
     // search from there converges in a few steps.
     const Eigen::Vector3d& central = central_[line];
-    double a0 = std::atan(central.z() * (pixel.y() - p.cy_px) / p.fy_px);
-    double a1 = a0 + 1e-3;
+    double a0 = warm_alpha && std::isfinite(*warm_alpha)
+                    ? *warm_alpha
+                    : std::atan(central.z() * (pixel.y() - p.cy_px) / p.fy_px);
+    double a1 = a0 + 1e-4;
     bool ok = true;
     double f0 = sheetDistance(geometry_, *camera, central, a0, ok);
     double f1 = sheetDistance(geometry_, *camera, central, a1, ok);
@@ -64,6 +66,7 @@ class ExactReconstructor final : public Reconstructor {
       f1 = sheetDistance(geometry_, *camera, central, a1, ok);
     }
     if (!ok || !(std::abs(f1) < 1e-6)) return std::nullopt;
+    if (warm_alpha) *warm_alpha = a1;
     const auto laser = geometry_.laserRayFromCentral(central, a1);
     if (!laser) return std::nullopt;
     return lineMidpoint(*camera, *laser);
@@ -80,8 +83,8 @@ class PinholeReconstructor final : public Reconstructor {
       : profile_(believed),
         calib_(calibratePinhole(ScannerGeometry(believed), min_range, max_range)) {}
 
-  std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel,
-                                             int line) const override {
+  std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel, int line,
+                                             double*) const override {
     if (line < 0 || line >= static_cast<int>(calib_.planes.size())) return std::nullopt;
     const Eigen::Vector3d c(0, 0, calib_.center_z_m);
     const Eigen::Vector3d d((pixel.x() - profile_.cx_px) / calib_.fx_px,
@@ -105,8 +108,14 @@ ScannerGeometry::ScannerGeometry(const ScannerProfile& profile)
 
 std::optional<WaterRay> ScannerGeometry::laserRayFromCentral(const Eigen::Vector3d& central,
                                                              double alpha) const {
+  return laserRayFromCentral(central, std::cos(alpha), std::sin(alpha));
+}
+
+std::optional<WaterRay> ScannerGeometry::laserRayFromCentral(const Eigen::Vector3d& central,
+                                                             double cos_alpha,
+                                                             double sin_alpha) const {
   // The fan spreads along the mirror axis (scanner-model.md §4.2).
-  const Eigen::Vector3d d = std::cos(alpha) * central + std::sin(alpha) * fan_axis_;
+  const Eigen::Vector3d d = cos_alpha * central + sin_alpha * fan_axis_;
   return throughPort(profile_.laser_port, profile_.mirror_m, d);
 }
 
@@ -114,9 +123,9 @@ std::optional<WaterRay> ScannerGeometry::laserRay(double mirror_angle_rad, doubl
   return laserRayFromCentral(profile_.laserCentral(mirror_angle_rad), alpha);
 }
 
-std::optional<ScannerGeometry::Projection> ScannerGeometry::project(
-    const Eigen::Vector3d& X) const {
-  const auto path = pathToCenter(profile_.camera_port, Eigen::Vector3d::Zero(), X);
+std::optional<ScannerGeometry::Projection> ScannerGeometry::project(const Eigen::Vector3d& X,
+                                                                    double* warm_s) const {
+  const auto path = pathToCenter(profile_.camera_port, Eigen::Vector3d::Zero(), X, warm_s);
   if (!path || path->air_direction.z() <= 1e-9) return std::nullopt;
   const Eigen::Vector3d& d = path->air_direction;
   const Eigen::Vector2d pixel(profile_.cx_px + profile_.fx_px * d.x() / d.z(),

@@ -39,7 +39,9 @@ struct PortPath {
   Eigen::Vector3d air_direction;
   Eigen::Vector3d outer_point;
 };
+/// `warm_s`, when given, starts Newton there (a neighbouring point's invariant) and returns
+/// this point's: consecutive fan rays then take one or two steps instead of several.
 std::optional<PortPath> pathToCenter(const FlatPort& port, const Eigen::Vector3d& center,
-                                     const Eigen::Vector3d& water_point);
+                                     const Eigen::Vector3d& water_point, double* warm_s = nullptr);
 
 }  // namespace pipescan::sim

@@ -21,13 +21,17 @@ class ScannerGeometry {
   /// The same from the line's central direction (profile().laserCentral), computed once a line.
   std::optional<WaterRay> laserRayFromCentral(const Eigen::Vector3d& central,
                                               double alpha_rad) const;
+  /// The same with cos and sin of the fan angle given (a fan's angles repeat every line).
+  std::optional<WaterRay> laserRayFromCentral(const Eigen::Vector3d& central, double cos_alpha,
+                                              double sin_alpha) const;
 
   struct Projection {
     Eigen::Vector2d pixel;        ///< (u, v): column, row; pixel centres at i + 0.5
     Eigen::Vector3d outer_point;  ///< where the camera path leaves the water (port face)
   };
   /// Refractive projection of a water point; empty when it is behind the port or off the image.
-  std::optional<Projection> project(const Eigen::Vector3d& X_S) const;
+  /// `warm_s`: see pathToCenter.
+  std::optional<Projection> project(const Eigen::Vector3d& X_S, double* warm_s = nullptr) const;
   /// The water ray a pixel sees (back-projection through the camera port).
   std::optional<WaterRay> cameraRay(const Eigen::Vector2d& pixel) const;
 
@@ -48,8 +52,10 @@ class Reconstructor {
  public:
   virtual ~Reconstructor() = default;
   /// The 3D point (scanner frame) measured at `pixel` on line `line` (mirror angle as commanded).
-  virtual std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel,
-                                                     int line) const = 0;
+  /// `warm_alpha`, when given, is the fan angle of a neighbouring row's solution to start from,
+  /// and returns this one's (exact model; the pinhole model ignores it).
+  virtual std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel, int line,
+                                                     double* warm_alpha = nullptr) const = 0;
 };
 
 /// What the scanner's software believes: the profile with its calibration errors applied.
