@@ -1,6 +1,5 @@
 #include <cstdio>
 #include <filesystem>
-#include <map>
 
 #include "Cli.hpp"
 #include "pipescan/core/Error.hpp"
@@ -80,8 +79,6 @@ void runScan(const ScanArgs& a) {
         sim::renderScan(scan, a.color == "error" ? sim::ScanColor::kError : sim::ScanColor::kLabel),
         a.png);
   progress->finish();
-  std::map<unsigned, std::size_t> per_label;
-  for (const auto& p : scan.points) ++per_label[p.label];
   std::printf("wrote %s: %zu points from %zu laser rays over %d lines\n", a.out.string().c_str(),
               scan.points.size(), scan.laser_rays, profile.lines);
 }

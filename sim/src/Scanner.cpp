@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "RaySceneImpl.hpp"
 #include "pipescan/core/Error.hpp"
@@ -170,13 +171,9 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       occ_direction[i] = (to_port / length).cast<float>();
       occ_length[i] = static_cast<float>(length) - kOcclusionEpsM;
     }
-    std::vector<char> blocked(fan, 0);
-    {
-      std::unique_ptr<bool[]> b(new bool[fan]);
-      embree::occludedBatch(impl.top, occ_origin.data(), occ_direction.data(), occ_length.data(),
-                            fan, kOcclusionEpsM, b.get());
-      for (int i = 0; i < fan; ++i) blocked[i] = b[i];
-    }
+    std::unique_ptr<bool[]> blocked(new bool[fan]);
+    embree::occludedBatch(impl.top, occ_origin.data(), occ_direction.data(), occ_length.data(), fan,
+                          kOcclusionEpsM, blocked.get());
     for (int i = 0; i < fan; ++i)
       if (blocked[i]) returns[i].valid = false;  // the triangulation shadow
 
