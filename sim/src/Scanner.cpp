@@ -151,13 +151,14 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       if (!hits[i].hit()) continue;
       const Eigen::Vector3d o = origin[i].cast<double>(), d = direction[i].cast<double>();
       const SurfaceHit h = impl.resolve(hits[i], o, d);
-      const auto proj = truth_geometry_.project(T_sw * h.point_m, &warm_s);
-      if (!proj) continue;
-      // Return strength (§4.5): albedo, incidence, two-way attenuation, spreading.
+      // Return strength (§4.5): albedo, incidence, two-way attenuation, spreading. Tested
+      // first: a return too dim to detect needs no projection.
       const double R = h.distance_m;
       const double intensity = albedo(p, h.label) * std::abs(h.normal.dot(d)) *
                                std::exp(-2.0 * attenuation_per_m_ * R) / (R * R);
       if (intensity < p.detection_threshold) continue;
+      const auto proj = truth_geometry_.project(T_sw * h.point_m, &warm_s);
+      if (!proj) continue;
       Return& r = returns[i];
       r.valid = true;
       r.pixel = proj->pixel;
