@@ -78,6 +78,18 @@ LabelledCloud readPcd(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw InputError("file not found", path.string());
   pcl::PCLPointCloud2 c;
   pcl::PCDReader reader;
+  // PCL 1.13's read() crashes on a file without a valid header: check the header first.
+  {
+    Eigen::Vector4f origin;
+    Eigen::Quaternionf orientation;
+    int version = 0, data_type = 0;
+    unsigned int data_index = 0;
+    pcl::PCLPointCloud2 header;
+    if (reader.readHeader(path.string(), header, origin, orientation, version, data_type,
+                          data_index) != 0 ||
+        header.fields.empty())
+      throw InputError("not a PCD file (no valid header)", path.string());
+  }
   if (reader.read(path.string(), c) != 0 || c.data.size() < std::size_t(c.row_step) * c.height)
     throw InputError("not a readable PCD file", path.string());
   auto find = [&](const char* name) -> const pcl::PCLPointField* {
