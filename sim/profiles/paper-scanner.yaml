@@ -24,7 +24,7 @@ laser:
   mirror_end_deg: 11.459155903     # ... and of the last; the plane turns by twice the angle:
                                    # 0.8 rad in air, about 0.6 rad and 4.5 mm between lines at 3 m in water
   fan_half_angle_deg: 20.626480625 # half opening of the laser fan in air (0.36 rad)
-  rays_per_row: 1.5                # fan rays cast per image row for peak detection
+  rays_per_row: 1.2                # fan rays cast per image row for peak detection (> 1)
 
 camera_port:               # flat viewport in front of the camera
   point_m: [0, 0, 0.05]    # a point on its inner (air) face

@@ -33,7 +33,7 @@ struct ScannerProfile {
   double mirror_start_rad = -0.2;  ///< mechanical mirror angle of the first line
   double mirror_end_rad = 0.2;     ///< of the last line; the laser plane turns by twice it
   double fan_half_angle_rad = 0.36;  ///< half opening of the laser fan (air)
-  double rays_per_row = 1.5;         ///< fan rays cast per image row (peak detection needs > 1)
+  double rays_per_row = 1.2;         ///< fan rays cast per image row (peak detection needs > 1)
 
   // Viewports (scanner frame)
   FlatPort camera_port;  ///< in front of the camera
