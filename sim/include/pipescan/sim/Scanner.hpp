@@ -55,7 +55,7 @@ struct Scan {
   Eigen::Isometry3d T_world_scanner_true = Eigen::Isometry3d::Identity();     ///< at t_start
   Eigen::Isometry3d T_world_scanner_assumed = Eigen::Isometry3d::Identity();  ///< at t_start
   std::size_t laser_rays = 0;                                                 ///< fan rays cast
-  std::size_t occlusion_rays = 0;  ///< camera visibility rays cast
+  std::size_t occlusion_rays = 0;  ///< camera visibility rays cast (counted when rays are recorded)
 };
 
 /// Water rays a scan cast, for the bare-Embree benchmark (world frame).
