@@ -18,6 +18,23 @@ void onError(void*, RTCError code, const char* message) {
                                         core::str("Embree error ", int(code), ": ", message));
 }
 
+// Sets every field of lane k of a 16-wide ray (the one place packet rays are filled).
+void setLane(RTCRay16& ray, int k, const Eigen::Vector3f& org, const Eigen::Vector3f& dir,
+             float tnear, float tfar) {
+  ray.org_x[k] = org.x();
+  ray.org_y[k] = org.y();
+  ray.org_z[k] = org.z();
+  ray.dir_x[k] = dir.x();
+  ray.dir_y[k] = dir.y();
+  ray.dir_z[k] = dir.z();
+  ray.tnear[k] = tnear;
+  ray.tfar[k] = tfar;
+  ray.time[k] = 0.0f;
+  ray.mask[k] = 0xFFFFFFFFu;
+  ray.id[k] = static_cast<unsigned>(k);
+  ray.flags[k] = 0;
+}
+
 }  // namespace
 
 Device::Device() : device_(rtcNewDevice(nullptr)) {
@@ -76,18 +93,7 @@ void intersectBatch(const Scene& scene, const Eigen::Vector3f* o, const Eigen::V
       valid[k] = use ? -1 : 0;
       const Eigen::Vector3f org = use ? o[i] : Eigen::Vector3f::Zero();
       const Eigen::Vector3f dir = use ? d[i] : Eigen::Vector3f::UnitZ();
-      rh.ray.org_x[k] = org.x();
-      rh.ray.org_y[k] = org.y();
-      rh.ray.org_z[k] = org.z();
-      rh.ray.dir_x[k] = dir.x();
-      rh.ray.dir_y[k] = dir.y();
-      rh.ray.dir_z[k] = dir.z();
-      rh.ray.tnear[k] = 0.0f;
-      rh.ray.tfar[k] = std::numeric_limits<float>::infinity();
-      rh.ray.time[k] = 0.0f;
-      rh.ray.mask[k] = 0xFFFFFFFFu;
-      rh.ray.id[k] = static_cast<unsigned>(k);
-      rh.ray.flags[k] = 0;
+      setLane(rh.ray, k, org, dir, 0.0f, std::numeric_limits<float>::infinity());
       rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
       rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
       rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
@@ -119,18 +125,7 @@ void occludedBatch(const Scene& scene, const Eigen::Vector3f* o, const Eigen::Ve
       valid[k] = use ? -1 : 0;
       const Eigen::Vector3f org = use ? o[i] : Eigen::Vector3f::Zero();
       const Eigen::Vector3f dir = use ? d[i] : Eigen::Vector3f::UnitZ();
-      ray.org_x[k] = org.x();
-      ray.org_y[k] = org.y();
-      ray.org_z[k] = org.z();
-      ray.dir_x[k] = dir.x();
-      ray.dir_y[k] = dir.y();
-      ray.dir_z[k] = dir.z();
-      ray.tnear[k] = tnear;
-      ray.tfar[k] = use ? tfar[i] : 0.0f;
-      ray.time[k] = 0.0f;
-      ray.mask[k] = 0xFFFFFFFFu;
-      ray.id[k] = static_cast<unsigned>(k);
-      ray.flags[k] = 0;
+      setLane(ray, k, org, dir, tnear, use ? tfar[i] : 0.0f);
     }
     rtcInitIntersectContext(&context);
     // Visibility rays start on scattered surface points, so they are not flagged coherent
