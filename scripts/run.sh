@@ -13,7 +13,10 @@ mkdir -p out
 "$pipescan" scene export "$scene" --out out/test-structure.glb
 "$pipescan" scan "$scene" --seed 1 --out out/scan.pcd --png out/scan.png
 "$pipescan" scan "$scene" --seed 1 --yaw-rate 1 --out out/scan-yaw.pcd --png out/scan-yaw-error.png --color error
+"$pipescan" mission "$scene" --trajectory scenes/test-mission.yaml --seed 1 --out out/mission
 "$pipescan" bench scan
+"$pipescan" bench mission --repeats 1
 echo
 echo "main job done: out/models/ (CAD, catalog, previews), out/test-structure.{png,glb},"
-echo "out/scan.{pcd,json,png} (a scan from 3 m), out/scan-yaw.* (1 deg/s yaw, coloured by error)"
+echo "out/scan.{pcd,json,png} (a scan from 3 m), out/scan-yaw.* (1 deg/s yaw, coloured by error),"
+echo "out/mission/ (100 scans around the structure, navigation.csv, manifest.json, pictures)"

@@ -1,6 +1,10 @@
 pipescan_add_library(sim
   SOURCES
     src/Embree.cpp
+    src/Mission.cpp
+    src/MissionFile.cpp
+    src/MissionPictures.cpp
+    src/Navigation.cpp
     src/RandomScene.cpp
     src/RayScene.cpp
     src/Render.cpp
@@ -15,5 +19,6 @@ pipescan_add_library(sim
     src/Scanner.cpp
     src/ScannerModel.cpp
     src/ScannerProfile.cpp
+    src/Trajectory.cpp
   PUBLIC_DEPS pipescan::core pipescan::models Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE_DEPS embree TBB::tbb yaml-cpp)

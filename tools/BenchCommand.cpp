@@ -1,8 +1,14 @@
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "Cli.hpp"
+#include "pipescan/core/Error.hpp"
 #include "pipescan/core/Paths.hpp"
+#include "pipescan/sim/Mission.hpp"
 #include "pipescan/sim/ScanBenchmark.hpp"
 
 namespace pipescan::tools {
@@ -12,9 +18,54 @@ struct BenchArgs {
   CommonOptions common;
   std::filesystem::path scene = core::dataDir() / "scenes" / "test-structure.yaml";
   std::filesystem::path models = core::dataDir() / "models";
+  std::filesystem::path trajectory = core::dataDir() / "scenes" / "test-mission.yaml";
   int repeats = 9;
   bool json = false;
 };
+
+void runBenchMission(const BenchArgs& a) {
+  core::ThreadLimit limit(a.common.threads);
+  const sim::Scene scene = sim::loadScene(a.scene, a.models);
+  const sim::MissionSpec mission = sim::loadMission(a.trajectory);
+  const sim::ScannerProfile profile;
+  std::vector<double> seconds;
+  sim::MissionSummary s;
+  for (int r = 0; r < a.repeats; ++r) {
+    // A fresh folder each time: a reused one would resume instead of simulating.
+    const auto dir = std::filesystem::temp_directory_path() /
+                     core::str("pipescan-bench-mission-", ::getpid(), "-", r);
+    std::filesystem::remove_all(dir);
+    const auto start = std::chrono::steady_clock::now();
+    s = sim::runMission(scene, mission, profile, dir);
+    seconds.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    std::filesystem::remove_all(dir);
+  }
+  std::sort(seconds.begin(), seconds.end());
+  const double median = seconds[seconds.size() / 2];
+  const int threads = a.common.threads == 0 ? core::hardwareThreads() : a.common.threads;
+  if (a.json) {
+    std::printf("%s\n", nlohmann::json{{"scans", s.scans},
+                                       {"mission_s", median},
+                                       {"scan_ms", 1e3 * median / s.scans},
+                                       {"points_per_scan", s.points / s.scans},
+                                       {"mb_per_scan", s.cloud_bytes / 1e6 / s.scans},
+                                       {"jumps", s.jumps},
+                                       {"threads", threads},
+                                       {"repeats", a.repeats}}
+                            .dump()
+                            .c_str());
+    return;
+  }
+  std::printf("mission %s over %s, %d repeats (median), %d threads\n",
+              a.trajectory.string().c_str(), a.scene.string().c_str(), a.repeats, threads);
+  std::printf("  %-28s %12d\n", "scans", s.scans);
+  std::printf("  %-28s %12.2f s\n", "whole mission, written", median);
+  std::printf("  %-28s %12.1f ms\n", "per scan", 1e3 * median / s.scans);
+  std::printf("  %-28s %12zu\n", "points per scan", s.points / s.scans);
+  std::printf("  %-28s %12.2f MB\n", "PCD per scan", s.cloud_bytes / 1e6 / s.scans);
+  std::printf("  %-28s %12zu\n", "navigation jumps", s.jumps);
+}
 
 void runBenchScan(const BenchArgs& a) {
   core::ThreadLimit limit(a.common.threads);
@@ -68,6 +119,20 @@ void registerBenchCommand(CLI::App& app) {
   scan->add_option("--models", a->models, "Model catalog folder")->capture_default_str();
   addThreadsOption(scan, a->common);
   scan->callback([a] { runBenchScan(*a); });
+
+  auto m = std::make_shared<BenchArgs>();
+  m->repeats = 3;
+  auto* mission = bench->add_subcommand(
+      "mission", "Time the default 100-scan mission, written to a temporary folder");
+  mission->add_option("SCENE", m->scene, "Scene YAML")->capture_default_str();
+  mission->add_option("--trajectory", m->trajectory, "Mission YAML")->capture_default_str();
+  mission->add_option("--repeats", m->repeats, "Timed repeats (the median is reported)")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  mission->add_flag("--json", m->json, "One JSON object: scans, mission_s, scan_ms, mb_per_scan");
+  mission->add_option("--models", m->models, "Model catalog folder")->capture_default_str();
+  addThreadsOption(mission, m->common);
+  mission->callback([m] { runBenchMission(*m); });
 }
 
 }  // namespace pipescan::tools

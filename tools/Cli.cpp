@@ -1,6 +1,26 @@
 #include "Cli.hpp"
 
 namespace pipescan::tools {
+namespace {
+
+// CLI11's NonNegativeNumber prints the whole range of a double; say it in words.
+CLI::Validator nonNegative() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        try {
+          std::size_t used = 0;
+          const double v = std::stod(value, &used);
+          if (used != value.size()) return "must be a number, got '" + value + "'";
+          if (!(v >= 0)) return "must not be negative, got " + value;
+        } catch (const std::exception&) {
+          return "must be a number, got '" + value + "'";
+        }
+        return {};
+      },
+      "NONNEGATIVE");
+}
+
+}  // namespace
 
 void addQuietOption(CLI::App* app, CommonOptions& options) {
   app->add_flag("-q,--quiet", options.quiet, "No progress output on stderr");
@@ -14,8 +34,32 @@ void addSeedOption(CLI::App* app, CommonOptions& options) {
 
 void addThreadsOption(CLI::App* app, CommonOptions& options) {
   app->add_option("--threads", options.threads, "Worker threads (0 = all cores)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(nonNegative())
       ->capture_default_str();
+}
+
+void addScannerOptions(CLI::App* app, ScannerOptions& options) {
+  app->add_option("--profile", options.profile,
+                  "Scanner profile YAML (default: the paper's device)");
+  app->add_option("--reconstruction", options.reconstruction, "exact (ray-based) or pinhole")
+      ->check(CLI::IsMember({"exact", "pinhole"}))
+      ->capture_default_str();
+  app->add_option("--noise-scale", options.noise_scale,
+                  "Multiplies every scanner noise source; 0 = noiseless")
+      ->check(nonNegative())
+      ->capture_default_str();
+}
+
+sim::ScannerProfile scannerProfile(const ScannerOptions& options) {
+  if (!options.profile.empty()) return sim::loadProfile(options.profile);
+  const sim::ScannerProfile profile;
+  sim::validateProfile(profile, "built-in profile");
+  return profile;
+}
+
+sim::ReconstructionModel reconstructionModel(const ScannerOptions& options) {
+  return options.reconstruction == "pinhole" ? sim::ReconstructionModel::kPinhole
+                                             : sim::ReconstructionModel::kExact;
 }
 
 std::unique_ptr<core::Progress> makeProgress(const CommonOptions& options, std::string label,

@@ -4,11 +4,14 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <string>
 
 #include "pipescan/core/Parallel.hpp"
 #include "pipescan/core/Progress.hpp"
+#include "pipescan/sim/ScannerModel.hpp"
+#include "pipescan/sim/ScannerProfile.hpp"
 
 namespace pipescan::tools {
 
@@ -22,6 +25,17 @@ void addQuietOption(CLI::App* app, CommonOptions& options);
 void addSeedOption(CLI::App* app, CommonOptions& options);
 void addThreadsOption(CLI::App* app, CommonOptions& options);
 
+/// The scanner's options shared by `scan` and `mission`.
+struct ScannerOptions {
+  std::filesystem::path profile;  ///< profile YAML; empty: the built-in (paper's) device
+  std::string reconstruction = "exact";
+  double noise_scale = 1.0;  ///< multiplies every scanner noise source
+};
+void addScannerOptions(CLI::App* app, ScannerOptions& options);
+/// The profile named by --profile (validated), or the built-in one.
+sim::ScannerProfile scannerProfile(const ScannerOptions& options);
+sim::ReconstructionModel reconstructionModel(const ScannerOptions& options);
+
 /// A progress line on stderr, shown only when stderr is a terminal and --quiet is off.
 std::unique_ptr<core::Progress> makeProgress(const CommonOptions& options, std::string label,
                                              std::size_t total);
@@ -30,6 +44,7 @@ std::unique_ptr<core::Progress> makeProgress(const CommonOptions& options, std::
 void registerModelsCommand(CLI::App& app);
 void registerSceneCommand(CLI::App& app);
 void registerScanCommand(CLI::App& app);
+void registerMissionCommand(CLI::App& app);
 void registerBenchCommand(CLI::App& app);
 
 }  // namespace pipescan::tools

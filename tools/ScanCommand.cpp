@@ -16,13 +16,11 @@ struct ScanArgs {
   CommonOptions common;
   std::filesystem::path scene;
   std::filesystem::path out;
-  std::filesystem::path profile;
+  ScannerOptions scanner;
   std::filesystem::path png;
   std::filesystem::path models = core::dataDir() / "models";
   std::vector<double> from, look_at, velocity;
   double yaw_rate_deg_s = 0.0;
-  double noise_scale = 1.0;
-  std::string reconstruction = "exact";
   std::string deskew = "none";
   std::string color = "label";
 };
@@ -33,13 +31,9 @@ Eigen::Vector3d vec3(const std::vector<double>& v) {
 
 void runScan(const ScanArgs& a) {
   core::ThreadLimit limit(a.common.threads);
-  if (!(a.noise_scale >= 0)) throw core::InputError("--noise-scale must not be negative");
   const sim::Scene scene = sim::loadScene(a.scene, a.models);
-  const sim::ScannerProfile profile =
-      a.profile.empty() ? sim::ScannerProfile{} : sim::loadProfile(a.profile);
-  if (a.profile.empty()) sim::validateProfile(profile, "built-in profile");
-  const auto model = a.reconstruction == "pinhole" ? sim::ReconstructionModel::kPinhole
-                                                   : sim::ReconstructionModel::kExact;
+  const sim::ScannerProfile profile = scannerProfile(a.scanner);
+  const auto model = reconstructionModel(a.scanner);
   // Default view: 3 m from the structure's centre, from the -y side and above.
   const auto box = scene.structureBounds();
   const Eigen::Vector3d target =
@@ -57,7 +51,7 @@ void runScan(const ScanArgs& a) {
                                    a.velocity.empty() ? Eigen::Vector3d::Zero() : vec3(a.velocity),
                                    a.yaw_rate_deg_s * kDeg);
   sim::ScanConfig config;
-  config.noise_scale = a.noise_scale;
+  config.noise_scale = a.scanner.noise_scale;
   config.reconstruction = model;
   config.deskew = a.deskew == "truth" ? sim::Deskew::kTruth : sim::Deskew::kNone;
   config.seed = a.common.seed;
@@ -66,10 +60,10 @@ void runScan(const ScanArgs& a) {
   nlohmann::json meta = {
       {"scene", a.scene.string()},
       {"profile", sim::profileJson(profile)},
-      {"profile_file", a.profile.string()},
+      {"profile_file", a.scanner.profile.string()},
       {"seed", a.common.seed},
-      {"noise_scale", a.noise_scale},
-      {"reconstruction", a.reconstruction},
+      {"noise_scale", a.scanner.noise_scale},
+      {"reconstruction", a.scanner.reconstruction},
       {"deskew", a.deskew},
       {"velocity_mps", a.velocity.empty() ? std::vector<double>{0, 0, 0} : a.velocity},
       {"yaw_rate_deg_s", a.yaw_rate_deg_s}};
@@ -99,12 +93,7 @@ void registerScanCommand(CLI::App& app) {
   scan->add_option("--look-at", a->look_at, "Point the optical axis aims at, X,Y,Z")
       ->delimiter(',')
       ->expected(3);
-  scan->add_option("--profile", a->profile, "Scanner profile YAML (default: the paper's device)");
-  scan->add_option("--noise-scale", a->noise_scale, "Multiplies every noise source; 0 = noiseless")
-      ->capture_default_str();
-  scan->add_option("--reconstruction", a->reconstruction, "exact (ray-based) or pinhole")
-      ->check(CLI::IsMember({"exact", "pinhole"}))
-      ->capture_default_str();
+  addScannerOptions(scan, a->scanner);
   scan->add_option("--velocity", a->velocity,
                    "Constant velocity during the scan, VX,VY,VZ m/s (world)")
       ->delimiter(',')

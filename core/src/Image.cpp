@@ -3,6 +3,8 @@
 #include <stb_easy_font.h>
 #include <stb_image_write.h>
 
+#include <algorithm>
+#include <cmath>
 #include <set>
 #include <stdexcept>
 
@@ -39,6 +41,18 @@ Rgb Image::at(int x, int y) const {
 void Image::fillRect(int x0, int y0, int w, int h, Rgb c) {
   for (int y = y0; y < y0 + h; ++y)
     for (int x = x0; x < x0 + w; ++x) set(x, y, c);
+}
+
+void Image::drawLine(double x0, double y0, double x1, double y1, Rgb c, int thickness) {
+  // Squares stamped at unit steps along the longer axis.
+  const int steps = static_cast<int>(std::ceil(std::max(std::abs(x1 - x0), std::abs(y1 - y0))));
+  const int half = thickness / 2;
+  for (int i = 0; i <= steps; ++i) {
+    const double f = steps > 0 ? static_cast<double>(i) / steps : 0.0;
+    const int x = static_cast<int>(std::lround(x0 + f * (x1 - x0)));
+    const int y = static_cast<int>(std::lround(y0 + f * (y1 - y0)));
+    fillRect(x - half, y - half, thickness, thickness, c);
+  }
 }
 
 void Image::drawText(int x, int y, const std::string& text, Rgb c, int scale) {

@@ -23,6 +23,8 @@ struct Image {
   Rgb at(int x, int y) const;
   /// Filled axis-aligned rectangle, clipped to the image.
   void fillRect(int x0, int y0, int w, int h, Rgb c);
+  /// Straight line of `thickness` pixels from (x0, y0) to (x1, y1), clipped to the image.
+  void drawLine(double x0, double y0, double x1, double y1, Rgb c, int thickness = 1);
   /// Text in a small bitmap font (stb_easy_font), `scale` pixels per font unit.
   void drawText(int x, int y, const std::string& text, Rgb c, int scale = 2);
   /// Number of distinct colours (for tests and sanity checks).
