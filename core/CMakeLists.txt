@@ -7,11 +7,13 @@ pipescan_add_library(core
     src/LabelledCloud.cpp
     src/Labels.cpp
     src/Parallel.cpp
+    src/OutputFolder.cpp
     src/Paths.cpp
+    src/PoseJson.cpp
     src/Progress.cpp
     src/Random.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/Version.cpp
-  PUBLIC_DEPS Eigen3::Eigen
+  PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE_DEPS TBB::tbb ${STB_LIBRARY} ${PCL_IO_SO} ${PCL_COMMON_SO})
 target_include_directories(pipescan_core SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 set_source_files_properties(src/Paths.cpp PROPERTIES COMPILE_DEFINITIONS

@@ -1,5 +1,22 @@
 # recognition runs on real scans: it never links the simulator (tests/Architecture.cmake).
+# PCL's libraries are linked by file (as core does) so consumers need not find PCL's config.
+foreach(component features filters search kdtree sample_consensus segmentation)
+  find_library(PCL_${component}_SO pcl_${component} REQUIRED)
+endforeach()
+# EsfDescriptor.cpp compiles PCL templates itself; their FLANN search tree needs lz4.
+find_library(LZ4_SO lz4 REQUIRED)
 pipescan_add_library(recognition
   SOURCES
     src/ChiSquare.cpp
-  PUBLIC_DEPS pipescan::core Eigen3::Eigen)
+    src/Classifier.cpp
+    src/Confusion.cpp
+    src/ConfusionOutput.cpp
+    src/Descriptors.cpp
+    src/EsfDescriptor.cpp
+    src/Preprocess.cpp
+    src/ViewDatabase.cpp
+  PUBLIC_DEPS pipescan::core Eigen3::Eigen
+  PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json ${PCL_features_SO} ${PCL_filters_SO}
+    ${PCL_search_SO} ${PCL_kdtree_SO} ${PCL_sample_consensus_SO} ${PCL_segmentation_SO}
+    ${PCL_COMMON_SO} ${LZ4_SO})
+target_include_directories(pipescan_recognition SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

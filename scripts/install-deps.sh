@@ -16,6 +16,7 @@ packages=(
   libembree-dev
   libgmock-dev
   libgtest-dev
+  liblz4-dev
   libpcl-dev
   libstb-dev
   libtbb-dev

@@ -5,6 +5,7 @@ pipescan_add_library(sim
     src/MissionFile.cpp
     src/MissionPictures.cpp
     src/Navigation.cpp
+    src/ObjectViews.cpp
     src/RandomScene.cpp
     src/RayScene.cpp
     src/Render.cpp

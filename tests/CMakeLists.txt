@@ -10,6 +10,7 @@ add_executable(pipescan_tests
   models/ModelFileTest.cpp
   models/PrimitivesTest.cpp
   recognition/ChiSquareTest.cpp
+  recognition/RecognitionTest.cpp
   sim/MissionTest.cpp
   sim/ScannerTest.cpp
   sim/SceneTest.cpp

@@ -6,8 +6,10 @@
 #include <nlohmann/json.hpp>
 
 #include "Cli.hpp"
+#include "SimViewRenderer.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Paths.hpp"
+#include "pipescan/recognition/Confusion.hpp"
 #include "pipescan/sim/Mission.hpp"
 #include "pipescan/sim/ScanBenchmark.hpp"
 
@@ -22,6 +24,53 @@ struct BenchArgs {
   int repeats = 9;
   bool json = false;
 };
+
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The recognition targets: a level-1 database of the six models, then a six-class
+// matrix of 100 test views per class with CVFH and OUR-CVFH.
+void runBenchRecognition(const BenchArgs& a) {
+  core::ThreadLimit limit(a.common.threads);
+  const sim::ObjectViewRenderer sim(a.models, sim::ViewMode::kIdeal);
+  const SimViewRenderer renderer(sim);
+  recognition::DatabaseConfig config;
+  config.classes = catalogClasses(sim);
+  const auto dir =
+      std::filesystem::temp_directory_path() / core::str("pipescan-bench-views-", ::getpid());
+  std::filesystem::remove_all(dir);
+  auto start = std::chrono::steady_clock::now();
+  const auto db = recognition::buildDatabase(renderer, config, dir);
+  const double build_s = secondsSince(start);
+  recognition::ConfusionConfig cc = recognition::confusionDefaults(db, 0.007);
+  cc.views_per_class = 100;
+  start = std::chrono::steady_clock::now();
+  const auto m = recognition::computeConfusion(
+      db, renderer, {recognition::DescriptorType::kCvfh, recognition::DescriptorType::kOurCvfh},
+      cc);
+  const double confusion_s = secondsSince(start);
+  std::filesystem::remove_all(dir);
+  const int threads = a.common.threads == 0 ? core::hardwareThreads() : a.common.threads;
+  if (a.json) {
+    std::printf("%s\n", nlohmann::json{{"database_views", db.views.size()},
+                                       {"database_s", build_s},
+                                       {"confusion_s", confusion_s},
+                                       {"test_views", 100 * db.config.classes.size()},
+                                       {"cvfh_mean_recall", m[0].meanDiagonal()},
+                                       {"ourcvfh_mean_recall", m[1].meanDiagonal()},
+                                       {"threads", threads}}
+                            .dump()
+                            .c_str());
+    return;
+  }
+  std::printf("recognition: ideal database, level 1, %d threads\n", threads);
+  std::printf("  %-34s %10zu\n", "database views", db.views.size());
+  std::printf("  %-34s %10.2f s\n", "build database (render + describe)", build_s);
+  std::printf("  %-34s %10.2f s\n", "confusion, 6 x 100 views, 2 descr.", confusion_s);
+  std::printf("  %-34s %10.1f %%\n", "CVFH mean recall", m[0].meanDiagonal());
+  std::printf("  %-34s %10.1f %%\n", "OUR-CVFH mean recall", m[1].meanDiagonal());
+}
 
 void runBenchMission(const BenchArgs& a) {
   core::ThreadLimit limit(a.common.threads);
@@ -133,6 +182,14 @@ void registerBenchCommand(CLI::App& app) {
   mission->add_option("--models", m->models, "Model catalog folder")->capture_default_str();
   addThreadsOption(mission, m->common);
   mission->callback([m] { runBenchMission(*m); });
+
+  auto r = std::make_shared<BenchArgs>();
+  auto* recognition = bench->add_subcommand(
+      "recognition", "Time building the level-1 view database and a 6 x 100-view confusion matrix");
+  recognition->add_flag("--json", r->json, "One JSON object: database_s, confusion_s, recalls");
+  recognition->add_option("--models", r->models, "Model catalog folder")->capture_default_str();
+  addThreadsOption(recognition, r->common);
+  recognition->callback([r] { runBenchRecognition(*r); });
 }
 
 }  // namespace pipescan::tools

@@ -45,6 +45,8 @@ void registerModelsCommand(CLI::App& app);
 void registerSceneCommand(CLI::App& app);
 void registerScanCommand(CLI::App& app);
 void registerMissionCommand(CLI::App& app);
+void registerViewsCommand(CLI::App& app);
+void registerConfusionCommand(CLI::App& app);
 void registerBenchCommand(CLI::App& app);
 
 }  // namespace pipescan::tools

@@ -1,7 +1,6 @@
 #include "pipescan/sim/Mission.hpp"
 
 #include <algorithm>
-#include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -9,6 +8,7 @@
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Labels.hpp"
+#include "pipescan/core/OutputFolder.hpp"
 #include "pipescan/core/Version.hpp"
 #include "pipescan/sim/MissionPictures.hpp"
 #include "pipescan/sim/RayScene.hpp"
@@ -24,15 +24,6 @@ using nlohmann::json;
 constexpr std::size_t kPictureStride = 8;
 // The vehicle's body origin keeps this far from the walls, the floor and the structure's box.
 constexpr double kVehicleClearanceM = 0.5;
-
-std::uint64_t fnv1a(std::string_view bytes) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 const char* deskewName(Deskew d) {
   switch (d) {
@@ -51,9 +42,9 @@ json missionInputs(const Scene& scene, const MissionSpec& mission, const Scanner
                    const MissionConfig& config) {
   return {{"pipescan", core::version()},
           {"scene", scene.file.string()},
-          {"scene_fnv1a", fnv1a(core::readFile(scene.file))},
+          {"scene_fnv1a", core::fnv1a(core::readFile(scene.file))},
           {"trajectory", mission.file.string()},
-          {"trajectory_fnv1a", fnv1a(mission.text)},
+          {"trajectory_fnv1a", core::fnv1a(mission.text)},
           {"profile", profileJson(profile)},
           {"profile_file", config.profile_file},
           {"models", config.models_dir.string()},
@@ -62,37 +53,6 @@ json missionInputs(const Scene& scene, const MissionSpec& mission, const Scanner
           {"noise_scale", config.noise_scale},
           {"reconstruction",
            config.reconstruction == ReconstructionModel::kExact ? "exact" : "pinhole"}};
-}
-
-std::string hex(std::uint64_t v) {
-  char buffer[24];
-  std::snprintf(buffer, sizeof buffer, "%016" PRIx64, v);
-  return buffer;
-}
-
-// A killed run leaves its temporaries (AtomicFile names them <file>.tmp-<pid>).
-void removeStaleTemporaries(const fs::path& dir) {
-  if (!fs::is_directory(dir)) return;
-  for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.path().filename().string().find(".tmp-") != std::string::npos)
-      fs::remove(entry.path());
-}
-
-void claimOutput(const fs::path& out_dir, const std::string& key) {
-  const fs::path key_file = out_dir / "mission.key";
-  if (fs::exists(key_file)) {
-    std::string held = core::readFile(key_file);
-    while (!held.empty() && (held.back() == '\n' || held.back() == '\r')) held.pop_back();
-    if (held != key)
-      throw core::InputError(
-          "holds the output of a different mission (other scene, trajectory, profile, seed or "
-          "options); choose another --out or remove it",
-          out_dir.string());
-  } else if (fs::exists(out_dir) && !fs::is_empty(out_dir)) {
-    throw core::InputError("is not empty and holds no mission; choose another --out",
-                           out_dir.string());
-  }
-  core::writeFileAtomic(key_file, key + "\n");
 }
 
 void checkTrajectory(const Scene& scene, const MissionSpec& mission, const NavigationLog& log) {
@@ -194,7 +154,7 @@ MissionSummary runMission(const Scene& scene, const MissionSpec& mission,
                           const ScannerProfile& profile, const fs::path& out_dir,
                           const MissionConfig& config, core::Progress& progress) {
   const json inputs = missionInputs(scene, mission, profile, config);
-  const std::string key = hex(fnv1a(inputs.dump()));
+  const std::string key = core::hex64(core::fnv1a(inputs.dump()));
   std::vector<double> scan_times = mission.scanTimes();
   if (config.max_scans >= 0 && static_cast<std::size_t>(config.max_scans) < scan_times.size())
     scan_times.resize(static_cast<std::size_t>(config.max_scans));
@@ -209,11 +169,8 @@ MissionSummary runMission(const Scene& scene, const MissionSpec& mission,
   checkTrajectory(scene, mission, navigation);
   const NavigationEstimate estimate(navigation);
 
-  claimOutput(out_dir, key);
+  core::claimOutputFolder(out_dir, key, "mission.key", {"scans"});
   const fs::path scan_dir = out_dir / "scans";
-  fs::create_directories(scan_dir);
-  removeStaleTemporaries(out_dir);
-  removeStaleTemporaries(scan_dir);
   core::writeFileAtomic(out_dir / "navigation.csv", navigationCsv(navigation));
 
   const RayScene rays(scene);

@@ -339,7 +339,7 @@ TEST(Mission, BadInputExitsTwoAndWritesNothing) {
   const std::string before = readText(dir.path() / "o5" / "manifest.json");
   r = run(other, dir.path() / "o5");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("different mission"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("different job"), std::string::npos) << r.err;
   EXPECT_EQ(readText(dir.path() / "o5" / "manifest.json"), before);
 }
 

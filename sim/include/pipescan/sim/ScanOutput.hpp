@@ -4,15 +4,15 @@
 #include <nlohmann/json.hpp>
 
 #include "pipescan/core/Image.hpp"
+#include "pipescan/core/PoseJson.hpp"
 #include "pipescan/sim/Render.hpp"
 #include "pipescan/sim/Scanner.hpp"
 
 namespace pipescan::sim {
 
-/// A pose as JSON: position (m), quaternion (x, y, z, w) and roll/pitch/yaw (degrees, for people).
-nlohmann::json poseJson(const Eigen::Isometry3d& T);
-/// Reads poseJson's position and quaternion back.
-Eigen::Isometry3d poseFromJson(const nlohmann::json& j);
+// Poses in sidecars are written as everywhere else in pipescan.
+using core::poseFromJson;
+using core::poseJson;
 
 /// Writes the scan's cloud (binary PCD, or binary PLY when the path ends in .ply) and, beside
 /// it, `<stem>.json`: `metadata` plus the true and assumed scan poses, point count and fields.

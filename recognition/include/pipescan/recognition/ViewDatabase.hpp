@@ -1,0 +1,105 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "pipescan/core/Progress.hpp"
+#include "pipescan/recognition/Descriptors.hpp"
+#include "pipescan/recognition/Preprocess.hpp"
+
+namespace pipescan::recognition {
+
+/// Makes partial views of the known objects: the simulator in pipescan (tools/ plugs it in),
+/// any other renderer or a capture rig elsewhere. Recognition itself never renders.
+class ViewRenderer {
+ public:
+  virtual ~ViewRenderer() = default;
+  struct View {
+    Points points;  ///< sensor frame, sensor at the origin
+    Eigen::Isometry3d T_sensor_object = Eigen::Isometry3d::Identity();
+  };
+  /// The view of class `class_id` from `direction` (unit, object frame, from the object's
+  /// centre toward the sensor) at `distance_m`; `stream` picks a noisy renderer's random stream.
+  /// Must be safe to call from several threads at once.
+  virtual View render(int class_id, const Eigen::Vector3d& direction, double distance_m,
+                      std::uint64_t stream) const = 0;
+  /// What renders (recorded in the database; part of its resume key).
+  virtual std::string description() const = 0;
+};
+
+/// Unit vectors at the vertices of an icosahedron subdivided `level` times: 12, 42, 162, ...
+std::vector<Eigen::Vector3d> tessellatedSphere(int level);
+
+struct ObjectClass {
+  int id = 0;        ///< 1..6 for the paper's objects
+  std::string name;  ///< "Ball-Valve", ...
+  std::string slug;  ///< file-name stem, "ball-valve"
+};
+
+struct DatabaseConfig {
+  std::vector<ObjectClass> classes;  ///< what the database holds, in id order
+  int level = 1;                     ///< sphere subdivision: 42 views per object at level 1
+  double distance_m = 2.75;          ///< sensor to object centre (middle of 2 to 3.5 m)
+  PreprocessConfig preprocess;       ///< how stored descriptors were computed
+  DescriptorConfig descriptors;
+};
+
+/// One partial view of one object, in the sensor frame.
+struct DatabaseView {
+  int class_id = 0;
+  int index = 0;                                         ///< viewpoint index on the sphere
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();  ///< object frame, toward the sensor
+  double distance_m = 0.0;
+  Eigen::Isometry3d T_sensor_object = Eigen::Isometry3d::Identity();
+  std::string cloud;       ///< PCD file, relative to the database folder
+  std::size_t points = 0;  ///< points after preprocessing
+  std::array<Descriptors, kAllDescriptors.size()> descriptors;  ///< by DescriptorType
+
+  const Descriptors& of(DescriptorType type) const {
+    return descriptors[static_cast<std::size_t>(type)];
+  }
+};
+
+struct ViewDatabase {
+  std::filesystem::path dir;
+  DatabaseConfig config;
+  std::string renderer;  ///< ViewRenderer::description() of what made the views
+  std::vector<DatabaseView> views;
+
+  const ObjectClass& objectClass(int class_id) const;
+};
+
+/// Renders every class from every viewpoint (in parallel), preprocesses and describes each view
+/// with all four descriptors, and writes `dir`: `views/<slug>-NNN.pcd` and `.json` per view,
+/// then `manifest.json`. A rerun with the same inputs reuses the views already written (a
+/// killed build resumes); `dir` holding another database is refused (core::InputError).
+ViewDatabase buildDatabase(const ViewRenderer& renderer, const DatabaseConfig& config,
+                           const std::filesystem::path& dir,
+                           core::Progress& progress = core::Progress::silent());
+
+/// Reads a database folder; throws core::InputError naming the file for a missing or corrupt
+/// manifest or view, a class without views, or descriptors of the wrong length.
+ViewDatabase loadDatabase(const std::filesystem::path& dir);
+
+/// The same database described with other settings, recomputed from its stored clouds; with
+/// `noise_m` > 0 Gaussian noise is added to each view first (its own stream of `seed`), as the
+/// paper's noise-matched synthetic experiments did.
+ViewDatabase redescribe(const ViewDatabase& db, const PreprocessConfig& preprocess,
+                        const DescriptorConfig& descriptors, double noise_m = 0.0,
+                        std::uint64_t seed = 1);
+
+/// Settings tuned at one voxel size carried to another: every radius and tolerance scales.
+PreprocessConfig atResolution(PreprocessConfig config, double voxel_m);
+DescriptorConfig atResolution(DescriptorConfig config, double from_voxel_m, double to_voxel_m);
+
+/// Preprocesses and describes a view with every descriptor type.
+std::array<Descriptors, kAllDescriptors.size()> describeAll(const PreparedCloud& cloud,
+                                                            const DescriptorConfig& config,
+                                                            const std::string& source);
+
+}  // namespace pipescan::recognition

@@ -1,0 +1,48 @@
+#include "pipescan/recognition/Classifier.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <map>
+
+#include "pipescan/core/Error.hpp"
+#include "pipescan/recognition/ChiSquare.hpp"
+
+namespace pipescan::recognition {
+
+Classification classify(const Descriptors& query, const ViewDatabase& db, DescriptorType type,
+                        const ClassifyConfig& config) {
+  PIPESCAN_CHECK(!db.views.empty());
+  PIPESCAN_CHECK(config.k >= 1);
+  for (const auto& h : query)
+    if (h.size() != descriptorBins(type))
+      throw core::InputError(core::str("a query descriptor has ", h.size(), " bins but ",
+                                       descriptorTitle(type), " has ", descriptorBins(type),
+                                       " (descriptor type mismatch)"));
+  // Brute force: chi-square is no metric a tree could prune with (pcl-notes.md).
+  std::vector<std::pair<double, std::size_t>> by_distance(db.views.size());
+  for (std::size_t i = 0; i < db.views.size(); ++i)
+    by_distance[i] = {viewDistance(query, db.views[i].of(type)), i};
+  std::sort(by_distance.begin(), by_distance.end());
+
+  std::map<int, ClassScore> scores;
+  for (const auto& k : db.config.classes)
+    scores[k.id] = {k.id, std::numeric_limits<double>::infinity(), 0};
+  for (std::size_t r = 0; r < by_distance.size(); ++r) {
+    ClassScore& s = scores[db.views[by_distance[r].second].class_id];
+    s.distance = std::min(s.distance, by_distance[r].first);
+    if (r < static_cast<std::size_t>(config.k)) ++s.votes;
+  }
+  Classification out;
+  for (const auto& [id, s] : scores) out.ranking.push_back(s);
+  std::sort(out.ranking.begin(), out.ranking.end(), [](const ClassScore& a, const ClassScore& b) {
+    if (a.votes != b.votes) return a.votes > b.votes;
+    if (a.distance != b.distance) return a.distance < b.distance;
+    return a.class_id < b.class_id;
+  });
+  out.class_id = out.ranking.front().class_id;
+  out.distance = by_distance.front().first;
+  out.view = by_distance.front().second;
+  return out;
+}
+
+}  // namespace pipescan::recognition

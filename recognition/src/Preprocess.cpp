@@ -1,0 +1,93 @@
+#include "pipescan/recognition/Preprocess.hpp"
+
+#include <pcl/features/normal_3d.h>
+#include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+
+#include <cmath>
+
+#include "pipescan/core/Error.hpp"
+
+namespace pipescan::recognition {
+namespace {
+
+// Fewer points than this describe nothing a database could match.
+constexpr std::size_t kMinPreparedPoints = 10;
+
+}  // namespace
+
+void checkPoints(const Points& points, const std::string& source) {
+  if (points.empty()) throw core::InputError("the cloud has no points", source);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!points[i].allFinite())
+      throw core::InputError(core::str("point ", i, " is not finite (NaN or infinite)"), source);
+}
+
+PreparedCloud preprocess(const Points& points, const PreprocessConfig& config,
+                         const std::string& source) {
+  checkPoints(points, source);
+  PIPESCAN_CHECK(config.voxel_m > 0);
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  cloud->reserve(points.size());
+  for (const auto& p : points) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+
+  auto voxels = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  grid.setInputCloud(cloud);
+  const auto leaf = static_cast<float>(config.voxel_m);
+  grid.setLeafSize(leaf, leaf, leaf);
+  grid.filter(*voxels);
+
+  auto kept = voxels;
+  if (config.outlier_neighbours > 0 &&
+      voxels->size() > static_cast<std::size_t>(config.outlier_neighbours)) {
+    kept = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+    sor.setInputCloud(voxels);
+    sor.setMeanK(config.outlier_neighbours);
+    sor.setStddevMulThresh(config.outlier_sigma);
+    sor.filter(*kept);
+  }
+
+  pcl::PointCloud<pcl::Normal> normals;
+  if (!kept->empty()) {
+    pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+    ne.setInputCloud(kept);
+    ne.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+    ne.setRadiusSearch(config.normal_radius_m);
+    ne.setViewPoint(0.0f, 0.0f, 0.0f);  // the sensor
+    ne.compute(normals);
+  }
+
+  PreparedCloud out;
+  for (std::size_t i = 0; i < kept->size(); ++i) {
+    const pcl::Normal& n = normals[i];
+    // NaN normals (too few neighbours) corrupt every VFH-family histogram (pcl-notes.md).
+    if (!std::isfinite(n.normal_x) || !std::isfinite(n.normal_y) || !std::isfinite(n.normal_z) ||
+        !std::isfinite(n.curvature))
+      continue;
+    const pcl::PointXYZ& p = (*kept)[i];
+    out.points.emplace_back(p.x, p.y, p.z);
+    out.normals.emplace_back(n.normal_x, n.normal_y, n.normal_z);
+    out.curvature.push_back(n.curvature);
+  }
+  if (out.points.size() < kMinPreparedPoints)
+    throw core::InputError(
+        core::str("only ", out.points.size(), " points left after the ", config.voxel_m * 1e3,
+                  " mm voxel grid and normal "
+                  "estimation (at least ",
+                  kMinPreparedPoints, " needed)"),
+        source);
+  return out;
+}
+
+Points cloudPoints(const core::LabelledCloud& cloud) {
+  Points out;
+  out.reserve(cloud.size());
+  for (const auto& q : cloud) out.emplace_back(q.x, q.y, q.z);
+  return out;
+}
+
+}  // namespace pipescan::recognition

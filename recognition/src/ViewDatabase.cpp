@@ -1,0 +1,338 @@
+#include "pipescan/recognition/ViewDatabase.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "pipescan/core/AtomicFile.hpp"
+#include "pipescan/core/Error.hpp"
+#include "pipescan/core/LabelledCloud.hpp"
+#include "pipescan/core/OutputFolder.hpp"
+#include "pipescan/core/Parallel.hpp"
+#include "pipescan/core/PoseJson.hpp"
+#include "pipescan/core/Random.hpp"
+#include "pipescan/core/Version.hpp"
+
+namespace pipescan::recognition {
+
+// The settings as the manifest stores them, key for key (nlohmann's to_json / from_json).
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PreprocessConfig, voxel_m, outlier_neighbours, outlier_sigma,
+                                   normal_radius_m)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DescriptorConfig, eps_angle_rad, curvature_threshold,
+                                   cluster_tolerance_m, normal_radius_m, min_points, axis_ratio,
+                                   min_axis_value, refine_clusters, normalize_bins)
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr int kFormatVersion = 1;
+
+
+json configJson(const DatabaseConfig& c) {
+  json classes = json::array();
+  for (const auto& k : c.classes)
+    classes.push_back({{"id", k.id}, {"name", k.name}, {"slug", k.slug}});
+  return {{"classes", classes},
+          {"level", c.level},
+          {"distance_m", c.distance_m},
+          {"preprocess", c.preprocess},
+          {"descriptors", c.descriptors}};
+}
+
+std::string viewStem(const ObjectClass& k, int index) {
+  char buffer[16];
+  std::snprintf(buffer, sizeof buffer, "-%03d", index);
+  return k.slug + buffer;
+}
+
+json viewJson(const DatabaseView& v) {
+  json descriptors = json::object();
+  for (DescriptorType t : kAllDescriptors) descriptors[descriptorName(t)] = v.of(t);
+  return {{"class_id", v.class_id},
+          {"index", v.index},
+          {"direction", {v.direction.x(), v.direction.y(), v.direction.z()}},
+          {"distance_m", v.distance_m},
+          {"T_sensor_object", core::poseJson(v.T_sensor_object)},
+          {"cloud", v.cloud},
+          {"points", v.points},
+          {"descriptors", descriptors}};
+}
+
+DatabaseView viewFromJson(const json& j, const std::string& source) {
+  DatabaseView v;
+  try {
+    v.class_id = j.at("class_id").get<int>();
+    v.index = j.at("index").get<int>();
+    const auto d = j.at("direction").get<std::vector<double>>();
+    if (d.size() != 3) throw core::InputError("direction must have 3 numbers", source);
+    v.direction = Eigen::Vector3d(d[0], d[1], d[2]);
+    v.distance_m = j.at("distance_m").get<double>();
+    v.T_sensor_object = core::poseFromJson(j.at("T_sensor_object"));
+    v.cloud = j.at("cloud").get<std::string>();
+    v.points = j.at("points").get<std::size_t>();
+    for (DescriptorType t : kAllDescriptors) {
+      auto& out = v.descriptors[static_cast<std::size_t>(t)];
+      out = j.at("descriptors").at(descriptorName(t)).get<Descriptors>();
+      if (out.empty())
+        throw core::InputError(core::str("no ", descriptorTitle(t), " descriptor"), source);
+      for (const auto& h : out)
+        if (h.size() != descriptorBins(t))
+          throw core::InputError(
+              core::str("a ", descriptorTitle(t), " descriptor has ", h.size(), " bins, not ",
+                        descriptorBins(t), " (descriptor type mismatch)"),
+              source);
+    }
+  } catch (const json::exception& e) {
+    throw core::InputError(core::str("not a database view: ", e.what()), source);
+  }
+  return v;
+}
+
+json readJson(const fs::path& file) {
+  try {
+    return json::parse(core::readFile(file));
+  } catch (const json::parse_error& e) {
+    throw core::InputError(core::str("not valid JSON: ", e.what()), file.string());
+  }
+}
+
+struct ViewTask {
+  const ObjectClass* object;
+  int index;
+  Eigen::Vector3d direction;
+};
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> tessellatedSphere(int level) {
+  PIPESCAN_CHECK(level >= 0 && level <= 6);
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  std::vector<Eigen::Vector3d> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                                    {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                                    {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  for (auto& p : v) p.normalize();
+  std::vector<std::array<int, 3>> faces = {
+      {0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+      {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+      {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  for (int l = 0; l < level; ++l) {
+    std::map<std::pair<int, int>, int> midpoint;
+    auto mid = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      const auto it = midpoint.find(key);
+      if (it != midpoint.end()) return it->second;
+      v.push_back((v[a] + v[b]).normalized());
+      const int index = static_cast<int>(v.size()) - 1;
+      midpoint.emplace(key, index);
+      return index;
+    };
+    std::vector<std::array<int, 3>> next;
+    for (const auto& f : faces) {
+      const int ab = mid(f[0], f[1]), bc = mid(f[1], f[2]), ca = mid(f[2], f[0]);
+      next.push_back({f[0], ab, ca});
+      next.push_back({f[1], bc, ab});
+      next.push_back({f[2], ca, bc});
+      next.push_back({ab, bc, ca});
+    }
+    faces = std::move(next);
+  }
+  return v;
+}
+
+const ObjectClass& ViewDatabase::objectClass(int class_id) const {
+  for (const auto& k : config.classes)
+    if (k.id == class_id) return k;
+  throw core::InputError(core::str("the database has no class ", class_id), dir.string());
+}
+
+std::array<Descriptors, kAllDescriptors.size()> describeAll(const PreparedCloud& cloud,
+                                                            const DescriptorConfig& config,
+                                                            const std::string& source) {
+  std::array<Descriptors, kAllDescriptors.size()> out;
+  for (DescriptorType t : kAllDescriptors)
+    out[static_cast<std::size_t>(t)] = describe(cloud, t, config, source);
+  return out;
+}
+
+ViewDatabase buildDatabase(const ViewRenderer& renderer, const DatabaseConfig& config,
+                           const fs::path& dir, core::Progress& progress) {
+  PIPESCAN_CHECK(!config.classes.empty());
+  const json inputs = {{"pipescan", core::version()},
+                       {"config", configJson(config)},
+                       {"renderer", renderer.description()}};
+  core::claimOutputFolder(dir, core::hex64(core::fnv1a(inputs.dump())), "database.key", {"views"});
+
+  const auto sphere = tessellatedSphere(config.level);
+  std::vector<ViewTask> tasks;
+  for (const auto& k : config.classes)
+    for (std::size_t i = 0; i < sphere.size(); ++i)
+      tasks.push_back({&k, static_cast<int>(i), sphere[i]});
+
+  std::vector<DatabaseView> views(tasks.size());
+  std::vector<std::string> skipped(tasks.size());
+  progress.reset("views", tasks.size());
+  core::parallelFor(tasks.size(), [&](std::size_t n) {
+    const ViewTask& task = tasks[n];
+    const std::string stem = viewStem(*task.object, task.index);
+    const fs::path json_path = dir / "views" / (stem + ".json");
+    if (fs::exists(json_path)) {  // written last: the view is complete
+      const json j = readJson(json_path);
+      if (j.contains("skipped"))
+        skipped[n] = j.at("skipped").get<std::string>();
+      else
+        views[n] = viewFromJson(j, json_path.string());
+      progress.advance();
+      return;
+    }
+    const auto rendered = renderer.render(task.object->id, task.direction, config.distance_m,
+                                          (static_cast<std::uint64_t>(task.object->id) << 20) |
+                                              static_cast<std::uint64_t>(task.index));
+    DatabaseView& v = views[n];
+    v.class_id = task.object->id;
+    v.index = task.index;
+    v.direction = task.direction;
+    v.distance_m = config.distance_m;
+    v.T_sensor_object = rendered.T_sensor_object;
+    v.cloud = "views/" + stem + ".pcd";
+    try {
+      const PreparedCloud prepared = preprocess(rendered.points, config.preprocess, stem);
+      v.points = prepared.points.size();
+      v.descriptors = describeAll(prepared, config.descriptors, stem);
+    } catch (const core::InputError& e) {
+      // A view with nothing describable (an object seen edge-on, say) is left out, on record.
+      skipped[n] = e.what();
+      core::writeFileAtomic(json_path, json{{"skipped", skipped[n]}}.dump() + "\n");
+      progress.advance();
+      return;
+    }
+    core::LabelledCloud cloud;
+    cloud.reserve(rendered.points.size());
+    for (const auto& p : rendered.points) {
+      core::LabelledPoint q;
+      q.x = p.x();
+      q.y = p.y();
+      q.z = p.z();
+      q.label = static_cast<std::uint32_t>(v.class_id);
+      q.gx = p.x();
+      q.gy = p.y();
+      q.gz = p.z();
+      cloud.push_back(q);
+    }
+    core::writePcd(cloud, dir / v.cloud);
+    core::writeFileAtomic(json_path, viewJson(v).dump() + "\n");
+    progress.advance();
+  });
+
+  ViewDatabase db;
+  db.dir = dir;
+  db.config = config;
+  db.renderer = renderer.description();
+  json list = json::array(), skipped_list = json::array();
+  for (std::size_t n = 0; n < tasks.size(); ++n) {
+    const std::string stem = viewStem(*tasks[n].object, tasks[n].index);
+    if (!skipped[n].empty()) {
+      skipped_list.push_back({{"view", stem}, {"reason", skipped[n]}});
+      continue;
+    }
+    db.views.push_back(views[n]);
+    list.push_back("views/" + stem + ".json");
+  }
+  for (const auto& k : config.classes) {
+    const bool any = std::any_of(db.views.begin(), db.views.end(),
+                                 [&](const DatabaseView& v) { return v.class_id == k.id; });
+    if (!any)
+      throw core::InputError(core::str("no view of ", k.name, " could be described"), dir.string());
+  }
+  const json manifest = {{"format", "pipescan-view-database"},
+                         {"version", kFormatVersion},
+                         {"inputs", inputs},
+                         {"views", list},
+                         {"skipped", skipped_list}};
+  core::writeFileAtomic(dir / "manifest.json", manifest.dump(2) + "\n");
+  return db;
+}
+
+ViewDatabase loadDatabase(const fs::path& dir) {
+  const fs::path manifest_path = dir / "manifest.json";
+  if (!fs::exists(manifest_path))
+    throw core::InputError(
+        "is not a view database (no manifest.json; build one with "
+        "'pipescan views')",
+        dir.string());
+  const json manifest = readJson(manifest_path);
+  ViewDatabase db;
+  db.dir = dir;
+  try {
+    if (manifest.at("format") != "pipescan-view-database")
+      throw core::InputError("is not a view database manifest", manifest_path.string());
+    const json& config = manifest.at("inputs").at("config");
+    for (const auto& k : config.at("classes"))
+      db.config.classes.push_back({k.at("id").get<int>(), k.at("name").get<std::string>(),
+                                   k.at("slug").get<std::string>()});
+    db.config.level = config.at("level").get<int>();
+    db.config.distance_m = config.at("distance_m").get<double>();
+    db.config.preprocess = config.at("preprocess").get<PreprocessConfig>();
+    db.config.descriptors = config.at("descriptors").get<DescriptorConfig>();
+    db.renderer = manifest.at("inputs").at("renderer").get<std::string>();
+    for (const auto& file : manifest.at("views")) {
+      const fs::path path = dir / file.get<std::string>();
+      if (!fs::exists(path))
+        throw core::InputError("view listed in the manifest is missing", path.string());
+      db.views.push_back(viewFromJson(readJson(path), path.string()));
+    }
+  } catch (const json::exception& e) {
+    throw core::InputError(core::str("not a view database manifest: ", e.what()),
+                           manifest_path.string());
+  }
+  if (db.config.classes.size() < 2)
+    throw core::InputError("a database needs at least two classes", manifest_path.string());
+  for (const auto& k : db.config.classes) {
+    const bool any = std::any_of(db.views.begin(), db.views.end(),
+                                 [&](const DatabaseView& v) { return v.class_id == k.id; });
+    if (!any)
+      throw core::InputError(core::str("the database has no view of class ", k.id, " ", k.name),
+                             manifest_path.string());
+  }
+  for (const auto& v : db.views) db.objectClass(v.class_id);  // every view of a listed class
+  return db;
+}
+
+PreprocessConfig atResolution(PreprocessConfig config, double voxel_m) {
+  PIPESCAN_CHECK(voxel_m > 0);
+  config.normal_radius_m *= voxel_m / config.voxel_m;
+  config.voxel_m = voxel_m;
+  return config;
+}
+
+DescriptorConfig atResolution(DescriptorConfig config, double from_voxel_m, double to_voxel_m) {
+  const double f = to_voxel_m / from_voxel_m;
+  config.cluster_tolerance_m *= f;
+  config.normal_radius_m *= f;
+  return config;
+}
+
+ViewDatabase redescribe(const ViewDatabase& db, const PreprocessConfig& preprocess,
+                        const DescriptorConfig& descriptors, double noise_m, std::uint64_t seed) {
+  ViewDatabase out = db;
+  out.config.preprocess = preprocess;
+  out.config.descriptors = descriptors;
+  core::parallelFor(out.views.size(), [&](std::size_t n) {
+    DatabaseView& v = out.views[n];
+    const fs::path path = db.dir / v.cloud;
+    Points points = cloudPoints(core::readPcd(path));
+    if (noise_m > 0) {
+      core::Rng rng(seed, (std::uint64_t{2} << 40) | n);
+      for (auto& p : points)
+        p += (noise_m * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal())).cast<float>();
+    }
+    const PreparedCloud prepared = recognition::preprocess(points, preprocess, path.string());
+    v.points = prepared.points.size();
+    v.descriptors = describeAll(prepared, descriptors, path.string());
+  });
+  return out;
+}
+
+}  // namespace pipescan::recognition
