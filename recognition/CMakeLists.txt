@@ -7,12 +7,12 @@ endforeach()
 find_library(LZ4_SO lz4 REQUIRED)
 pipescan_add_library(recognition
   SOURCES
+    src/EsfDescriptor.cpp  # first: the longest to compile (PCL templates built here)
     src/ChiSquare.cpp
     src/Classifier.cpp
     src/Confusion.cpp
     src/ConfusionOutput.cpp
     src/Descriptors.cpp
-    src/EsfDescriptor.cpp
     src/Preprocess.cpp
     src/ViewDatabase.cpp
   PUBLIC_DEPS pipescan::core Eigen3::Eigen
