@@ -100,7 +100,7 @@ std::string navigationCsv(const NavigationLog& log) {
 }
 
 // The objects the scan saw (at least one point), with their true pose in the scan's frame.
-json objectsInView(const Scan& scan, const Scene& scene, const std::vector<ObjectTruth>& truth) {
+json objectsInView(const Scan& scan, const std::vector<ObjectTruth>& truth) {
   std::map<unsigned, std::size_t> points;
   for (const auto& q : scan.points)
     if (q.label >= 1 && q.label <= 6) ++points[q.instance];
@@ -121,7 +121,6 @@ json objectsInView(const Scan& scan, const Scene& scene, const std::vector<Objec
               {"group", connectivityName(o.group)}};
     out.push_back(j);
   }
-  (void)scene;
   return out;
 }
 
@@ -213,7 +212,7 @@ MissionSummary runMission(const Scene& scene, const MissionSpec& mission,
                    {"T_body_scanner", poseJson(mission.T_body_scanner)},
                    {"T_world_body_true", poseJson(truth.T_world_body(t))},
                    {"T_world_body_navigation", poseJson(estimate.T_world_body(t))},
-                   {"objects_in_view", objectsInView(scan, scene, truths)}};
+                   {"objects_in_view", objectsInView(scan, truths)}};
       writeScan(scan, cloud_path, meta);
       cloud = std::move(scan.points);
     }
