@@ -6,6 +6,10 @@ function(pipescan_target_options target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${PIPESCAN_WERROR}>:-Werror>)
   if(PIPESCAN_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=${PIPESCAN_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+    # Under AddressSanitizer Eigen switches to its own aligned allocator, while the system's
+    # PCL (not sanitized) uses malloc: PointClouds allocated on one side and freed on the other
+    # then mismatch. glibc's malloc (and ASan's) is 16-byte aligned, so keep Eigen on malloc.
+    target_compile_definitions(${target} PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
     # Public: whoever links a sanitized static library needs the sanitizer runtime too.
     target_link_options(${target} PUBLIC -fsanitize=${PIPESCAN_SANITIZE})
   endif()
