@@ -10,6 +10,7 @@ pipescan_add_library(core
     src/OutputFolder.cpp
     src/Paths.cpp
     src/PoseJson.cpp
+    src/Rpy.cpp
     src/Progress.cpp
     src/Random.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/Version.cpp

@@ -50,11 +50,15 @@ void addScannerOptions(CLI::App* app, ScannerOptions& options) {
       ->capture_default_str();
 }
 
-sim::ScannerProfile scannerProfile(const ScannerOptions& options) {
-  if (!options.profile.empty()) return sim::loadProfile(options.profile);
+sim::ScannerProfile loadProfileOrDefault(const std::filesystem::path& file) {
+  if (!file.empty()) return sim::loadProfile(file);
   const sim::ScannerProfile profile;
   sim::validateProfile(profile, "built-in profile");
   return profile;
+}
+
+sim::ScannerProfile scannerProfile(const ScannerOptions& options) {
+  return loadProfileOrDefault(options.profile);
 }
 
 sim::ReconstructionModel reconstructionModel(const ScannerOptions& options) {

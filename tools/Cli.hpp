@@ -32,6 +32,8 @@ struct ScannerOptions {
   double noise_scale = 1.0;  ///< multiplies every scanner noise source
 };
 void addScannerOptions(CLI::App* app, ScannerOptions& options);
+/// The profile in `file` (validated), or the built-in one when `file` is empty.
+sim::ScannerProfile loadProfileOrDefault(const std::filesystem::path& file);
 /// The profile named by --profile (validated), or the built-in one.
 sim::ScannerProfile scannerProfile(const ScannerOptions& options);
 sim::ReconstructionModel reconstructionModel(const ScannerOptions& options);

@@ -54,11 +54,8 @@ void runConfusion(const ConfusionArgs& a) {
   const std::string mode = a.mode.empty() ? databaseMode(db) : a.mode;
   if (mode != "ideal" && mode != "scanner")
     throw core::InputError(core::str("unknown view mode '", mode, "'"), a.db.string());
-  const sim::ScannerProfile profile =
-      a.profile.empty() ? sim::ScannerProfile{} : sim::loadProfile(a.profile);
-  const sim::ObjectViewRenderer sim(
-      a.models, mode == "scanner" ? sim::ViewMode::kScanner : sim::ViewMode::kIdeal, profile,
-      a.common.seed);
+  const sim::ScannerProfile profile = loadProfileOrDefault(a.profile);
+  const sim::ObjectViewRenderer sim(a.models, viewMode(mode), profile, a.common.seed);
   const SimViewRenderer renderer(sim);
   std::vector<recognition::DescriptorType> types;
   if (a.descriptor == "all")

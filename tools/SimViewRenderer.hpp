@@ -29,6 +29,11 @@ class SimViewRenderer final : public recognition::ViewRenderer {
   const sim::ObjectViewRenderer& sim_;
 };
 
+/// "ideal" or "scanner" (the options have checked it).
+inline sim::ViewMode viewMode(const std::string& name) {
+  return name == "scanner" ? sim::ViewMode::kScanner : sim::ViewMode::kIdeal;
+}
+
 /// The catalog's classes as the database lists them.
 inline std::vector<recognition::ObjectClass> catalogClasses(const sim::ObjectViewRenderer& sim) {
   std::vector<recognition::ObjectClass> out;

@@ -22,11 +22,8 @@ struct ViewsArgs {
 
 void runViews(const ViewsArgs& a) {
   core::ThreadLimit limit(a.common.threads);
-  const sim::ScannerProfile profile =
-      a.profile.empty() ? sim::ScannerProfile{} : sim::loadProfile(a.profile);
-  const sim::ObjectViewRenderer sim(
-      a.models, a.mode == "scanner" ? sim::ViewMode::kScanner : sim::ViewMode::kIdeal, profile,
-      a.common.seed);
+  const sim::ScannerProfile profile = loadProfileOrDefault(a.profile);
+  const sim::ObjectViewRenderer sim(a.models, viewMode(a.mode), profile, a.common.seed);
   const SimViewRenderer renderer(sim);
   recognition::DatabaseConfig config;
   config.classes = catalogClasses(sim);

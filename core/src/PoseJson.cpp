@@ -1,17 +1,15 @@
 #include "pipescan/core/PoseJson.hpp"
 
-#include <algorithm>
 #include <cmath>
+
+#include "pipescan/core/Rpy.hpp"
 
 namespace pipescan::core {
 
 nlohmann::json poseJson(const Eigen::Isometry3d& T) {
   const Eigen::Quaterniond q(T.linear());
-  const Eigen::Matrix3d R = T.linear();
-  // Z-Y-X (yaw, pitch, roll), the vehicle convention.
-  const double yaw = std::atan2(R(1, 0), R(0, 0));
-  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
-  const double roll = std::atan2(R(2, 1), R(2, 2));
+  const Eigen::Vector3d rpy = rpyFromRotation(T.linear());
+  const double roll = rpy.x(), pitch = rpy.y(), yaw = rpy.z();
   const Eigen::Vector3d p = T.translation();
   return {{"position_m", {p.x(), p.y(), p.z()}},
           {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}},

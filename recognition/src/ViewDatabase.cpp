@@ -30,7 +30,6 @@ using nlohmann::json;
 
 constexpr int kFormatVersion = 1;
 
-
 json configJson(const DatabaseConfig& c) {
   json classes = json::array();
   for (const auto& k : c.classes)
@@ -96,6 +95,17 @@ json readJson(const fs::path& file) {
     return json::parse(core::readFile(file));
   } catch (const json::parse_error& e) {
     throw core::InputError(core::str("not valid JSON: ", e.what()), file.string());
+  }
+}
+
+// A class without views could never be recognised: refuse the database.
+void requireEveryClass(const ViewDatabase& db, const std::string& source) {
+  for (const auto& k : db.config.classes) {
+    const bool any = std::any_of(db.views.begin(), db.views.end(),
+                                 [&](const DatabaseView& v) { return v.class_id == k.id; });
+    if (!any)
+      throw core::InputError(core::str("the database has no view of class ", k.id, " ", k.name),
+                             source);
   }
 }
 
@@ -240,12 +250,7 @@ ViewDatabase buildDatabase(const ViewRenderer& renderer, const DatabaseConfig& c
     db.views.push_back(views[n]);
     list.push_back("views/" + stem + ".json");
   }
-  for (const auto& k : config.classes) {
-    const bool any = std::any_of(db.views.begin(), db.views.end(),
-                                 [&](const DatabaseView& v) { return v.class_id == k.id; });
-    if (!any)
-      throw core::InputError(core::str("no view of ", k.name, " could be described"), dir.string());
-  }
+  requireEveryClass(db, dir.string());
   const json manifest = {{"format", "pipescan-view-database"},
                          {"version", kFormatVersion},
                          {"inputs", inputs},
@@ -289,13 +294,7 @@ ViewDatabase loadDatabase(const fs::path& dir) {
   }
   if (db.config.classes.size() < 2)
     throw core::InputError("a database needs at least two classes", manifest_path.string());
-  for (const auto& k : db.config.classes) {
-    const bool any = std::any_of(db.views.begin(), db.views.end(),
-                                 [&](const DatabaseView& v) { return v.class_id == k.id; });
-    if (!any)
-      throw core::InputError(core::str("the database has no view of class ", k.id, " ", k.name),
-                             manifest_path.string());
-  }
+  requireEveryClass(db, manifest_path.string());
   for (const auto& v : db.views) db.objectClass(v.class_id);  // every view of a listed class
   return db;
 }

@@ -9,6 +9,7 @@
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Labels.hpp"
 #include "pipescan/core/OutputFolder.hpp"
+#include "pipescan/core/Rpy.hpp"
 #include "pipescan/core/Version.hpp"
 #include "pipescan/sim/MissionPictures.hpp"
 #include "pipescan/sim/RayScene.hpp"
@@ -76,11 +77,9 @@ void checkTrajectory(const Scene& scene, const MissionSpec& mission, const Navig
   }
 }
 
-// roll, pitch, yaw in degrees (Z-Y-X), as poseJson writes them.
+// roll, pitch, yaw in degrees, for people reading the log.
 Eigen::Vector3d rpyDeg(const Eigen::Matrix3d& R) {
-  return Eigen::Vector3d(std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)),
-                         std::atan2(R(1, 0), R(0, 0))) *
-         (180.0 / M_PI);
+  return core::rpyFromRotation(R) * (180.0 / M_PI);
 }
 
 std::string navigationCsv(const NavigationLog& log) {

@@ -6,6 +6,7 @@
 
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Random.hpp"
+#include "pipescan/core/Rpy.hpp"
 #include "pipescan/sim/Trajectory.hpp"
 
 namespace pipescan::sim {
@@ -13,16 +14,6 @@ namespace {
 
 // The navigation's draws come from their own stream of the mission seed.
 constexpr std::uint64_t kNavigationStream = 1ull << 62;
-
-struct Rpy {
-  double roll, pitch, yaw;
-};
-
-// Z-Y-X Euler angles, the vehicle convention (as in poseJson).
-Rpy rpyOf(const Eigen::Matrix3d& R) {
-  return {std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)),
-          std::atan2(R(1, 0), R(0, 0))};
-}
 
 double wallDistance(const Tank& tank, const Eigen::Vector3d& p) {
   if (!tank.walls) return std::numeric_limits<double>::infinity();
@@ -99,10 +90,10 @@ NavigationLog simulateNavigation(const PoseSource& truth, double t0, double t1, 
       }
 
     // AHRS: absolute attitude with white noise.
-    const Rpy rpy = rpyOf(T_true.linear());
-    R_estimate = orientationFromRpy(rpy.roll + c.attitude_noise_rad * n_att.x(),
-                                    rpy.pitch + c.attitude_noise_rad * n_att.y(),
-                                    rpy.yaw + c.heading_noise_rad * n_att.z())
+    const Eigen::Vector3d rpy = core::rpyFromRotation(T_true.linear());
+    R_estimate = orientationFromRpy(rpy.x() + c.attitude_noise_rad * n_att.x(),
+                                    rpy.y() + c.attitude_noise_rad * n_att.y(),
+                                    rpy.z() + c.heading_noise_rad * n_att.z())
                      .toRotationMatrix();
 
     NavigationSample next;

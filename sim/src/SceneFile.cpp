@@ -8,6 +8,7 @@
 #include "YamlReader.hpp"
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/Rpy.hpp"
 #include "pipescan/models/ModelFile.hpp"
 #include "pipescan/sim/Scene.hpp"
 
@@ -18,13 +19,6 @@ using core::InputError;
 using core::str;
 
 constexpr double kDeg = M_PI / 180.0;
-
-Eigen::Matrix3d rotationRpy(const Eigen::Vector3d& rpy_rad) {
-  return (Eigen::AngleAxisd(rpy_rad.z(), Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(rpy_rad.y(), Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(rpy_rad.x(), Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
 
 // A unit vector orthogonal to `axis`, as close as possible to `preferred` (or `fallback` when
 // `preferred` is nearly parallel to the axis).
@@ -172,7 +166,7 @@ class SceneParser {
       if (!n["position"]) reader_.fail(n, str("object '", o.id, "' needs a position or attach"));
       Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
       if (n["rotation_deg"]) rpy = reader_.vector(n["rotation_deg"], 3, "rotation_deg") * kDeg;
-      o.T_world_object.linear() = rotationRpy(rpy);
+      o.T_world_object.linear() = core::rotationFromRpy(rpy.x(), rpy.y(), rpy.z());
       o.T_world_object.translation() = reader_.vector(n["position"], 3, "position");
       object_index_[o.id] = static_cast<int>(scene_.objects.size());
       scene_.objects.push_back(std::move(o));
