@@ -4,6 +4,9 @@ function(pipescan_target_options target)
   target_compile_features(${target} PUBLIC cxx_std_17)
   set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${PIPESCAN_WERROR}>:-Werror>)
+  # sqrt and friends inline as single instructions when they need not set errno (nothing here
+  # reads it); the results are the same bits.
+  target_compile_options(${target} PRIVATE -fno-math-errno)
   if(PIPESCAN_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=${PIPESCAN_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
     # Under AddressSanitizer Eigen switches to its own aligned allocator, while the system's

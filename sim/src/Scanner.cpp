@@ -51,6 +51,38 @@ struct RowPeak {
   unsigned label = 0, instance = 0;
 };
 
+// One line's working arrays, kept per thread so that lines do not allocate.
+struct LineBuffers {
+  std::vector<Eigen::Vector3f> origin, direction, occ_origin, occ_direction;
+  std::vector<float> occ_length;
+  std::vector<embree::BatchHit> hits;
+  std::vector<Return> returns;
+  std::vector<RowPeak> peaks;
+  std::unique_ptr<bool[]> blocked;
+  std::size_t blocked_size = 0;
+
+  void reset(int fan, int rows) {
+    const auto n = static_cast<std::size_t>(fan);
+    origin.assign(n, Eigen::Vector3f::Zero());
+    direction.assign(n, Eigen::Vector3f::Zero());  // a zero direction is not cast
+    occ_origin.assign(n, Eigen::Vector3f::Zero());
+    occ_direction.assign(n, Eigen::Vector3f::UnitZ());
+    occ_length.assign(n, 0.0f);  // an empty segment is never blocked
+    hits.resize(n);
+    returns.assign(n, Return{});
+    peaks.assign(static_cast<std::size_t>(rows), RowPeak{});
+    if (blocked_size < n) {
+      blocked.reset(new bool[n]);
+      blocked_size = n;
+    }
+  }
+};
+
+LineBuffers& threadBuffers() {
+  thread_local LineBuffers buffers;
+  return buffers;
+}
+
 ScannerProfile withWater(ScannerProfile p, const Water& water) {
   p.camera_port.n_water = water.refractive_index;
   p.laser_port.n_water = water.refractive_index;
@@ -122,14 +154,24 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
   core::parallelFor(static_cast<std::size_t>(lines), [&](std::size_t k_index) {
     embree::setFlushDenormals();
     const int k = static_cast<int>(k_index);
-    core::Rng rng(config.seed, (config.scan_index << 20) | static_cast<std::uint64_t>(k));
+    const std::uint64_t stream = (config.scan_index << 20) | static_cast<std::uint64_t>(k);
+    // Each noise source draws only when it is on; the isotropic one has its own stream, so
+    // turning it on leaves the others' draws as they were.
+    core::Rng rng(config.seed, stream), iso_rng(config.seed, stream | (1ULL << 63));
+    const double jitter_sigma = ns * p.mirror_jitter_rad, peak_sigma = ns * p.peak_sigma_px,
+                 iso_sigma = ns * p.extra_sigma_m;
     const double t = t_start + k * p.linePeriod();
     const Eigen::Isometry3d T_ws = T_world_scanner(truth, t);
-    const double theta = p.mirrorAngle(k) + ns * p.mirror_jitter_rad * rng.normal();
+    const double theta =
+        p.mirrorAngle(k) + (jitter_sigma != 0.0 ? jitter_sigma * rng.normal() : 0.0);
+    LineBuffers& buf = threadBuffers();
+    buf.reset(fan, rows);
+    auto &origin = buf.origin, &direction = buf.direction;
+    auto &occ_origin = buf.occ_origin, &occ_direction = buf.occ_direction;
+    auto& occ_length = buf.occ_length;
+    auto& returns = buf.returns;
 
     // 1. The fan through the laser port into the water (scanner-model.md §4.2-3).
-    std::vector<Eigen::Vector3f> origin(fan, Eigen::Vector3f::Zero()),
-        direction(fan, Eigen::Vector3f::Zero());
     const Eigen::Vector3d central = p.laserCentral(theta);
     for (int i = 0; i < fan; ++i) {
       const auto ray = truth_geometry_.laserRayFromCentral(central, fan_cos_[i], fan_sin_[i]);
@@ -137,28 +179,30 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       origin[i] = (T_ws * ray->origin).cast<float>();
       direction[i] = (T_ws.linear() * ray->direction).cast<float>();
     }
-    std::vector<embree::BatchHit> hits(fan);
-    embree::intersectBatch(impl.top, origin.data(), direction.data(), fan, hits.data());
+    embree::intersectBatch(impl.top, origin.data(), direction.data(), fan, buf.hits.data());
 
     // 2. Where the camera sees each lit spot, through its port (§4.4), and its brightness.
-    std::vector<Return> returns(fan);
-    std::vector<Eigen::Vector3f> occ_origin(fan, Eigen::Vector3f::Zero()),
-        occ_direction(fan, Eigen::Vector3f::UnitZ());
-    std::vector<float> occ_length(fan, 0.0f);
     const Eigen::Isometry3d T_sw = T_ws.inverse();
-    double warm_s = std::nan("");  // Snell invariant of the previous fan ray's spot
+    // Snell invariants of the last two projected spots, to start Newton from their trend.
+    double s_last = std::nan(""), s_before = std::nan("");
+    int i_last = -2;
     for (int i = 0; i < fan; ++i) {
-      if (!hits[i].hit()) continue;
+      const embree::BatchHit& hit = buf.hits[i];
+      if (!hit.hit()) continue;
       const Eigen::Vector3d o = origin[i].cast<double>(), d = direction[i].cast<double>();
-      const SurfaceHit h = impl.resolve(hits[i], o, d);
+      const SurfaceHit h = impl.resolve(hit, o, d);
       // Return strength (§4.5): albedo, incidence, two-way attenuation, spreading. Tested
       // first: a return too dim to detect needs no projection.
       const double R = h.distance_m;
       const double intensity = albedo(p, h.label) * std::abs(h.normal.dot(d)) *
                                std::exp(-2.0 * attenuation_per_m_ * R) / (R * R);
       if (intensity < p.detection_threshold) continue;
+      double warm_s = i_last == i - 1 && std::isfinite(s_before) ? 2.0 * s_last - s_before : s_last;
       const auto proj = truth_geometry_.project(T_sw * h.point_m, &warm_s);
       if (!proj) continue;
+      s_before = i_last == i - 1 ? s_last : std::nan("");
+      s_last = warm_s;
+      i_last = i;
       Return& r = returns[i];
       r.valid = true;
       r.pixel = proj->pixel;
@@ -172,15 +216,15 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       occ_direction[i] = (to_port / length).cast<float>();
       occ_length[i] = static_cast<float>(length) - kOcclusionEpsM;
     }
-    std::unique_ptr<bool[]> blocked(new bool[fan]);
     embree::occludedBatch(impl.top, occ_origin.data(), occ_direction.data(), occ_length.data(), fan,
-                          kOcclusionEpsM, blocked.get());
+                          kOcclusionEpsM, buf.blocked.get());
     for (int i = 0; i < fan; ++i)
-      if (blocked[i]) returns[i].valid = false;  // the triangulation shadow
+      if (buf.blocked[i]) returns[i].valid = false;  // the triangulation shadow
 
     // 3. Peak detection: per image row the strongest stripe sample, interpolated between the
     // two fan rays that bracket the row centre on one continuous surface (§4.6).
-    std::vector<RowPeak> peaks(rows);
+    auto& peaks = buf.peaks;
+    int peak_count = 0;
     for (int i = 0; i + 1 < fan; ++i) {
       const Return &a = returns[i], &b = returns[i + 1];
       if (!a.valid || !b.valid || a.instance != b.instance || a.label != b.label) continue;
@@ -196,6 +240,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
         const double intensity = a.intensity + w * (b.intensity - a.intensity);
         RowPeak& peak = peaks[row];
         if (peak.valid && peak.intensity >= intensity) continue;
+        peak_count += !peak.valid;
         peak.valid = true;
         peak.u = a.pixel.x() + w * (b.pixel.x() - a.pixel.x());
         peak.intensity = intensity;
@@ -211,19 +256,22 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     if (config.deskew == Deskew::kPose)
       T_line_to_ref = assumed_ref_inv * T_world_scanner(*assumed, t);
     core::LabelledCloud& out = per_line[k];
-    double warm_alpha = std::nan("");  // the previous row's fan angle
+    out.reserve(static_cast<std::size_t>(peak_count));
+    RowWarmStart warm;  // the previous row's solution
     for (int row = 0; row < rows; ++row) {
       const RowPeak& peak = peaks[row];
       if (!peak.valid) continue;
-      const Eigen::Vector2d measured(peak.u + ns * p.peak_sigma_px * rng.normal(), row + 0.5);
-      const Eigen::Vector3d jitter(rng.normal(), rng.normal(), rng.normal());
-      auto X = reconstructor_->reconstruct(measured, k, &warm_alpha);
-      if (!X && std::isfinite(warm_alpha)) {  // a bad start: search again from the pixel alone
-        warm_alpha = std::nan("");
-        X = reconstructor_->reconstruct(measured, k, &warm_alpha);
+      const Eigen::Vector2d measured(peak.u + (peak_sigma != 0.0 ? peak_sigma * rng.normal() : 0.0),
+                                     row + 0.5);
+      auto X = reconstructor_->reconstruct(measured, k, &warm);
+      if (!X && std::isfinite(warm.tan_alpha)) {  // a bad start: search again from the pixel alone
+        warm = RowWarmStart{};
+        X = reconstructor_->reconstruct(measured, k, &warm);
       }
       if (!X || !X->allFinite()) continue;
-      const Eigen::Vector3d x_ref = T_line_to_ref * (*X + ns * p.extra_sigma_m * jitter);
+      if (iso_sigma != 0.0)
+        *X += iso_sigma * Eigen::Vector3d(iso_rng.normal(), iso_rng.normal(), iso_rng.normal());
+      const Eigen::Vector3d x_ref = T_line_to_ref * *X;
       const Eigen::Vector3d g_ref = true_ref_inv * peak.world;
       core::LabelledPoint q;
       q.x = static_cast<float>(x_ref.x());
@@ -252,6 +300,9 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     }
   });
 
+  std::size_t total = 0;
+  for (const auto& line : per_line) total += line.size();
+  result.points.reserve(total);
   for (int k = 0; k < lines; ++k) {
     result.points.insert(result.points.end(), per_line[k].begin(), per_line[k].end());
     result.laser_rays += static_cast<std::size_t>(fan);

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 
 #include "pipescan/core/Error.hpp"
@@ -9,71 +10,92 @@
 namespace pipescan::sim {
 namespace {
 
-// Closest points of two lines; returns their midpoint and the gap between them.
-Eigen::Vector3d lineMidpoint(const WaterRay& a, const WaterRay& b, double* gap = nullptr) {
+// Closest points of two rays: their midpoint, or nothing when the lines come closest behind
+// either origin (a spurious root of the distance, not a triangulated point).
+std::optional<Eigen::Vector3d> rayMidpoint(const WaterRay& a, const WaterRay& b) {
   const Eigen::Vector3d w0 = a.origin - b.origin;
   const double A = a.direction.dot(a.direction), B = a.direction.dot(b.direction),
                C = b.direction.dot(b.direction), D = a.direction.dot(w0), E = b.direction.dot(w0);
   const double denom = A * C - B * B;
-  const double s = denom > 1e-15 ? (B * E - C * D) / denom : 0.0;
-  const double t = denom > 1e-15 ? (A * E - B * D) / denom : E / C;
-  const Eigen::Vector3d pa = a.origin + s * a.direction, pb = b.origin + t * b.direction;
-  if (gap) *gap = (pa - pb).norm();
-  return 0.5 * (pa + pb);
-}
-
-// Signed distance between the camera ray and the laser ray of fan angle alpha: zero where
-// the camera ray meets the laser sheet.
-double sheetDistance(const ScannerGeometry& g, const WaterRay& camera,
-                     const Eigen::Vector3d& central, double alpha, bool& ok) {
-  const auto laser = g.laserRayFromCentral(central, alpha);
-  if (!laser) {
-    ok = false;
-    return 0.0;
-  }
-  const Eigen::Vector3d n = camera.direction.cross(laser->direction);
-  return (laser->origin - camera.origin).dot(n) / n.norm();
+  if (!(denom > 1e-15)) return std::nullopt;  // parallel rays meet nowhere
+  const double s = (B * E - C * D) / denom, t = (A * E - B * D) / denom;
+  if (s <= 0.0 || t <= 0.0) return std::nullopt;
+  return 0.5 * (a.origin + s * a.direction + b.origin + t * b.direction);
 }
 
 class ExactReconstructor final : public Reconstructor {
  public:
-  explicit ExactReconstructor(const ScannerProfile& believed) : geometry_(believed) {
+  explicit ExactReconstructor(const ScannerProfile& believed)
+      : geometry_(believed),
+        fan_axis_(believed.mirror_axis.normalized()),
+        // A point lit from outside the fan (plus a margin for calibration errors) is a
+        // spurious root.
+        max_tan_alpha_(std::tan(std::min(believed.fan_half_angle_rad + 0.05, 1.5))) {
     for (int k = 0; k < believed.lines; ++k)
       central_.push_back(believed.laserCentral(believed.mirrorAngle(k)));
   }
 
   std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel, int line,
-                                             double* warm_alpha) const override {
+                                             RowWarmStart* warm) const override {
     const auto camera = geometry_.cameraRay(pixel);
     if (!camera) return std::nullopt;
     if (line < 0 || line >= static_cast<int>(central_.size())) return std::nullopt;
     const ScannerProfile& p = geometry_.profile();
-    // The camera ray's elevation is close to the fan angle that lights its point: a secant
-    // search from there converges in a few steps.
     const Eigen::Vector3d& central = central_[line];
-    double a0 = warm_alpha && std::isfinite(*warm_alpha)
-                    ? *warm_alpha
-                    : std::atan(central.z() * (pixel.y() - p.cy_px) / p.fy_px);
-    double a1 = a0 + 1e-4;
+    // The unknown is the tangent of the fan angle that lights the camera ray's point: the fan
+    // ray is then central + tau axis, normalised, with no trigonometry in the loop.
+    WaterRay laser;
+    auto sheetDistance = [&](double tau, bool& ok) {
+      const auto ray =
+          geometry_.laserOptics().trace(p.mirror_m, (central + tau * fan_axis_).normalized());
+      if (!ray) {
+        ok = false;
+        return 0.0;
+      }
+      laser = *ray;
+      // Signed distance between the two rays: zero where the camera ray meets the sheet.
+      const Eigen::Vector3d n = camera->direction.cross(laser.direction);
+      return (laser.origin - camera->origin).dot(n) / n.norm();
+    };
+    // Start from the previous row's solution, stepping by its slope (a quasi-Newton step),
+    // or else from the camera ray's elevation, which is close to the fan angle.
+    const bool warm_ok = warm && std::isfinite(warm->tan_alpha);
+    double a0 = warm_ok ? warm->tan_alpha : central.z() * (pixel.y() - p.cy_px) / p.fy_px;
     bool ok = true;
-    double f0 = sheetDistance(geometry_, *camera, central, a0, ok);
-    double f1 = sheetDistance(geometry_, *camera, central, a1, ok);
-    for (int i = 0; i < 30 && ok && std::abs(f1) > 1e-12 && f1 != f0; ++i) {
+    double f0 = sheetDistance(a0, ok);
+    if (ok && std::abs(f0) < kTolerance && std::abs(a0) <= max_tan_alpha_)
+      return finish(*camera, laser, a0, warm, std::nan(""));
+    double a1 = warm_ok && std::isfinite(warm->slope_m) && warm->slope_m != 0.0
+                    ? a0 - f0 / warm->slope_m
+                    : a0 + 1e-4;
+    double f1 = sheetDistance(a1, ok);
+    for (int i = 0; i < 30 && ok && std::abs(f1) >= kTolerance && f1 != f0; ++i) {  // secant
       const double a2 = a1 - f1 * (a1 - a0) / (f1 - f0);
       a0 = a1;
       f0 = f1;
       a1 = a2;
-      f1 = sheetDistance(geometry_, *camera, central, a1, ok);
+      f1 = sheetDistance(a1, ok);
     }
-    if (!ok || !(std::abs(f1) < 1e-6)) return std::nullopt;
-    if (warm_alpha) *warm_alpha = a1;
-    const auto laser = geometry_.laserRayFromCentral(central, a1);
-    if (!laser) return std::nullopt;
-    return lineMidpoint(*camera, *laser);
+    if (!ok || !(std::abs(f1) < 1e-6) || !(std::abs(a1) <= max_tan_alpha_)) return std::nullopt;
+    return finish(*camera, laser, a1, warm, a1 != a0 ? (f1 - f0) / (a1 - a0) : std::nan(""));
   }
 
  private:
+  static constexpr double kTolerance = 1e-9;  // metres between the rays: far below float output
+
+  static std::optional<Eigen::Vector3d> finish(const WaterRay& camera, const WaterRay& laser,
+                                               double tau, RowWarmStart* warm, double slope) {
+    const auto X = rayMidpoint(camera, laser);
+    if (X && warm) {
+      warm->tan_alpha = tau;
+      if (std::isfinite(slope)) warm->slope_m = slope;
+    }
+    return X;
+  }
+
   ScannerGeometry geometry_;
+  Eigen::Vector3d fan_axis_;
+  double max_tan_alpha_;
   std::vector<Eigen::Vector3d> central_;  // per line, as commanded
 };
 
@@ -84,7 +106,7 @@ class PinholeReconstructor final : public Reconstructor {
         calib_(calibratePinhole(ScannerGeometry(believed), min_range, max_range)) {}
 
   std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel, int line,
-                                             double*) const override {
+                                             RowWarmStart*) const override {
     if (line < 0 || line >= static_cast<int>(calib_.planes.size())) return std::nullopt;
     const Eigen::Vector3d c(0, 0, calib_.center_z_m);
     const Eigen::Vector3d d((pixel.x() - profile_.cx_px) / calib_.fx_px,
@@ -104,7 +126,10 @@ class PinholeReconstructor final : public Reconstructor {
 }  // namespace
 
 ScannerGeometry::ScannerGeometry(const ScannerProfile& profile)
-    : profile_(profile), fan_axis_(profile.mirror_axis.normalized()) {}
+    : profile_(profile),
+      fan_axis_(profile.mirror_axis.normalized()),
+      laser_optics_(profile.laser_port),
+      camera_optics_(profile.camera_port) {}
 
 std::optional<WaterRay> ScannerGeometry::laserRayFromCentral(const Eigen::Vector3d& central,
                                                              double alpha) const {
@@ -114,9 +139,10 @@ std::optional<WaterRay> ScannerGeometry::laserRayFromCentral(const Eigen::Vector
 std::optional<WaterRay> ScannerGeometry::laserRayFromCentral(const Eigen::Vector3d& central,
                                                              double cos_alpha,
                                                              double sin_alpha) const {
-  // The fan spreads along the mirror axis (scanner-model.md §4.2).
-  const Eigen::Vector3d d = cos_alpha * central + sin_alpha * fan_axis_;
-  return throughPort(profile_.laser_port, profile_.mirror_m, d);
+  // The fan spreads along the mirror axis (scanner-model.md §4.2); normalised, as the axis
+  // need not be square to the central direction.
+  const Eigen::Vector3d d = (cos_alpha * central + sin_alpha * fan_axis_).normalized();
+  return laser_optics_.trace(profile_.mirror_m, d);
 }
 
 std::optional<WaterRay> ScannerGeometry::laserRay(double mirror_angle_rad, double alpha) const {
@@ -125,7 +151,7 @@ std::optional<WaterRay> ScannerGeometry::laserRay(double mirror_angle_rad, doubl
 
 std::optional<ScannerGeometry::Projection> ScannerGeometry::project(const Eigen::Vector3d& X,
                                                                     double* warm_s) const {
-  const auto path = pathToCenter(profile_.camera_port, Eigen::Vector3d::Zero(), X, warm_s);
+  const auto path = camera_optics_.pathToCenter(Eigen::Vector3d::Zero(), X, warm_s);
   if (!path || path->air_direction.z() <= 1e-9) return std::nullopt;
   const Eigen::Vector3d& d = path->air_direction;
   const Eigen::Vector2d pixel(profile_.cx_px + profile_.fx_px * d.x() / d.z(),
@@ -139,7 +165,7 @@ std::optional<ScannerGeometry::Projection> ScannerGeometry::project(const Eigen:
 std::optional<WaterRay> ScannerGeometry::cameraRay(const Eigen::Vector2d& pixel) const {
   const Eigen::Vector3d d((pixel.x() - profile_.cx_px) / profile_.fx_px,
                           (pixel.y() - profile_.cy_px) / profile_.fy_px, 1.0);
-  return throughPort(profile_.camera_port, Eigen::Vector3d::Zero(), d.normalized());
+  return camera_optics_.trace(Eigen::Vector3d::Zero(), d.normalized());
 }
 
 ScannerProfile believedProfile(const ScannerProfile& profile) {

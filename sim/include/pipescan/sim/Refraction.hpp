@@ -44,4 +44,24 @@ struct PortPath {
 std::optional<PortPath> pathToCenter(const FlatPort& port, const Eigen::Vector3d& center,
                                      const Eigen::Vector3d& water_point, double* warm_s = nullptr);
 
+/// A port with the ratios every ray through it needs worked out once: the scanner's hot
+/// paths trace millions of rays through the same two ports. Same results as the functions
+/// above (which build one of these per call).
+class PortOptics {
+ public:
+  explicit PortOptics(const FlatPort& port);
+  std::optional<WaterRay> trace(const Eigen::Vector3d& origin,
+                                const Eigen::Vector3d& unit_direction) const;
+  std::optional<PortPath> pathToCenter(const Eigen::Vector3d& center,
+                                       const Eigen::Vector3d& water_point,
+                                       double* warm_s = nullptr) const;
+  const FlatPort& port() const { return port_; }
+
+ private:
+  FlatPort port_;
+  double r_glass_, r_water_;         // n_air / n_glass, n_air / n_water
+  double inv_na_, inv_ng_, inv_nw_;  // 1 / n
+  double s_max_;                     // the largest Snell invariant every medium passes
+};
+
 }  // namespace pipescan::sim

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -36,10 +37,12 @@ class ScannerGeometry {
   std::optional<WaterRay> cameraRay(const Eigen::Vector2d& pixel) const;
 
   const ScannerProfile& profile() const { return profile_; }
+  const PortOptics& laserOptics() const { return laser_optics_; }
 
  private:
   ScannerProfile profile_;
   Eigen::Vector3d fan_axis_;
+  PortOptics laser_optics_, camera_optics_;
 };
 
 /// How measured (pixel, mirror angle) pairs become 3D points.
@@ -48,14 +51,21 @@ enum class ReconstructionModel {
   kPinhole,  ///< pinhole camera and one planar sheet per line, fitted underwater
 };
 
+/// What the exact reconstruction carries from one image row to the next of the same line,
+/// so that the next row's search starts next to its solution.
+struct RowWarmStart {
+  double tan_alpha = std::nan("");  ///< tangent of the fan angle of the last solution
+  double slope_m = std::nan("");    ///< d(ray distance) / d(tan alpha) there, metres
+};
+
 class Reconstructor {
  public:
   virtual ~Reconstructor() = default;
   /// The 3D point (scanner frame) measured at `pixel` on line `line` (mirror angle as commanded).
-  /// `warm_alpha`, when given, is the fan angle of a neighbouring row's solution to start from,
-  /// and returns this one's (exact model; the pinhole model ignores it).
+  /// `warm`, when given, starts the search from a neighbouring row's solution and returns
+  /// this one's (exact model; the pinhole model ignores it).
   virtual std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel, int line,
-                                                     double* warm_alpha = nullptr) const = 0;
+                                                     RowWarmStart* warm = nullptr) const = 0;
 };
 
 /// What the scanner's software believes: the profile with its calibration errors applied.
