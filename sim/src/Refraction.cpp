@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace pipescan::sim {
 std::optional<Eigen::Vector3d> refract(const Eigen::Vector3d& d, const Eigen::Vector3d& n,
@@ -34,75 +35,116 @@ PortOptics::PortOptics(const FlatPort& port)
 
 std::optional<WaterRay> PortOptics::trace(const Eigen::Vector3d& origin,
                                           const Eigen::Vector3d& direction) const {
-  // Both faces are parallel, so the tangential part of n d is the same in every medium
-  // (the Snell invariant): each medium's direction follows from it without tracing the
-  // refractions one by one (the same as refract() twice, a third of the work).
-  const Eigen::Vector3d& N = port_.normal;
-  const double along = direction.dot(N);
-  if (along <= 0.0) return std::nullopt;
-  const Eigen::Vector3d tangential = direction - along * N;
-  const double sin2_air = tangential.squaredNorm();
-  const double cos2_glass = 1.0 - r_glass_ * r_glass_ * sin2_air;
-  const double cos2_water = 1.0 - r_water_ * r_water_ * sin2_air;
-  if (cos2_glass < 0.0 || cos2_water < 0.0) return std::nullopt;  // total internal reflection
-  const double to_inner = (port_.point - origin).dot(N);
-  const double tau = port_.thickness_m;
-  const Eigen::Vector3d p2 = origin + (to_inner / along) * direction + tau * N +
-                             (tau * r_glass_ / std::sqrt(cos2_glass)) * tangential;
-  return WaterRay{p2, r_water_ * tangential + std::sqrt(cos2_water) * N};
+  WaterRay ray;
+  if (!traceInto(origin, direction, ray)) return std::nullopt;
+  return ray;
 }
+
+void PortOptics::traceMany(const Eigen::Vector3d& origin, const Eigen::Vector3d* directions,
+                           std::size_t n, WaterRay* out) const {
+  // One loop over independent rays: the processor overlaps their square roots and divisions.
+  for (std::size_t i = 0; i < n; ++i)
+    if (!traceInto(origin, directions[i], out[i])) out[i].direction.setZero();
+}
+
+namespace {
+
+// One water point's Newton search for the Snell invariant s (see pathToCenter).
+struct Lane {
+  double d_water = 0, r = 0, s = 0, lo = 0, hi = 0;
+  Eigen::Vector3d rho = Eigen::Vector3d::Zero();  // unit radial direction, or zero on the axis
+  bool active = false;
+};
+
+}  // namespace
 
 std::optional<PortPath> PortOptics::pathToCenter(const Eigen::Vector3d& center,
                                                  const Eigen::Vector3d& X, double* warm_s) const {
+  std::optional<PortPath> out;
+  pathsToCenter(center, &X, 1, &out, warm_s);
+  return out;
+}
+
+void PortOptics::pathsToCenter(const Eigen::Vector3d& center, const Eigen::Vector3d* X,
+                               std::size_t n, std::optional<PortPath>* out, double* warm_s) const {
+  // f(s) = d_air tan(asin(s/na)) + tau tan(asin(s/ng)) + d_w tan(asin(s/nw)) - r rises
+  // monotonically on [0, s_max): safeguarded Newton, kept inside a bracket. The points are
+  // solved in lockstep, a step of each per round, so that their square roots and divisions
+  // overlap in the processor instead of each waiting on the one before.
   const Eigen::Vector3d& N = port_.normal;
   const double d_air = (port_.point - center).dot(N);
-  const Eigen::Vector3d cx = X - center;
   const double tau = port_.thickness_m;
-  const double d_water = cx.dot(N) - d_air - tau;
-  if (d_air <= 0.0 || d_water <= 0.0) return std::nullopt;
-  const Eigen::Vector3d radial = cx - cx.dot(N) * N;
-  const double r = radial.norm();
-  // f(s) = d_air tan(asin(s/na)) + tau tan(asin(s/ng)) + d_w tan(asin(s/nw)) - r rises
-  // monotonically on [0, s_max): Newton from the paraxial guess, kept inside a bracket.
-  double lo = 0.0, hi = s_max_ * (1.0 - 1e-12);
-  double s =
-      warm_s && *warm_s > lo && *warm_s < hi
-          ? *warm_s
-          : std::min(r / (d_air * inv_na_ + tau * inv_ng_ + d_water * inv_nw_), 0.5 * (lo + hi));
-  for (int i = 0; i < 60; ++i) {
-    // tan(asin(x)) = x q and its derivative q^3, with q = 1 / sqrt(1 - x^2).
-    const double xa = s * inv_na_, xg = s * inv_ng_, xw = s * inv_nw_;
-    const double qa = 1.0 / std::sqrt(1.0 - xa * xa), qg = 1.0 / std::sqrt(1.0 - xg * xg),
-                 qw = 1.0 / std::sqrt(1.0 - xw * xw);
-    const double f = d_air * xa * qa + tau * xg * qg + d_water * xw * qw - r;
-    if (std::abs(f) < 1e-13) break;  // 0.1 pm off in r: far below any other error
-    if (f > 0)
-      hi = s;
-    else
-      lo = s;
-    const double df = d_air * inv_na_ * qa * qa * qa + tau * inv_ng_ * qg * qg * qg +
-                      d_water * inv_nw_ * qw * qw * qw;
-    double next = s - f / df;
-    if (!(next > lo && next < hi)) {
-      next = 0.5 * (lo + hi);
-    } else if (std::abs(next - s) < 1e-9 * s_max_) {
+  thread_local std::vector<Lane> lanes;
+  lanes.assign(n, Lane{});
+  std::size_t active = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    out[i].reset();
+    Lane& l = lanes[i];
+    const Eigen::Vector3d cx = X[i] - center;
+    l.d_water = cx.dot(N) - d_air - tau;
+    if (d_air <= 0.0 || l.d_water <= 0.0) continue;
+    const Eigen::Vector3d radial = cx - cx.dot(N) * N;
+    l.r = radial.norm();
+    if (l.r > 0.0) l.rho = radial / l.r;
+    l.lo = 0.0;
+    l.hi = s_max_ * (1.0 - 1e-12);
+    if (warm_s && *warm_s > l.lo && *warm_s < l.hi) {
+      l.s = *warm_s;
+    } else {
+      // Water holds nearly all of the path: solve as if it held all of it, with the air and
+      // glass as extra water of the same paraxial effect; Newton then starts within 1e-4.
+      const double t = l.r / (l.d_water + (d_air * inv_na_ + tau * inv_ng_) * port_.n_water);
+      l.s = std::min(port_.n_water * t / std::sqrt(1.0 + t * t), 0.5 * (l.lo + l.hi));
+    }
+    l.active = true;
+    ++active;
+  }
+  for (int round = 0; round < 60 && active > 0; ++round) {
+    for (Lane& l : lanes) {
+      if (!l.active) continue;
+      // tan(asin(x)) = x q and its derivative q^3, with q = 1 / sqrt(1 - x^2).
+      const double xa = l.s * inv_na_, xg = l.s * inv_ng_, xw = l.s * inv_nw_;
+      const double qa = 1.0 / std::sqrt(1.0 - xa * xa), qg = 1.0 / std::sqrt(1.0 - xg * xg),
+                   qw = 1.0 / std::sqrt(1.0 - xw * xw);
+      const double f = d_air * xa * qa + tau * xg * qg + l.d_water * xw * qw - l.r;
+      if (std::abs(f) < 1e-13) {  // 0.1 pm off in r: far below any other error
+        l.active = false;
+        --active;
+        continue;
+      }
+      if (f > 0)
+        l.hi = l.s;
+      else
+        l.lo = l.s;
+      const double df = d_air * inv_na_ * qa * qa * qa + tau * inv_ng_ * qg * qg * qg +
+                        l.d_water * inv_nw_ * qw * qw * qw;
+      const double next = l.s - f / df;
+      if (!(next > l.lo && next < l.hi)) {
+        l.s = 0.5 * (l.lo + l.hi);
+        continue;
+      }
       // Newton converges quadratically: after a step this small the next would move s by
       // about its square (1e-18), so this one is final without another evaluation.
-      s = next;
-      break;
+      if (std::abs(next - l.s) < 1e-9 * s_max_) {
+        l.active = false;
+        --active;
+      }
+      l.s = next;
     }
-    s = next;
   }
-  if (warm_s) *warm_s = s;
-  const Eigen::Vector3d rho = r > 0.0 ? Eigen::Vector3d(radial / r) : Eigen::Vector3d::Zero();
-  const double sin_air = s * inv_na_, sin_glass = s * inv_ng_;
-  const double cos_air = std::sqrt(1.0 - sin_air * sin_air),
-               cos_glass = std::sqrt(1.0 - sin_glass * sin_glass);
-  const Eigen::Vector3d air = cos_air * N + sin_air * rho;
-  // Along N the path crosses d_air of air and tau of glass; sideways it moves by tan(phi) each.
-  const Eigen::Vector3d p2 =
-      center + (d_air + tau) * N + (d_air * sin_air / cos_air + tau * sin_glass / cos_glass) * rho;
-  return PortPath{air, p2};
+  for (std::size_t i = 0; i < n; ++i) {
+    const Lane& l = lanes[i];
+    if (!(l.hi > 0.0)) continue;  // not in front of the port
+    if (warm_s) *warm_s = l.s;
+    const double sin_air = l.s * inv_na_, sin_glass = l.s * inv_ng_;
+    const double cos_air = std::sqrt(1.0 - sin_air * sin_air),
+                 cos_glass = std::sqrt(1.0 - sin_glass * sin_glass);
+    // Along N the path crosses d_air of air and tau of glass; sideways it moves by tan(phi)
+    // in each.
+    const Eigen::Vector3d p2 = center + (d_air + tau) * N +
+                               (d_air * sin_air / cos_air + tau * sin_glass / cos_glass) * l.rho;
+    out[i] = PortPath{cos_air * N + sin_air * l.rho, p2};
+  }
 }
 
 }  // namespace pipescan::sim

@@ -47,6 +47,7 @@ struct Return {
 struct RowPeak {
   bool valid = false;
   double u = 0, intensity = 0;
+  double tan_alpha = 0;  // of the light that made it (interpolated between fan rays)
   Eigen::Vector3d world;
   unsigned label = 0, instance = 0;
 };
@@ -58,6 +59,13 @@ struct LineBuffers {
   std::vector<embree::BatchHit> hits;
   std::vector<Return> returns;
   std::vector<RowPeak> peaks;
+  std::vector<int> lit;                      // fan rays bright enough to detect
+  std::vector<Eigen::Vector3d> lit_scanner;  // their spots in the scanner frame
+  std::vector<std::optional<ScannerGeometry::Projection>> projections;
+  std::vector<WaterRay> fan_rays;         // in the scanner frame
+  std::vector<Eigen::Vector2d> measured;  // noisy peak pixels, by row
+  std::vector<double> guesses;            // their fan tangents, to start the search
+  std::vector<std::optional<Eigen::Vector3d>> reconstructed;
   std::unique_ptr<bool[]> blocked;
   std::size_t blocked_size = 0;
 
@@ -69,6 +77,7 @@ struct LineBuffers {
     occ_direction.assign(n, Eigen::Vector3f::UnitZ());
     occ_length.assign(n, 0.0f);  // an empty segment is never blocked
     hits.resize(n);
+    fan_rays.resize(n);
     returns.assign(n, Return{});
     peaks.assign(static_cast<std::size_t>(rows), RowPeak{});
     if (blocked_size < n) {
@@ -122,8 +131,7 @@ Scanner::Scanner(const ScannerProfile& profile, const Water& water, Reconstructi
   const int fan = static_cast<int>(std::ceil(profile.height_px * profile.rays_per_row));
   for (int i = 0; i < fan; ++i) {
     const double alpha = profile.fan_half_angle_rad * (2.0 * (i + 0.5) / fan - 1.0);
-    fan_cos_.push_back(std::cos(alpha));
-    fan_sin_.push_back(std::sin(alpha));
+    fan_tan_.push_back(std::tan(alpha));
   }
 }
 
@@ -135,7 +143,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
   const RayScene::Impl& impl = scene.impl();
   const int lines = p.lines;
   const int rows = p.height_px;
-  const int fan = static_cast<int>(fan_cos_.size());
+  const int fan = static_cast<int>(fan_tan_.size());
   const double ns = config.noise_scale;
 
   auto T_world_scanner = [&](const PoseSource& source, double t) {
@@ -172,47 +180,55 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     auto& returns = buf.returns;
 
     // 1. The fan through the laser port into the water (scanner-model.md §4.2-3).
-    const Eigen::Vector3d central = p.laserCentral(theta);
+    auto& fan_rays = buf.fan_rays;
+    truth_geometry_.laserFan(p.laserCentral(theta), fan_tan_.data(), fan_tan_.size(),
+                             fan_rays.data());
     for (int i = 0; i < fan; ++i) {
-      const auto ray = truth_geometry_.laserRayFromCentral(central, fan_cos_[i], fan_sin_[i]);
-      if (!ray) continue;  // totally reflected in the port: a zero direction is skipped
-      origin[i] = (T_ws * ray->origin).cast<float>();
-      direction[i] = (T_ws.linear() * ray->direction).cast<float>();
+      const WaterRay& ray = fan_rays[i];
+      if (ray.direction.isZero(0.0)) continue;  // totally reflected: a zero direction is not cast
+      origin[i] = (T_ws * ray.origin).cast<float>();
+      direction[i] = (T_ws.linear() * ray.direction).cast<float>();
     }
     embree::intersectBatch(impl.top, origin.data(), direction.data(), fan, buf.hits.data());
 
     // 2. Where the camera sees each lit spot, through its port (§4.4), and its brightness.
+    // Return strength (§4.5): albedo, incidence, two-way attenuation, spreading. Tested
+    // first: a return too dim to detect needs no projection.
     const Eigen::Isometry3d T_sw = T_ws.inverse();
-    // Snell invariants of the last two projected spots, to start Newton from their trend.
-    double s_last = std::nan(""), s_before = std::nan("");
-    int i_last = -2;
+    auto& lit = buf.lit;
+    auto& lit_scanner = buf.lit_scanner;
+    lit.clear();
+    lit_scanner.clear();
     for (int i = 0; i < fan; ++i) {
       const embree::BatchHit& hit = buf.hits[i];
       if (!hit.hit()) continue;
       const Eigen::Vector3d o = origin[i].cast<double>(), d = direction[i].cast<double>();
       const SurfaceHit h = impl.resolve(hit, o, d);
-      // Return strength (§4.5): albedo, incidence, two-way attenuation, spreading. Tested
-      // first: a return too dim to detect needs no projection.
       const double R = h.distance_m;
       const double intensity = albedo(p, h.label) * std::abs(h.normal.dot(d)) *
                                std::exp(-2.0 * attenuation_per_m_ * R) / (R * R);
       if (intensity < p.detection_threshold) continue;
-      double warm_s = i_last == i - 1 && std::isfinite(s_before) ? 2.0 * s_last - s_before : s_last;
-      const auto proj = truth_geometry_.project(T_sw * h.point_m, &warm_s);
-      if (!proj) continue;
-      s_before = i_last == i - 1 ? s_last : std::nan("");
-      s_last = warm_s;
-      i_last = i;
       Return& r = returns[i];
-      r.valid = true;
-      r.pixel = proj->pixel;
       r.world = h.point_m;
       r.intensity = intensity;
       r.label = h.label;
       r.instance = h.instance;
-      const Eigen::Vector3d to_port = T_ws * proj->outer_point - h.point_m;
+      lit.push_back(i);
+      lit_scanner.push_back(T_sw * h.point_m);
+    }
+    auto& projections = buf.projections;
+    projections.resize(lit.size());
+    truth_geometry_.projectMany(lit_scanner.data(), lit.size(), projections.data());
+    for (std::size_t j = 0; j < lit.size(); ++j) {
+      const auto& proj = projections[j];
+      if (!proj) continue;
+      const int i = lit[j];
+      Return& r = returns[i];
+      r.valid = true;
+      r.pixel = proj->pixel;
+      const Eigen::Vector3d to_port = T_ws * proj->outer_point - r.world;
       const double length = to_port.norm();
-      occ_origin[i] = h.point_m.cast<float>();
+      occ_origin[i] = r.world.cast<float>();
       occ_direction[i] = (to_port / length).cast<float>();
       occ_length[i] = static_cast<float>(length) - kOcclusionEpsM;
     }
@@ -247,6 +263,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
         peak.world = a.world + w * (b.world - a.world);
         peak.label = a.label;
         peak.instance = a.instance;
+        peak.tan_alpha = fan_tan_[i] + w * (fan_tan_[i + 1] - fan_tan_[i]);
       }
     }
 
@@ -257,17 +274,26 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       T_line_to_ref = assumed_ref_inv * T_world_scanner(*assumed, t);
     core::LabelledCloud& out = per_line[k];
     out.reserve(static_cast<std::size_t>(peak_count));
-    RowWarmStart warm;  // the previous row's solution
+    // The search for each row's fan angle starts at the angle of the light that made the
+    // peak; the root it finds does not depend on the start, only its length does.
+    auto& measured = buf.measured;
+    auto& guesses = buf.guesses;
+    auto& reconstructed = buf.reconstructed;
+    measured.clear();
+    guesses.clear();
     for (int row = 0; row < rows; ++row) {
       const RowPeak& peak = peaks[row];
       if (!peak.valid) continue;
-      const Eigen::Vector2d measured(peak.u + (peak_sigma != 0.0 ? peak_sigma * rng.normal() : 0.0),
-                                     row + 0.5);
-      auto X = reconstructor_->reconstruct(measured, k, &warm);
-      if (!X && std::isfinite(warm.tan_alpha)) {  // a bad start: search again from the pixel alone
-        warm = RowWarmStart{};
-        X = reconstructor_->reconstruct(measured, k, &warm);
-      }
+      measured.emplace_back(peak.u + (peak_sigma != 0.0 ? peak_sigma * rng.normal() : 0.0),
+                            row + 0.5);
+      guesses.push_back(peak.tan_alpha);
+    }
+    reconstructed.resize(measured.size());
+    reconstructor_->reconstructMany(measured.data(), guesses.data(), measured.size(), k,
+                                    reconstructed.data());
+    for (std::size_t j = 0; j < measured.size(); ++j) {
+      const RowPeak& peak = peaks[static_cast<std::size_t>(measured[j].y())];
+      auto& X = reconstructed[j];
       if (!X || !X->allFinite()) continue;
       if (iso_sigma != 0.0)
         *X += iso_sigma * Eigen::Vector3d(iso_rng.normal(), iso_rng.normal(), iso_rng.normal());

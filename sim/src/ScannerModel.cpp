@@ -4,6 +4,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "pipescan/core/Error.hpp"
 
@@ -27,7 +28,6 @@ class ExactReconstructor final : public Reconstructor {
  public:
   explicit ExactReconstructor(const ScannerProfile& believed)
       : geometry_(believed),
-        fan_axis_(believed.mirror_axis.normalized()),
         // A point lit from outside the fan (plus a margin for calibration errors) is a
         // spurious root.
         max_tan_alpha_(std::tan(std::min(believed.fan_half_angle_rad + 0.05, 1.5))) {
@@ -35,66 +35,119 @@ class ExactReconstructor final : public Reconstructor {
       central_.push_back(believed.laserCentral(believed.mirrorAngle(k)));
   }
 
-  std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel, int line,
-                                             RowWarmStart* warm) const override {
-    const auto camera = geometry_.cameraRay(pixel);
-    if (!camera) return std::nullopt;
-    if (line < 0 || line >= static_cast<int>(central_.size())) return std::nullopt;
+  void reconstructMany(const Eigen::Vector2d* pixels, const double* guesses, std::size_t n,
+                       int line, std::optional<Eigen::Vector3d>* out) const override {
+    for (std::size_t i = 0; i < n; ++i) out[i].reset();
+    if (line < 0 || line >= static_cast<int>(central_.size()) || n == 0) return;
     const ScannerProfile& p = geometry_.profile();
     const Eigen::Vector3d& central = central_[line];
-    // The unknown is the tangent of the fan angle that lights the camera ray's point: the fan
-    // ray is then central + tau axis, normalised, with no trigonometry in the loop.
-    WaterRay laser;
-    auto sheetDistance = [&](double tau, bool& ok) {
-      const auto ray =
-          geometry_.laserOptics().trace(p.mirror_m, (central + tau * fan_axis_).normalized());
-      if (!ray) {
-        ok = false;
-        return 0.0;
-      }
-      laser = *ray;
-      // Signed distance between the two rays: zero where the camera ray meets the sheet.
-      const Eigen::Vector3d n = camera->direction.cross(laser.direction);
-      return (laser.origin - camera->origin).dot(n) / n.norm();
-    };
-    // Start from the previous row's solution, stepping by its slope (a quasi-Newton step),
-    // or else from the camera ray's elevation, which is close to the fan angle.
-    const bool warm_ok = warm && std::isfinite(warm->tan_alpha);
-    double a0 = warm_ok ? warm->tan_alpha : central.z() * (pixel.y() - p.cy_px) / p.fy_px;
-    bool ok = true;
-    double f0 = sheetDistance(a0, ok);
-    if (ok && std::abs(f0) < kTolerance && std::abs(a0) <= max_tan_alpha_)
-      return finish(*camera, laser, a0, warm, std::nan(""));
-    double a1 = warm_ok && std::isfinite(warm->slope_m) && warm->slope_m != 0.0
-                    ? a0 - f0 / warm->slope_m
-                    : a0 + 1e-4;
-    double f1 = sheetDistance(a1, ok);
-    for (int i = 0; i < 30 && ok && std::abs(f1) >= kTolerance && f1 != f0; ++i) {  // secant
-      const double a2 = a1 - f1 * (a1 - a0) / (f1 - f0);
-      a0 = a1;
-      f0 = f1;
-      a1 = a2;
-      f1 = sheetDistance(a1, ok);
+    Work& w = work();
+    w.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      w.directions[i] = Eigen::Vector3d((pixels[i].x() - p.cx_px) / p.fx_px,
+                                        (pixels[i].y() - p.cy_px) / p.fy_px, 1.0)
+                            .normalized();
+    geometry_.cameraOptics().traceMany(Eigen::Vector3d::Zero(), w.directions.data(), n,
+                                       w.cameras.data());
+    // The unknown is the tangent of the fan angle that lights the camera ray's point. Each
+    // point starts at its guess (else at the camera ray's elevation, close to the fan angle)
+    // and a step beside it; then secant steps, every point one step per round (lockstep, so
+    // that the rays of different points overlap in the processor).
+    w.active.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      w.ok[i] = w.camera_ok[i] = !w.cameras[i].direction.isZero(0.0);
+      if (!w.ok[i]) continue;
+      Lane& l = w.lanes[i];
+      l.a0 = guesses && std::isfinite(guesses[i])
+                 ? guesses[i]
+                 : central.z() * (pixels[i].y() - p.cy_px) / p.fy_px;
+      l.a1 = l.a0 + 1e-6;
+      w.active.push_back(i);
     }
-    if (!ok || !(std::abs(f1) < 1e-6) || !(std::abs(a1) <= max_tan_alpha_)) return std::nullopt;
-    return finish(*camera, laser, a1, warm, a1 != a0 ? (f1 - f0) / (a1 - a0) : std::nan(""));
+    evaluate(central, w, true);
+    evaluate(central, w, false);
+    for (int round = 0; round < 30 && !w.active.empty(); ++round) {
+      std::size_t kept = 0;
+      for (const std::size_t i : w.active) {
+        Lane& l = w.lanes[i];
+        if (!w.ok[i] || std::abs(l.f1) < kTolerance || l.f1 == l.f0) continue;
+        const double a2 = l.a1 - l.f1 * (l.a1 - l.a0) / (l.f1 - l.f0);
+        l.a0 = l.a1;
+        l.f0 = l.f1;
+        l.a1 = a2;
+        w.active[kept++] = i;
+      }
+      w.active.resize(kept);
+      evaluate(central, w, false);
+    }
+    std::vector<std::size_t>& retry = w.retry;
+    retry.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Lane& l = w.lanes[i];
+      if (w.ok[i] && std::abs(l.f1) < 1e-6 && std::abs(l.a1) <= max_tan_alpha_)
+        out[i] = rayMidpoint(w.cameras[i], l.laser);
+      // A guess that led to a spurious root or none: search again from the pixel alone.
+      if (!out[i] && w.camera_ok[i] && guesses && std::isfinite(guesses[i])) retry.push_back(i);
+    }
+    for (const std::size_t i : std::vector<std::size_t>(retry))
+      reconstructMany(&pixels[i], nullptr, 1, line, &out[i]);
   }
 
  private:
   static constexpr double kTolerance = 1e-9;  // metres between the rays: far below float output
 
-  static std::optional<Eigen::Vector3d> finish(const WaterRay& camera, const WaterRay& laser,
-                                               double tau, RowWarmStart* warm, double slope) {
-    const auto X = rayMidpoint(camera, laser);
-    if (X && warm) {
-      warm->tan_alpha = tau;
-      if (std::isfinite(slope)) warm->slope_m = slope;
+  struct Lane {
+    double a0 = 0, f0 = 0, a1 = 0, f1 = 0;
+    WaterRay laser;  // at a1
+  };
+  struct Work {
+    std::vector<Eigen::Vector3d> directions;
+    std::vector<WaterRay> cameras, rays;
+    std::vector<char> ok, camera_ok;  // still searching; the pixel has a camera ray
+    std::vector<Lane> lanes;
+    std::vector<std::size_t> active, retry;
+    void resize(std::size_t n) {
+      directions.resize(n);
+      cameras.resize(n);
+      ok.assign(n, 0);
+      camera_ok.assign(n, 0);
+      lanes.assign(n, Lane{});
     }
-    return X;
+  };
+  static Work& work() {
+    thread_local Work w;
+    return w;
+  }
+
+  // Signed distances between each active point's camera ray and the laser ray at its a0
+  // (`first`) or a1: zero where the camera ray meets the sheet.
+  void evaluate(const Eigen::Vector3d& central, Work& w, bool first) const {
+    const std::size_t m = w.active.size();
+    w.directions.resize(std::max(w.directions.size(), m));
+    w.rays.resize(m);
+    const Eigen::Vector3d& axis = geometry_.fanAxis();
+    for (std::size_t j = 0; j < m; ++j) {
+      const Lane& l = w.lanes[w.active[j]];
+      w.directions[j] = (central + (first ? l.a0 : l.a1) * axis).normalized();
+    }
+    geometry_.laserOptics().traceMany(geometry_.profile().mirror_m, w.directions.data(), m,
+                                      w.rays.data());
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::size_t i = w.active[j];
+      Lane& l = w.lanes[i];
+      if (w.rays[j].direction.isZero(0.0)) {
+        w.ok[i] = 0;
+        continue;
+      }
+      const WaterRay& camera = w.cameras[i];
+      const Eigen::Vector3d normal = camera.direction.cross(w.rays[j].direction);
+      const double f = (w.rays[j].origin - camera.origin).dot(normal) / normal.norm();
+      (first ? l.f0 : l.f1) = f;
+      if (!first) l.laser = w.rays[j];
+    }
   }
 
   ScannerGeometry geometry_;
-  Eigen::Vector3d fan_axis_;
   double max_tan_alpha_;
   std::vector<Eigen::Vector3d> central_;  // per line, as commanded
 };
@@ -105,8 +158,13 @@ class PinholeReconstructor final : public Reconstructor {
       : profile_(believed),
         calib_(calibratePinhole(ScannerGeometry(believed), min_range, max_range)) {}
 
-  std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel, int line,
-                                             RowWarmStart*) const override {
+  void reconstructMany(const Eigen::Vector2d* pixels, const double*, std::size_t n, int line,
+                       std::optional<Eigen::Vector3d>* out) const override {
+    for (std::size_t i = 0; i < n; ++i) out[i] = reconstruct(pixels[i], line);
+  }
+
+ private:
+  std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel, int line) const {
     if (line < 0 || line >= static_cast<int>(calib_.planes.size())) return std::nullopt;
     const Eigen::Vector3d c(0, 0, calib_.center_z_m);
     const Eigen::Vector3d d((pixel.x() - profile_.cx_px) / calib_.fx_px,
@@ -118,7 +176,6 @@ class PinholeReconstructor final : public Reconstructor {
     return c + ((plane.w() - n.dot(c)) / denom) * d;
   }
 
- private:
   ScannerProfile profile_;
   PinholeCalibration calib_;
 };
@@ -133,16 +190,19 @@ ScannerGeometry::ScannerGeometry(const ScannerProfile& profile)
 
 std::optional<WaterRay> ScannerGeometry::laserRayFromCentral(const Eigen::Vector3d& central,
                                                              double alpha) const {
-  return laserRayFromCentral(central, std::cos(alpha), std::sin(alpha));
-}
-
-std::optional<WaterRay> ScannerGeometry::laserRayFromCentral(const Eigen::Vector3d& central,
-                                                             double cos_alpha,
-                                                             double sin_alpha) const {
   // The fan spreads along the mirror axis (scanner-model.md §4.2); normalised, as the axis
   // need not be square to the central direction.
-  const Eigen::Vector3d d = (cos_alpha * central + sin_alpha * fan_axis_).normalized();
+  const Eigen::Vector3d d = (std::cos(alpha) * central + std::sin(alpha) * fan_axis_).normalized();
   return laser_optics_.trace(profile_.mirror_m, d);
+}
+
+void ScannerGeometry::laserFan(const Eigen::Vector3d& central, const double* tan_alpha,
+                               std::size_t n, WaterRay* out) const {
+  thread_local std::vector<Eigen::Vector3d> directions;
+  directions.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    directions[i] = (central + tan_alpha[i] * fan_axis_).normalized();
+  laser_optics_.traceMany(profile_.mirror_m, directions.data(), n, out);
 }
 
 std::optional<WaterRay> ScannerGeometry::laserRay(double mirror_angle_rad, double alpha) const {
@@ -151,7 +211,19 @@ std::optional<WaterRay> ScannerGeometry::laserRay(double mirror_angle_rad, doubl
 
 std::optional<ScannerGeometry::Projection> ScannerGeometry::project(const Eigen::Vector3d& X,
                                                                     double* warm_s) const {
-  const auto path = camera_optics_.pathToCenter(Eigen::Vector3d::Zero(), X, warm_s);
+  return toPixel(camera_optics_.pathToCenter(Eigen::Vector3d::Zero(), X, warm_s));
+}
+
+void ScannerGeometry::projectMany(const Eigen::Vector3d* X, std::size_t n,
+                                  std::optional<Projection>* out) const {
+  thread_local std::vector<std::optional<PortPath>> paths;
+  paths.resize(n);
+  camera_optics_.pathsToCenter(Eigen::Vector3d::Zero(), X, n, paths.data());
+  for (std::size_t i = 0; i < n; ++i) out[i] = toPixel(paths[i]);
+}
+
+std::optional<ScannerGeometry::Projection> ScannerGeometry::toPixel(
+    const std::optional<PortPath>& path) const {
   if (!path || path->air_direction.z() <= 1e-9) return std::nullopt;
   const Eigen::Vector3d& d = path->air_direction;
   const Eigen::Vector2d pixel(profile_.cx_px + profile_.fx_px * d.x() / d.z(),
@@ -258,6 +330,13 @@ PinholeCalibration calibratePinhole(const ScannerGeometry& g, double min_range, 
   (void)fx;
   (void)fy;
   return calib;
+}
+
+std::optional<Eigen::Vector3d> Reconstructor::reconstruct(const Eigen::Vector2d& pixel, int line,
+                                                          double guess_tan_alpha) const {
+  std::optional<Eigen::Vector3d> out;
+  reconstructMany(&pixel, &guess_tan_alpha, 1, line, &out);
+  return out;
 }
 
 std::unique_ptr<Reconstructor> makeReconstructor(ReconstructionModel model,

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
+#include <cstddef>
 #include <optional>
 
 namespace pipescan::sim {
@@ -52,12 +54,42 @@ class PortOptics {
   explicit PortOptics(const FlatPort& port);
   std::optional<WaterRay> trace(const Eigen::Vector3d& origin,
                                 const Eigen::Vector3d& unit_direction) const;
+  /// trace() for n rays from one origin: out[i] for unit_directions[i], with a zero direction
+  /// where trace() gives nothing.
+  void traceMany(const Eigen::Vector3d& origin, const Eigen::Vector3d* unit_directions,
+                 std::size_t n, WaterRay* out) const;
   std::optional<PortPath> pathToCenter(const Eigen::Vector3d& center,
                                        const Eigen::Vector3d& water_point,
                                        double* warm_s = nullptr) const;
+  /// pathToCenter for n points at once (out[i] for X[i]); `warm_s`, when given, starts every
+  /// point there and returns the last one's invariant.
+  void pathsToCenter(const Eigen::Vector3d& center, const Eigen::Vector3d* water_points,
+                     std::size_t n, std::optional<PortPath>* out, double* warm_s = nullptr) const;
   const FlatPort& port() const { return port_; }
 
  private:
+  // Defined here so that traceMany's loop inlines it.
+  bool traceInto(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                 WaterRay& out) const {
+    // Both faces are parallel, so the tangential part of n d is the same in every medium
+    // (the Snell invariant): each medium's direction follows from it without tracing the
+    // refractions one by one (the same as refract() twice, a third of the work).
+    const Eigen::Vector3d& N = port_.normal;
+    const double along = direction.dot(N);
+    if (along <= 0.0) return false;
+    const Eigen::Vector3d tangential = direction - along * N;
+    const double sin2_air = tangential.squaredNorm();
+    const double cos2_glass = 1.0 - r_glass_ * r_glass_ * sin2_air;
+    const double cos2_water = 1.0 - r_water_ * r_water_ * sin2_air;
+    if (cos2_glass < 0.0 || cos2_water < 0.0) return false;  // total internal reflection
+    const double to_inner = (port_.point - origin).dot(N);
+    const double tau = port_.thickness_m;
+    out.origin = origin + (to_inner / along) * direction + tau * N +
+                 (tau * r_glass_ / std::sqrt(cos2_glass)) * tangential;
+    out.direction = r_water_ * tangential + std::sqrt(cos2_water) * N;
+    return true;
+  }
+
   FlatPort port_;
   double r_glass_, r_water_;         // n_air / n_glass, n_air / n_water
   double inv_na_, inv_ng_, inv_nw_;  // 1 / n

@@ -88,7 +88,7 @@ class Scanner {
   double attenuation_per_m_;
   ReconstructionModel model_;
   std::unique_ptr<Reconstructor> reconstructor_;
-  std::vector<double> fan_cos_, fan_sin_;  // per fan ray
+  std::vector<double> fan_tan_;  // tangent of each fan ray's angle
 };
 
 /// A scanner pose that looks from `eye` at `target`, image rows pointing down the world's z.

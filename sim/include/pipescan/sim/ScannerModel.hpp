@@ -22,9 +22,10 @@ class ScannerGeometry {
   /// The same from the line's central direction (profile().laserCentral), computed once a line.
   std::optional<WaterRay> laserRayFromCentral(const Eigen::Vector3d& central,
                                               double alpha_rad) const;
-  /// The same with cos and sin of the fan angle given (a fan's angles repeat every line).
-  std::optional<WaterRay> laserRayFromCentral(const Eigen::Vector3d& central, double cos_alpha,
-                                              double sin_alpha) const;
+  /// A line's fan at once: the rays at fan angles atan(tan_alpha[i]), with a zero direction
+  /// where the port reflects the ray totally.
+  void laserFan(const Eigen::Vector3d& central, const double* tan_alpha, std::size_t n,
+                WaterRay* out) const;
 
   struct Projection {
     Eigen::Vector2d pixel;        ///< (u, v): column, row; pixel centres at i + 0.5
@@ -33,13 +34,19 @@ class ScannerGeometry {
   /// Refractive projection of a water point; empty when it is behind the port or off the image.
   /// `warm_s`: see pathToCenter.
   std::optional<Projection> project(const Eigen::Vector3d& X_S, double* warm_s = nullptr) const;
+  /// project() for n points at once (solved in lockstep; out[i] for X_S[i]).
+  void projectMany(const Eigen::Vector3d* X_S, std::size_t n, std::optional<Projection>* out) const;
   /// The water ray a pixel sees (back-projection through the camera port).
   std::optional<WaterRay> cameraRay(const Eigen::Vector2d& pixel) const;
 
   const ScannerProfile& profile() const { return profile_; }
   const PortOptics& laserOptics() const { return laser_optics_; }
+  const PortOptics& cameraOptics() const { return camera_optics_; }
+  const Eigen::Vector3d& fanAxis() const { return fan_axis_; }
 
  private:
+  std::optional<Projection> toPixel(const std::optional<PortPath>& path) const;
+
   ScannerProfile profile_;
   Eigen::Vector3d fan_axis_;
   PortOptics laser_optics_, camera_optics_;
@@ -51,21 +58,18 @@ enum class ReconstructionModel {
   kPinhole,  ///< pinhole camera and one planar sheet per line, fitted underwater
 };
 
-/// What the exact reconstruction carries from one image row to the next of the same line,
-/// so that the next row's search starts next to its solution.
-struct RowWarmStart {
-  double tan_alpha = std::nan("");  ///< tangent of the fan angle of the last solution
-  double slope_m = std::nan("");    ///< d(ray distance) / d(tan alpha) there, metres
-};
-
 class Reconstructor {
  public:
   virtual ~Reconstructor() = default;
   /// The 3D point (scanner frame) measured at `pixel` on line `line` (mirror angle as commanded).
-  /// `warm`, when given, starts the search from a neighbouring row's solution and returns
-  /// this one's (exact model; the pinhole model ignores it).
-  virtual std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel, int line,
-                                                     RowWarmStart* warm = nullptr) const = 0;
+  /// `guess_tan_alpha`, when finite, is where the exact model's search for the fan angle
+  /// starts (its tangent); the result does not depend on it, only the search's length does.
+  std::optional<Eigen::Vector3d> reconstruct(const Eigen::Vector2d& pixel, int line,
+                                             double guess_tan_alpha = std::nan("")) const;
+  /// reconstruct() for n pixels of one line at once (out[i] for pixels[i]; `guesses` may be
+  /// null).
+  virtual void reconstructMany(const Eigen::Vector2d* pixels, const double* guesses, std::size_t n,
+                               int line, std::optional<Eigen::Vector3d>* out) const = 0;
 };
 
 /// What the scanner's software believes: the profile with its calibration errors applied.
