@@ -49,6 +49,8 @@ void PortOptics::traceMany(const Eigen::Vector3d& origin, const Eigen::Vector3d*
 
 namespace {
 
+constexpr double kResidualM = 1e-13;  // 0.1 pm off in r: far below any other error
+
 // One water point's Newton search for the Snell invariant s (see pathToCenter).
 struct Lane {
   double d_water = 0, r = 0, s = 0, lo = 0, hi = 0;
@@ -107,7 +109,7 @@ void PortOptics::pathsToCenter(const Eigen::Vector3d& center, const Eigen::Vecto
       const double qa = 1.0 / std::sqrt(1.0 - xa * xa), qg = 1.0 / std::sqrt(1.0 - xg * xg),
                    qw = 1.0 / std::sqrt(1.0 - xw * xw);
       const double f = d_air * xa * qa + tau * xg * qg + l.d_water * xw * qw - l.r;
-      if (std::abs(f) < 1e-13) {  // 0.1 pm off in r: far below any other error
+      if (std::abs(f) < kResidualM) {
         l.active = false;
         --active;
         continue;
@@ -123,9 +125,13 @@ void PortOptics::pathsToCenter(const Eigen::Vector3d& center, const Eigen::Vecto
         l.s = 0.5 * (l.lo + l.hi);
         continue;
       }
-      // Newton converges quadratically: after a step this small the next would move s by
-      // about its square (1e-18), so this one is final without another evaluation.
-      if (std::abs(next - l.s) < 1e-9 * s_max_) {
+      // Newton converges quadratically: the residual after this step is about f''/2 times
+      // its square. Below the tolerance the step is final without another evaluation.
+      const double step = next - l.s;
+      const double ddf = 3.0 * (d_air * inv_na_ * inv_na_ * xa * qa * qa * qa * qa * qa +
+                                tau * inv_ng_ * inv_ng_ * xg * qg * qg * qg * qg * qg +
+                                l.d_water * inv_nw_ * inv_nw_ * xw * qw * qw * qw * qw * qw);
+      if (0.5 * ddf * step * step < kResidualM) {
         l.active = false;
         --active;
       }

@@ -133,6 +133,7 @@ Scanner::Scanner(const ScannerProfile& profile, const Water& water, Reconstructi
     const double alpha = profile.fan_half_angle_rad * (2.0 * (i + 0.5) / fan - 1.0);
     fan_tan_.push_back(std::tan(alpha));
   }
+  fan_weights_ = truth_geometry_.fanWeights(fan_tan_);
 }
 
 Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
@@ -181,7 +182,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
 
     // 1. The fan through the laser port into the water (scanner-model.md §4.2-3).
     auto& fan_rays = buf.fan_rays;
-    truth_geometry_.laserFan(p.laserCentral(theta), fan_tan_.data(), fan_tan_.size(),
+    truth_geometry_.laserFan(p.laserCentral(theta), fan_weights_.data(), fan_weights_.size(),
                              fan_rays.data());
     for (int i = 0; i < fan; ++i) {
       const WaterRay& ray = fan_rays[i];

@@ -72,8 +72,20 @@ class ExactReconstructor final : public Reconstructor {
         Lane& l = w.lanes[i];
         if (!w.ok[i] || std::abs(l.f1) < kTolerance || l.f1 == l.f0) continue;
         const double a2 = l.a1 - l.f1 * (l.a1 - l.a0) / (l.f1 - l.f0);
+        if (std::abs((a2 - l.a0) * (a2 - l.a1)) < kInterpolationSpan) {
+          // The root lies next to two traced rays: the ray there is their linear
+          // interpolation to within half this product times its curvature (at most about
+          // 1.5 per unit tangent squared): below 1e-10 m at 10 m, so no third ray is traced.
+          const double t = (a2 - l.a0) / (l.a1 - l.a0);
+          l.laser.origin = l.laser0.origin + t * (l.laser.origin - l.laser0.origin);
+          l.laser.direction = l.laser0.direction + t * (l.laser.direction - l.laser0.direction);
+          l.a1 = a2;
+          l.f1 = 0.0;
+          continue;
+        }
         l.a0 = l.a1;
         l.f0 = l.f1;
+        l.laser0 = l.laser;
         l.a1 = a2;
         w.active[kept++] = i;
       }
@@ -95,10 +107,11 @@ class ExactReconstructor final : public Reconstructor {
 
  private:
   static constexpr double kTolerance = 1e-9;  // metres between the rays: far below float output
+  static constexpr double kInterpolationSpan = 1e-11;  // see the secant loop
 
   struct Lane {
     double a0 = 0, f0 = 0, a1 = 0, f1 = 0;
-    WaterRay laser;  // at a1
+    WaterRay laser0, laser;  // at a0, a1
   };
   struct Work {
     std::vector<Eigen::Vector3d> directions;
@@ -143,7 +156,7 @@ class ExactReconstructor final : public Reconstructor {
       const Eigen::Vector3d normal = camera.direction.cross(w.rays[j].direction);
       const double f = (w.rays[j].origin - camera.origin).dot(normal) / normal.norm();
       (first ? l.f0 : l.f1) = f;
-      if (!first) l.laser = w.rays[j];
+      (first ? l.laser0 : l.laser) = w.rays[j];
     }
   }
 
@@ -196,12 +209,25 @@ std::optional<WaterRay> ScannerGeometry::laserRayFromCentral(const Eigen::Vector
   return laser_optics_.trace(profile_.mirror_m, d);
 }
 
-void ScannerGeometry::laserFan(const Eigen::Vector3d& central, const double* tan_alpha,
+std::vector<Eigen::Vector2d> ScannerGeometry::fanWeights(
+    const std::vector<double>& tan_alpha) const {
+  // Every central direction is the zero-angle one turned about the axis, so all share its
+  // component along the axis, and |central + tau axis|^2 is the same on every line.
+  const double along = profile_.laserCentral(0.0).dot(fan_axis_);
+  std::vector<Eigen::Vector2d> weights;
+  for (const double tau : tan_alpha) {
+    const double k = 1.0 / std::sqrt(1.0 + tau * tau + 2.0 * tau * along);
+    weights.emplace_back(k, k * tau);
+  }
+  return weights;
+}
+
+void ScannerGeometry::laserFan(const Eigen::Vector3d& central, const Eigen::Vector2d* weights,
                                std::size_t n, WaterRay* out) const {
   thread_local std::vector<Eigen::Vector3d> directions;
   directions.resize(n);
   for (std::size_t i = 0; i < n; ++i)
-    directions[i] = (central + tan_alpha[i] * fan_axis_).normalized();
+    directions[i] = weights[i].x() * central + weights[i].y() * fan_axis_;
   laser_optics_.traceMany(profile_.mirror_m, directions.data(), n, out);
 }
 

@@ -88,7 +88,8 @@ class Scanner {
   double attenuation_per_m_;
   ReconstructionModel model_;
   std::unique_ptr<Reconstructor> reconstructor_;
-  std::vector<double> fan_tan_;  // tangent of each fan ray's angle
+  std::vector<double> fan_tan_;               // tangent of each fan ray's angle
+  std::vector<Eigen::Vector2d> fan_weights_;  // and its weights (ScannerGeometry::fanWeights)
 };
 
 /// A scanner pose that looks from `eye` at `target`, image rows pointing down the world's z.

@@ -22,9 +22,12 @@ class ScannerGeometry {
   /// The same from the line's central direction (profile().laserCentral), computed once a line.
   std::optional<WaterRay> laserRayFromCentral(const Eigen::Vector3d& central,
                                               double alpha_rad) const;
-  /// A line's fan at once: the rays at fan angles atan(tan_alpha[i]), with a zero direction
-  /// where the port reflects the ray totally.
-  void laserFan(const Eigen::Vector3d& central, const double* tan_alpha, std::size_t n,
+  /// Weights (of the central direction, of the fan axis) that make the fan rays of tangents
+  /// tan_alpha unit vectors on every line.
+  std::vector<Eigen::Vector2d> fanWeights(const std::vector<double>& tan_alpha) const;
+  /// A line's fan at once: the rays of the given fanWeights, with a zero direction where the
+  /// port reflects the ray totally.
+  void laserFan(const Eigen::Vector3d& central, const Eigen::Vector2d* weights, std::size_t n,
                 WaterRay* out) const;
 
   struct Projection {
