@@ -3,7 +3,9 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <set>
+#include <vector>
 
 #include "../TestUtil.hpp"
 #include "pipescan/core/Labels.hpp"
@@ -92,6 +94,86 @@ TEST(Refraction, ProjectionAndBackProjectionRoundTripBelowNanometre) {
     worst = std::max(worst, (v - v.dot(ray->direction) * ray->direction).norm());
   }
   EXPECT_LT(worst, 1e-9);
+}
+
+// The scanner solves many rays and points together (lockstep loops): the results must be
+// those of one at a time.
+TEST(Refraction, RaysAndPointsSolvedTogetherEqualOneAtATime) {
+  const sim::FlatPort port;
+  const sim::PortOptics optics(port);
+  core::Rng rng(5);
+  std::vector<Eigen::Vector3d> points, directions;
+  for (int i = 0; i < 1000; ++i) {
+    // Some behind the port or in the glass, where there is no path.
+    points.emplace_back(rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5), rng.uniform(-0.2, 4.0));
+    directions.push_back(
+        Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.2, 1)).normalized());
+  }
+  std::vector<std::optional<sim::PortPath>> paths(points.size());
+  optics.pathsToCenter(Eigen::Vector3d::Zero(), points.data(), points.size(), paths.data());
+  std::vector<sim::WaterRay> rays(directions.size());
+  optics.traceMany(Eigen::Vector3d::Zero(), directions.data(), directions.size(), rays.data());
+  int none = 0, reflected = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto alone = sim::pathToCenter(port, Eigen::Vector3d::Zero(), points[i]);
+    ASSERT_EQ(alone.has_value(), paths[i].has_value()) << i;
+    none += !alone;
+    if (alone) {
+      EXPECT_LT((alone->air_direction - paths[i]->air_direction).norm(), 1e-12) << i;
+      EXPECT_LT((alone->outer_point - paths[i]->outer_point).norm(), 1e-12) << i;
+    }
+    const auto ray = sim::throughPort(port, Eigen::Vector3d::Zero(), directions[i]);
+    ASSERT_EQ(ray.has_value(), !rays[i].direction.isZero(0.0)) << i;
+    reflected += !ray;
+    if (ray) {
+      EXPECT_EQ(ray->origin, rays[i].origin) << i;
+      EXPECT_EQ(ray->direction, rays[i].direction) << i;
+    }
+  }
+  EXPECT_GT(none, 10);       // both kinds of point were tried
+  EXPECT_GT(reflected, 10);  // and rays away from the port or totally reflected
+}
+
+// Noiseless: a point on a laser sheet, projected into the camera and reconstructed from its
+// pixel, comes back, whatever the search starts from.
+TEST(Scanner, ExactReconstructionInvertsTheProjectionFromAnyStart) {
+  const sim::ScannerProfile profile;
+  const sim::ScannerGeometry geometry(profile);
+  const auto exact = sim::makeReconstructor(sim::ReconstructionModel::kExact, profile);
+  core::Rng rng(11);
+  int checked = 0;
+  for (const int line : {0, 57, 199, 200, 311, 399}) {
+    std::vector<Eigen::Vector3d> truth;
+    std::vector<Eigen::Vector2d> pixels;
+    std::vector<double> near_guesses, far_guesses;
+    for (int i = 0; i < 100; ++i) {
+      const double alpha = rng.uniform(-0.95, 0.95) * profile.fan_half_angle_rad;
+      const auto ray = geometry.laserRay(profile.mirrorAngle(line), alpha);
+      ASSERT_TRUE(ray.has_value());
+      const Eigen::Vector3d X = ray->origin + rng.uniform(2.0, 3.5) * ray->direction;
+      const auto projection = geometry.project(X);
+      if (!projection) continue;
+      truth.push_back(X);
+      pixels.push_back(projection->pixel);
+      near_guesses.push_back(std::tan(alpha) + rng.normal(0.0, 1e-5));
+      far_guesses.push_back(std::tan(alpha) + rng.normal(0.0, 0.05));
+    }
+    const std::size_t n = pixels.size();
+    ASSERT_GT(n, 20u);  // at the sweep's ends part of the stripe leaves the image
+    for (const std::vector<double>* guesses :
+         {&near_guesses, &far_guesses, static_cast<std::vector<double>*>(nullptr)}) {
+      std::vector<std::optional<Eigen::Vector3d>> out(n);
+      exact->reconstructMany(pixels.data(), guesses ? guesses->data() : nullptr, n, line,
+                             out.data());
+      for (std::size_t i = 0; i < n; ++i) {
+        ASSERT_TRUE(out[i].has_value()) << "line " << line << " point " << i;
+        // 1e-9 m between the rays at a triangulation angle of about 0.1 rad.
+        EXPECT_LT((*out[i] - truth[i]).norm(), 1e-7) << "line " << line << " point " << i;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 1000);
 }
 
 TEST(Scanner, NoiselessExactPointsLieOnTheTrueSurface) {
