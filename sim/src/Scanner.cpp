@@ -327,13 +327,14 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     }
   });
 
-  std::size_t total = 0;
-  for (const auto& line : per_line) total += line.size();
-  result.points.reserve(total);
-  for (int k = 0; k < lines; ++k) {
-    result.points.insert(result.points.end(), per_line[k].begin(), per_line[k].end());
-    result.laser_rays += static_cast<std::size_t>(fan);
-  }
+  // The lines in order, copied in parallel (a scan is several megabytes).
+  std::vector<std::size_t> offset(static_cast<std::size_t>(lines) + 1, 0);
+  for (int k = 0; k < lines; ++k) offset[k + 1] = offset[k] + per_line[k].size();
+  result.points.resize(offset.back());
+  core::parallelFor(static_cast<std::size_t>(lines), [&](std::size_t k) {
+    std::copy(per_line[k].begin(), per_line[k].end(), result.points.begin() + offset[k]);
+  });
+  result.laser_rays = static_cast<std::size_t>(lines) * static_cast<std::size_t>(fan);
   if (rays) {
     for (auto& r : line_rays) {
       auto append = [](auto& to, const auto& from) {
