@@ -9,10 +9,7 @@ namespace pipescan::sim {
 
 SurfaceHit RayScene::Impl::resolve(const embree::BatchHit& hit, const Eigen::Vector3d& origin,
                                    const Eigen::Vector3d& unit_dir) const {
-  // Instanced hits report the instance in inst; world meshes in geom.
-  const unsigned top_id = hit.inst != RTC_INVALID_GEOMETRY_ID ? hit.inst : hit.geom;
-  PIPESCAN_CHECK_LT(top_id, truth.size());
-  const GeometryTruth& g = truth[top_id];
+  const GeometryTruth& g = truthOf(hit);
   SurfaceHit h;
   h.hit = true;
   h.distance_m = hit.t;

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "Embree.hpp"
+#include "pipescan/core/Error.hpp"
 #include "pipescan/sim/RayScene.hpp"
 
 namespace pipescan::sim {
@@ -23,6 +24,14 @@ struct RayScene::Impl {
   std::vector<GeometryTruth> truth;  // by top-level geometry id
 
   explicit Impl(const Scene& s) : scene(s), top(device) {}
+
+  /// What a hit struck (it must have hit): instanced hits report the instance in inst, world
+  /// meshes in geom.
+  const GeometryTruth& truthOf(const embree::BatchHit& hit) const {
+    const unsigned top_id = hit.inst != RTC_INVALID_GEOMETRY_ID ? hit.inst : hit.geom;
+    PIPESCAN_CHECK_LT(top_id, truth.size());
+    return truth[top_id];
+  }
 
   /// Ground truth and world normal of a hit (it must have hit).
   SurfaceHit resolve(const embree::BatchHit& hit, const Eigen::Vector3d& origin,

@@ -203,19 +203,23 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     for (int i = 0; i < fan; ++i) {
       const embree::BatchHit& hit = buf.hits[i];
       if (!hit.hit()) continue;
-      const Eigen::Vector3d o = origin[i].cast<double>(), d = direction[i].cast<double>();
-      const SurfaceHit h = impl.resolve(hit, o, d);
-      const double R = h.distance_m;
-      const double intensity = albedo(p, h.label) * std::abs(h.normal.dot(d)) *
-                               std::exp(-2.0 * attenuation_per_m_ * R) / (R * R);
-      if (intensity < p.detection_threshold) continue;
+      const GeometryTruth& struck = impl.truthOf(hit);
+      const Eigen::Vector3d d = direction[i].cast<double>();
+      // Embree's normal is unnormalised and in the instance's frame; only its angle to the
+      // ray counts here, so its length joins the one division.
+      const Eigen::Vector3d ng =
+          struck.R_world_geometry * Eigen::Vector3d(hit.ng[0], hit.ng[1], hit.ng[2]);
+      const double R = hit.t;
+      const double intensity = albedo(p, struck.label) * std::abs(ng.dot(d)) *
+                               std::exp(-2.0 * attenuation_per_m_ * R) / (ng.norm() * R * R);
+      if (!(intensity >= p.detection_threshold)) continue;  // also a degenerate normal
       Return& r = returns[i];
-      r.world = h.point_m;
+      r.world = origin[i].cast<double>() + R * d;
       r.intensity = intensity;
-      r.label = h.label;
-      r.instance = h.instance;
+      r.label = struck.label;
+      r.instance = struck.instance;
+      lit_scanner.push_back(T_sw * r.world);
       lit.push_back(i);
-      lit_scanner.push_back(T_sw * h.point_m);
     }
     auto& projections = buf.projections;
     projections.resize(lit.size());
