@@ -20,8 +20,8 @@ std::optional<WaterRay> throughPort(const FlatPort& port, const Eigen::Vector3d&
 }
 
 std::optional<PortPath> pathToCenter(const FlatPort& port, const Eigen::Vector3d& center,
-                                     const Eigen::Vector3d& X, double* warm_s) {
-  return PortOptics(port).pathToCenter(center, X, warm_s);
+                                     const Eigen::Vector3d& X) {
+  return PortOptics(port).pathToCenter(center, X);
 }
 
 PortOptics::PortOptics(const FlatPort& port)
@@ -61,14 +61,14 @@ struct Lane {
 }  // namespace
 
 std::optional<PortPath> PortOptics::pathToCenter(const Eigen::Vector3d& center,
-                                                 const Eigen::Vector3d& X, double* warm_s) const {
+                                                 const Eigen::Vector3d& X) const {
   std::optional<PortPath> out;
-  pathsToCenter(center, &X, 1, &out, warm_s);
+  pathsToCenter(center, &X, 1, &out);
   return out;
 }
 
 void PortOptics::pathsToCenter(const Eigen::Vector3d& center, const Eigen::Vector3d* X,
-                               std::size_t n, std::optional<PortPath>* out, double* warm_s) const {
+                               std::size_t n, std::optional<PortPath>* out) const {
   // f(s) = d_air tan(asin(s/na)) + tau tan(asin(s/ng)) + d_w tan(asin(s/nw)) - r rises
   // monotonically on [0, s_max): safeguarded Newton, kept inside a bracket. The points are
   // solved in lockstep, a step of each per round, so that their square roots and divisions
@@ -90,14 +90,10 @@ void PortOptics::pathsToCenter(const Eigen::Vector3d& center, const Eigen::Vecto
     if (l.r > 0.0) l.rho = radial / l.r;
     l.lo = 0.0;
     l.hi = s_max_ * (1.0 - 1e-12);
-    if (warm_s && *warm_s > l.lo && *warm_s < l.hi) {
-      l.s = *warm_s;
-    } else {
-      // Water holds nearly all of the path: solve as if it held all of it, with the air and
-      // glass as extra water of the same paraxial effect; Newton then starts within 1e-4.
-      const double t = l.r / (l.d_water + (d_air * inv_na_ + tau * inv_ng_) * port_.n_water);
-      l.s = std::min(port_.n_water * t / std::sqrt(1.0 + t * t), 0.5 * (l.lo + l.hi));
-    }
+    // Water holds nearly all of the path: solve as if it held all of it, with the air and
+    // glass as extra water of the same paraxial effect; Newton then starts within 1e-4.
+    const double t = l.r / (l.d_water + (d_air * inv_na_ + tau * inv_ng_) * port_.n_water);
+    l.s = std::min(port_.n_water * t / std::sqrt(1.0 + t * t), 0.5 * (l.lo + l.hi));
     l.active = true;
     ++active;
   }
@@ -141,7 +137,6 @@ void PortOptics::pathsToCenter(const Eigen::Vector3d& center, const Eigen::Vecto
   for (std::size_t i = 0; i < n; ++i) {
     const Lane& l = lanes[i];
     if (!(l.hi > 0.0)) continue;  // not in front of the port
-    if (warm_s) *warm_s = l.s;
     const double sin_air = l.s * inv_na_, sin_glass = l.s * inv_ng_;
     const double cos_air = std::sqrt(1.0 - sin_air * sin_air),
                  cos_glass = std::sqrt(1.0 - sin_glass * sin_glass);

@@ -43,12 +43,7 @@ class ExactReconstructor final : public Reconstructor {
     const Eigen::Vector3d& central = central_[line];
     Work& w = work();
     w.resize(n);
-    for (std::size_t i = 0; i < n; ++i)
-      w.directions[i] = Eigen::Vector3d((pixels[i].x() - p.cx_px) / p.fx_px,
-                                        (pixels[i].y() - p.cy_px) / p.fy_px, 1.0)
-                            .normalized();
-    geometry_.cameraOptics().traceMany(Eigen::Vector3d::Zero(), w.directions.data(), n,
-                                       w.cameras.data());
+    geometry_.cameraRays(pixels, n, w.cameras.data());
     // The unknown is the tangent of the fan angle that lights the camera ray's point. Each
     // point starts at its guess (else at the camera ray's elevation, close to the fan angle)
     // and a step beside it; then secant steps, every point one step per round (lockstep, so
@@ -101,6 +96,7 @@ class ExactReconstructor final : public Reconstructor {
       // A guess that led to a spurious root or none: search again from the pixel alone.
       if (!out[i] && w.camera_ok[i] && guesses && std::isfinite(guesses[i])) retry.push_back(i);
     }
+    // A copy: each call reuses this thread's work area.
     for (const std::size_t i : std::vector<std::size_t>(retry))
       reconstructMany(&pixels[i], nullptr, 1, line, &out[i]);
   }
@@ -120,7 +116,6 @@ class ExactReconstructor final : public Reconstructor {
     std::vector<Lane> lanes;
     std::vector<std::size_t> active, retry;
     void resize(std::size_t n) {
-      directions.resize(n);
       cameras.resize(n);
       ok.assign(n, 0);
       camera_ok.assign(n, 0);
@@ -136,12 +131,11 @@ class ExactReconstructor final : public Reconstructor {
   // (`first`) or a1: zero where the camera ray meets the sheet.
   void evaluate(const Eigen::Vector3d& central, Work& w, bool first) const {
     const std::size_t m = w.active.size();
-    w.directions.resize(std::max(w.directions.size(), m));
+    w.directions.resize(m);
     w.rays.resize(m);
-    const Eigen::Vector3d& axis = geometry_.fanAxis();
     for (std::size_t j = 0; j < m; ++j) {
       const Lane& l = w.lanes[w.active[j]];
-      w.directions[j] = (central + (first ? l.a0 : l.a1) * axis).normalized();
+      w.directions[j] = geometry_.fanDirection(central, first ? l.a0 : l.a1);
     }
     geometry_.laserOptics().traceMany(geometry_.profile().mirror_m, w.directions.data(), m,
                                       w.rays.data());
@@ -203,10 +197,14 @@ ScannerGeometry::ScannerGeometry(const ScannerProfile& profile)
 
 std::optional<WaterRay> ScannerGeometry::laserRayFromCentral(const Eigen::Vector3d& central,
                                                              double alpha) const {
+  return laser_optics_.trace(profile_.mirror_m, fanDirection(central, std::tan(alpha)));
+}
+
+Eigen::Vector3d ScannerGeometry::fanDirection(const Eigen::Vector3d& central,
+                                              double tan_alpha) const {
   // The fan spreads along the mirror axis (scanner-model.md §4.2); normalised, as the axis
   // need not be square to the central direction.
-  const Eigen::Vector3d d = (std::cos(alpha) * central + std::sin(alpha) * fan_axis_).normalized();
-  return laser_optics_.trace(profile_.mirror_m, d);
+  return (central + tan_alpha * fan_axis_).normalized();
 }
 
 std::vector<Eigen::Vector2d> ScannerGeometry::fanWeights(
@@ -235,9 +233,9 @@ std::optional<WaterRay> ScannerGeometry::laserRay(double mirror_angle_rad, doubl
   return laserRayFromCentral(profile_.laserCentral(mirror_angle_rad), alpha);
 }
 
-std::optional<ScannerGeometry::Projection> ScannerGeometry::project(const Eigen::Vector3d& X,
-                                                                    double* warm_s) const {
-  return toPixel(camera_optics_.pathToCenter(Eigen::Vector3d::Zero(), X, warm_s));
+std::optional<ScannerGeometry::Projection> ScannerGeometry::project(
+    const Eigen::Vector3d& X) const {
+  return toPixel(camera_optics_.pathToCenter(Eigen::Vector3d::Zero(), X));
 }
 
 void ScannerGeometry::projectMany(const Eigen::Vector3d* X, std::size_t n,
@@ -260,10 +258,22 @@ std::optional<ScannerGeometry::Projection> ScannerGeometry::toPixel(
   return Projection{pixel, path->outer_point};
 }
 
+Eigen::Vector3d ScannerGeometry::pixelDirection(const Eigen::Vector2d& pixel) const {
+  return Eigen::Vector3d((pixel.x() - profile_.cx_px) / profile_.fx_px,
+                         (pixel.y() - profile_.cy_px) / profile_.fy_px, 1.0)
+      .normalized();
+}
+
 std::optional<WaterRay> ScannerGeometry::cameraRay(const Eigen::Vector2d& pixel) const {
-  const Eigen::Vector3d d((pixel.x() - profile_.cx_px) / profile_.fx_px,
-                          (pixel.y() - profile_.cy_px) / profile_.fy_px, 1.0);
-  return camera_optics_.trace(Eigen::Vector3d::Zero(), d.normalized());
+  return camera_optics_.trace(Eigen::Vector3d::Zero(), pixelDirection(pixel));
+}
+
+void ScannerGeometry::cameraRays(const Eigen::Vector2d* pixels, std::size_t n,
+                                 WaterRay* out) const {
+  thread_local std::vector<Eigen::Vector3d> directions;
+  directions.resize(n);
+  for (std::size_t i = 0; i < n; ++i) directions[i] = pixelDirection(pixels[i]);
+  camera_optics_.traceMany(Eigen::Vector3d::Zero(), directions.data(), n, out);
 }
 
 ScannerProfile believedProfile(const ScannerProfile& profile) {

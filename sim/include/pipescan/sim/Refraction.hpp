@@ -41,10 +41,8 @@ struct PortPath {
   Eigen::Vector3d air_direction;
   Eigen::Vector3d outer_point;
 };
-/// `warm_s`, when given, starts Newton there (a neighbouring point's invariant) and returns
-/// this point's: consecutive fan rays then take one or two steps instead of several.
 std::optional<PortPath> pathToCenter(const FlatPort& port, const Eigen::Vector3d& center,
-                                     const Eigen::Vector3d& water_point, double* warm_s = nullptr);
+                                     const Eigen::Vector3d& water_point);
 
 /// A port with the ratios every ray through it needs worked out once: the scanner's hot
 /// paths trace millions of rays through the same two ports. Same results as the functions
@@ -59,12 +57,10 @@ class PortOptics {
   void traceMany(const Eigen::Vector3d& origin, const Eigen::Vector3d* unit_directions,
                  std::size_t n, WaterRay* out) const;
   std::optional<PortPath> pathToCenter(const Eigen::Vector3d& center,
-                                       const Eigen::Vector3d& water_point,
-                                       double* warm_s = nullptr) const;
-  /// pathToCenter for n points at once (out[i] for X[i]); `warm_s`, when given, starts every
-  /// point there and returns the last one's invariant.
+                                       const Eigen::Vector3d& water_point) const;
+  /// pathToCenter for n points at once (out[i] for water_points[i]).
   void pathsToCenter(const Eigen::Vector3d& center, const Eigen::Vector3d* water_points,
-                     std::size_t n, std::optional<PortPath>* out, double* warm_s = nullptr) const;
+                     std::size_t n, std::optional<PortPath>* out) const;
   const FlatPort& port() const { return port_; }
 
  private:

@@ -22,8 +22,11 @@ class ScannerGeometry {
   /// The same from the line's central direction (profile().laserCentral), computed once a line.
   std::optional<WaterRay> laserRayFromCentral(const Eigen::Vector3d& central,
                                               double alpha_rad) const;
-  /// Weights (of the central direction, of the fan axis) that make the fan rays of tangents
-  /// tan_alpha unit vectors on every line.
+  /// Unit direction (air) of the fan ray of tangent tan_alpha on the line whose central
+  /// direction is `central`.
+  Eigen::Vector3d fanDirection(const Eigen::Vector3d& central, double tan_alpha) const;
+  /// fanDirection as weights (of the central direction, of the fan axis), the same on every
+  /// line: a fan's tangents repeat every line.
   std::vector<Eigen::Vector2d> fanWeights(const std::vector<double>& tan_alpha) const;
   /// A line's fan at once: the rays of the given fanWeights, with a zero direction where the
   /// port reflects the ray totally.
@@ -35,20 +38,20 @@ class ScannerGeometry {
     Eigen::Vector3d outer_point;  ///< where the camera path leaves the water (port face)
   };
   /// Refractive projection of a water point; empty when it is behind the port or off the image.
-  /// `warm_s`: see pathToCenter.
-  std::optional<Projection> project(const Eigen::Vector3d& X_S, double* warm_s = nullptr) const;
+  std::optional<Projection> project(const Eigen::Vector3d& X_S) const;
   /// project() for n points at once (solved in lockstep; out[i] for X_S[i]).
   void projectMany(const Eigen::Vector3d* X_S, std::size_t n, std::optional<Projection>* out) const;
   /// The water ray a pixel sees (back-projection through the camera port).
   std::optional<WaterRay> cameraRay(const Eigen::Vector2d& pixel) const;
+  /// cameraRay() for n pixels at once, with a zero direction where it gives nothing.
+  void cameraRays(const Eigen::Vector2d* pixels, std::size_t n, WaterRay* out) const;
 
   const ScannerProfile& profile() const { return profile_; }
   const PortOptics& laserOptics() const { return laser_optics_; }
-  const PortOptics& cameraOptics() const { return camera_optics_; }
-  const Eigen::Vector3d& fanAxis() const { return fan_axis_; }
 
  private:
   std::optional<Projection> toPixel(const std::optional<PortPath>& path) const;
+  Eigen::Vector3d pixelDirection(const Eigen::Vector2d& pixel) const;  // unit, in air
 
   ScannerProfile profile_;
   Eigen::Vector3d fan_axis_;
