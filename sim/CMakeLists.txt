@@ -14,6 +14,7 @@ pipescan_add_library(sim
     src/SceneFile.cpp
     src/SceneMeshes.cpp
     src/SceneTruth.cpp
+    src/PortKernels.cpp
     src/Refraction.cpp
     src/ScanBenchmark.cpp
     src/ScanOutput.cpp
@@ -23,3 +24,6 @@ pipescan_add_library(sim
     src/Trajectory.cpp
   PUBLIC_DEPS pipescan::core pipescan::models Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE_DEPS embree TBB::tbb yaml-cpp)
+# The kernels' loops compute both sides of a choice and then pick one (that is how they
+# vectorise); without trapping math the compiler may do so. Values are the same bits.
+set_source_files_properties(src/PortKernels.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)

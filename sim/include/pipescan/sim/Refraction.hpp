@@ -6,6 +6,9 @@
 #include <optional>
 
 namespace pipescan::sim {
+namespace kernels {
+struct Port;
+}
 
 /// Vector form of Snell's law (scanner-model.md §3). `d` unit incoming direction, `n` unit
 /// normal facing the incoming side (n.d < 0), eta = n1 / n2. Empty on total internal reflection.
@@ -85,6 +88,8 @@ class PortOptics {
     out.direction = r_water_ * tangential + std::sqrt(cos2_water) * N;
     return true;
   }
+
+  kernels::Port kernelPort() const;
 
   FlatPort port_;
   double r_glass_, r_water_;         // n_air / n_glass, n_air / n_water

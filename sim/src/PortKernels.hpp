@@ -1,0 +1,38 @@
+#pragma once
+
+// The scanner's per-ray optics as loops over plain arrays, vectorised for the processor the
+// program runs on (AVX2 where there is one, SSE2 else: the same elementwise IEEE operations,
+// so the same bits either way). Kept free of Eigen on purpose: a unit built for another
+// instruction set must not instantiate Eigen's inline templates differently from the rest of
+// the program (their alignment would disagree). Points and directions are passed as x y z
+// triples, exactly how arrays of Eigen::Vector3d lie in memory.
+
+#include <cstddef>
+#include <cstdint>
+
+namespace pipescan::sim::kernels {
+
+/// A flat port as the kernels see it (PortOptics fills it in).
+struct Port {
+  double normal[3] = {0, 0, 1};               ///< unit, from the air into the water
+  double point[3] = {0, 0, 0};                ///< on the inner face
+  double tau_m = 0;                           ///< glass thickness
+  double r_glass = 1, r_water = 1;            ///< n_air / n_glass, n_air / n_water
+  double inv_na = 1, inv_ng = 1, inv_nw = 1;  ///< 1 / n
+  double n_water = 1;
+  double s_max = 1;  ///< the largest Snell invariant every medium passes
+};
+
+/// Air rays from `origin` along unit `directions` through the port (PortOptics::trace): per ray
+/// six numbers, the water ray's origin and unit direction (as in a WaterRay), with a zero
+/// direction where the ray misses the port's side or is totally reflected.
+void tracePort(const Port& port, const double origin[3], const double* directions, std::size_t n,
+               double* rays);
+
+/// The refracted paths from water points to `center` behind the port (PortOptics::pathToCenter):
+/// per path six numbers, the unit air direction leaving the centre and the point on the outer
+/// face (as in a PortPath), and ok[i] = 0 where the point is not in front of the port.
+void pathsToCenter(const Port& port, const double center[3], const double* points, std::size_t n,
+                   double* paths, std::uint8_t* ok);
+
+}  // namespace pipescan::sim::kernels
