@@ -24,6 +24,8 @@ pipescan_add_library(sim
     src/Trajectory.cpp
   PUBLIC_DEPS pipescan::core pipescan::models Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE_DEPS embree TBB::tbb yaml-cpp)
-# The kernels' loops compute both sides of a choice and then pick one (that is how they
-# vectorise); without trapping math the compiler may do so. Values are the same bits.
-set_source_files_properties(src/PortKernels.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# The kernels' loops compute both sides of a choice and then pick one, and store every lane
+# whether it changed or not (that is how they vectorise); these flags let the compiler do so.
+# Neither changes a value: same bits.
+set_source_files_properties(src/PortKernels.cpp PROPERTIES COMPILE_OPTIONS
+  "-fno-trapping-math;-fallow-store-data-races")

@@ -75,37 +75,99 @@ std::size_t newtonRound(NewtonConstants c, const double* __restrict d_water_of,
   return active;
 }
 
+struct PathStart {
+  double nx, ny, nz, cx, cy, cz, d_air, tau, extra_water, nw, hi_start;
+};
+
+// Each water point's radius, unit radial direction, water depth and Newton start.
+PIPESCAN_VECTOR_CLONES
+void startLanes(PathStart c, const double* __restrict points, std::size_t n,
+                double* __restrict d_water_of, double* __restrict r_of, double* __restrict s_of,
+                double* __restrict lo_of, double* __restrict hi_of, double* __restrict done_of,
+                double* __restrict rho) {
+  const double nx = c.nx, ny = c.ny, nz = c.nz, cx = c.cx, cy = c.cy, cz = c.cz;
+  const double d_air = c.d_air, tau = c.tau, extra_water = c.extra_water, nw = c.nw,
+               hi_start = c.hi_start;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = points[3 * i] - cx, y = points[3 * i + 1] - cy, z = points[3 * i + 2] - cz;
+    const double along = x * nx + y * ny + z * nz;
+    const double d_water = along - d_air - tau;
+    const bool front = (d_air > 0.0) & (d_water > 0.0);
+    const double rx = x - along * nx, ry = y - along * ny, rz = z - along * nz;
+    const double r = std::sqrt(rx * rx + ry * ry + rz * rz);
+    const bool off_axis = r > 0.0;
+    rho[3 * i] = off_axis ? rx / r : 0.0;
+    rho[3 * i + 1] = off_axis ? ry / r : 0.0;
+    rho[3 * i + 2] = off_axis ? rz / r : 0.0;
+    const double t = r / (d_water + extra_water);
+    const double start = nw * t / std::sqrt(1.0 + t * t), mid = 0.5 * (0.0 + hi_start);
+    d_water_of[i] = d_water;
+    r_of[i] = r;
+    lo_of[i] = 0.0;
+    hi_of[i] = front ? hi_start : 0.0;
+    s_of[i] = front ? (mid < start ? mid : start) : 0.0;
+    done_of[i] = front ? 0.0 : 1.0;
+  }
+}
+
+// A port as seen from one origin: what every ray from there through it needs.
+struct Slab {
+  double nx, ny, nz, tau, rg, rw, to_inner;
+};
+
+inline Slab slabFrom(const Port& port, double ox, double oy, double oz) {
+  const double nx = port.normal[0], ny = port.normal[1], nz = port.normal[2];
+  return {nx, ny, nz, port.tau_m, port.r_glass, port.r_water,
+          (port.point[0] - ox) * nx + (port.point[1] - oy) * ny + (port.point[2] - oz) * nz};
+}
+
+// A water ray (origin o, direction d), and whether there is one.
+struct LaneRay {
+  double ox, oy, oz, dx, dy, dz;
+  bool ok;
+};
+
+// The water ray of the unit air direction d from (ox, oy, oz): none where the ray misses the
+// port's side or is totally reflected. Both faces are parallel, so the tangential part of n d
+// is the same in every medium (the Snell invariant): each medium's direction follows from it
+// at once.
+inline LaneRay traceLane(const Slab& p, double ox, double oy, double oz, double dx, double dy,
+                         double dz) {
+  const double along = dx * p.nx + dy * p.ny + dz * p.nz;
+  const double tx = dx - along * p.nx, ty = dy - along * p.ny, tz = dz - along * p.nz;
+  const double sin2_air = tx * tx + ty * ty + tz * tz;
+  const double cos2_glass = 1.0 - p.rg * p.rg * sin2_air;
+  const double cos2_water = 1.0 - p.rw * p.rw * sin2_air;
+  const double a = p.to_inner / along, b = p.tau * p.rg / std::sqrt(cos2_glass);
+  const double c = std::sqrt(cos2_water);
+  return {ox + a * dx + p.tau * p.nx + b * tx,
+          oy + a * dy + p.tau * p.ny + b * ty,
+          oz + a * dz + p.tau * p.nz + b * tz,
+          p.rw * tx + c * p.nx,
+          p.rw * ty + c * p.ny,
+          p.rw * tz + c * p.nz,
+          bool((along > 0.0) & (cos2_glass >= 0.0) & (cos2_water >= 0.0))};
+}
+
 }  // namespace
 
 PIPESCAN_VECTOR_CLONES
 void tracePort(const Port& port, const double origin[3], const double* __restrict directions,
                std::size_t n, double* __restrict rays) {
-  // Both faces are parallel, so the tangential part of n d is the same in every medium (the
-  // Snell invariant): each medium's direction follows from it at once. (The constants are
-  // copied so that the loop reads nothing its stores could change, and vectorises.)
-  const double nx = port.normal[0], ny = port.normal[1], nz = port.normal[2];
+  // (The constants are copied so that the loop reads nothing its stores could change, and
+  // vectorises.)
   const double ox = origin[0], oy = origin[1], oz = origin[2];
-  const double to_inner =
-      (port.point[0] - ox) * nx + (port.point[1] - oy) * ny + (port.point[2] - oz) * nz;
-  const double tau = port.tau_m, rg = port.r_glass, rw = port.r_water;
+  const Slab slab = slabFrom(port, ox, oy, oz);
   for (std::size_t i = 0; i < n; ++i) {
-    const double dx = directions[3 * i], dy = directions[3 * i + 1], dz = directions[3 * i + 2];
-    const double along = dx * nx + dy * ny + dz * nz;
-    const double tx = dx - along * nx, ty = dy - along * ny, tz = dz - along * nz;
-    const double sin2_air = tx * tx + ty * ty + tz * tz;
-    const double cos2_glass = 1.0 - rg * rg * sin2_air;
-    const double cos2_water = 1.0 - rw * rw * sin2_air;
+    const LaneRay ray =
+        traceLane(slab, ox, oy, oz, directions[3 * i], directions[3 * i + 1], directions[3 * i + 2]);
     // Missing the port's side or totally reflected: a zero direction.
-    const bool ok = (along > 0.0) & (cos2_glass >= 0.0) & (cos2_water >= 0.0);
-    const double a = to_inner / along, b = tau * rg / std::sqrt(cos2_glass);
-    const double c = std::sqrt(cos2_water);
-    double* __restrict ray = rays + 6 * i;
-    ray[0] = ox + a * dx + tau * nx + b * tx;
-    ray[1] = oy + a * dy + tau * ny + b * ty;
-    ray[2] = oz + a * dz + tau * nz + b * tz;
-    ray[3] = ok ? rw * tx + c * nx : 0.0;
-    ray[4] = ok ? rw * ty + c * ny : 0.0;
-    ray[5] = ok ? rw * tz + c * nz : 0.0;
+    rays[6 * i] = ray.ox;
+    rays[6 * i + 1] = ray.oy;
+    rays[6 * i + 2] = ray.oz;
+    rays[6 * i + 3] = ray.ok ? ray.dx : 0.0;
+    rays[6 * i + 4] = ray.ok ? ray.dy : 0.0;
+    rays[6 * i + 5] = ray.ok ? ray.dz : 0.0;
   }
 }
 
@@ -127,35 +189,9 @@ void pathsToCenter(const Port& port, const double center[3], const double* __res
   const double extra_water = (d_air * inv_na + tau * inv_ng) * nw;
   thread_local Lanes l;
   l.resize(n);
-  {
-    double* __restrict d_water_of = l.d_water.data();
-    double* __restrict r_of = l.r.data();
-    double* __restrict s_of = l.s.data();
-    double* __restrict lo_of = l.lo.data();
-    double* __restrict hi_of = l.hi.data();
-    double* __restrict done_of = l.done.data();
-    double* __restrict rho = l.rho.data();
-    for (std::size_t i = 0; i < n; ++i) {
-      const double x = points[3 * i] - cx, y = points[3 * i + 1] - cy, z = points[3 * i + 2] - cz;
-      const double along = x * nx + y * ny + z * nz;
-      const double d_water = along - d_air - tau;
-      const bool front = (d_air > 0.0) & (d_water > 0.0);
-      const double rx = x - along * nx, ry = y - along * ny, rz = z - along * nz;
-      const double r = std::sqrt(rx * rx + ry * ry + rz * rz);
-      const bool off_axis = r > 0.0;
-      rho[3 * i] = off_axis ? rx / r : 0.0;
-      rho[3 * i + 1] = off_axis ? ry / r : 0.0;
-      rho[3 * i + 2] = off_axis ? rz / r : 0.0;
-      const double t = r / (d_water + extra_water);
-      const double start = nw * t / std::sqrt(1.0 + t * t), mid = 0.5 * (0.0 + hi_start);
-      d_water_of[i] = d_water;
-      r_of[i] = r;
-      lo_of[i] = 0.0;
-      hi_of[i] = front ? hi_start : 0.0;
-      s_of[i] = front ? (mid < start ? mid : start) : 0.0;
-      done_of[i] = front ? 0.0 : 1.0;
-    }
-  }
+  startLanes(PathStart{nx, ny, nz, cx, cy, cz, d_air, tau, extra_water, nw, hi_start}, points, n,
+             l.d_water.data(), l.r.data(), l.s.data(), l.lo.data(), l.hi.data(), l.done.data(),
+             l.rho.data());
   const NewtonConstants c{d_air, tau, inv_na, inv_ng, inv_nw};
   int round = 0;
   auto lanes_from = [&](std::size_t i, std::size_t count) {
@@ -188,6 +224,231 @@ void pathsToCenter(const Port& port, const double center[3], const double* __res
     path[5] = pz + side * rz;
     ok[i] = hi_of[i] > 0.0;
   }
+}
+
+namespace {
+
+constexpr double kToleranceM = 1e-9;  // between the rays: far below float output
+// A secant root this close (in tangent squared) to the two traced rays lies on their linear
+// interpolation to within half this product times the rays' curvature (at most about 1.5 per
+// unit tangent squared): below 1e-10 m at 10 m, so no third ray is traced.
+constexpr double kInterpolationSpan = 1e-11;
+constexpr int kMaxSecantRounds = 30;
+
+// The secant search of each pixel, as arrays carved from one buffer: one entry per pixel, or
+// three (x y z) for the rays' origins (_o) and directions (_d).
+struct Search {
+  std::vector<double> buffer;
+  double *a0, *f0, *a1, *f1, *ok, *active, *cand_f, *traced;
+  double *camera_o, *camera_d, *laser0_o, *laser0_d, *laser_o, *laser_d, *cand_o, *cand_d;
+  void resize(std::size_t n) {
+    buffer.resize(32 * n);
+    double* p = buffer.data();
+    for (double** a : {&a0, &f0, &a1, &f1, &ok, &active, &cand_f, &traced}) {
+      *a = p;
+      p += n;
+    }
+    for (double** a :
+         {&camera_o, &camera_d, &laser0_o, &laser0_d, &laser_o, &laser_d, &cand_o, &cand_d}) {
+      *a = p;
+      p += 3 * n;
+    }
+  }
+};
+
+// The line's fan: central direction, fan axis and the mirror (where the rays start), as plain
+// numbers so that a loop over lanes holds them in registers.
+struct Fan {
+  double cx, cy, cz, ax, ay, az, mx, my, mz;
+};
+
+// The laser ray at tangent a_of[i] of each lane in [begin, end) and the signed distance
+// between it and the lane's camera ray (zero where the camera ray meets the sheet), written as
+// candidates (traced = 0 where the ray does not leave the port) for commitLanes. (Restrict
+// parameters, constants in locals and stores that read nothing back: so the loop vectorises.)
+PIPESCAN_VECTOR_CLONES
+void evaluateLanes(const Slab& slab_in, const Fan& fan_in, const double* __restrict a_of,
+                   const double* __restrict camera_o, const double* __restrict camera_d,
+                   double* __restrict f_of, double* __restrict ray_o, double* __restrict ray_d,
+                   double* __restrict traced, std::size_t begin, std::size_t end) {
+  const Slab slab{slab_in.nx, slab_in.ny, slab_in.nz, slab_in.tau,
+                  slab_in.rg, slab_in.rw, slab_in.to_inner};
+  const Fan fan{fan_in.cx, fan_in.cy, fan_in.cz, fan_in.ax, fan_in.ay,
+                fan_in.az, fan_in.mx, fan_in.my, fan_in.mz};
+  for (std::size_t i = begin; i < end; ++i) {
+    const double a = a_of[i];
+    // fanDirection: normalised, as the axis need not be square to the central direction.
+    double vx = fan.cx + a * fan.ax, vy = fan.cy + a * fan.ay, vz = fan.cz + a * fan.az;
+    const double z = std::sqrt(vx * vx + vy * vy + vz * vz);
+    const bool nonzero = z > 0.0;
+    vx = nonzero ? vx / z : vx;
+    vy = nonzero ? vy / z : vy;
+    vz = nonzero ? vz / z : vz;
+    const LaneRay ray = traceLane(slab, fan.mx, fan.my, fan.mz, vx, vy, vz);
+    const double cox = camera_o[3 * i], coy = camera_o[3 * i + 1], coz = camera_o[3 * i + 2];
+    const double cdx = camera_d[3 * i], cdy = camera_d[3 * i + 1], cdz = camera_d[3 * i + 2];
+    const double mx = cdy * ray.dz - cdz * ray.dy, my = cdz * ray.dx - cdx * ray.dz,
+                 mz = cdx * ray.dy - cdy * ray.dx;
+    f_of[i] = ((ray.ox - cox) * mx + (ray.oy - coy) * my + (ray.oz - coz) * mz) /
+              std::sqrt(mx * mx + my * my + mz * mz);
+    ray_o[3 * i] = ray.ox;
+    ray_o[3 * i + 1] = ray.oy;
+    ray_o[3 * i + 2] = ray.oz;
+    ray_d[3 * i] = ray.dx;
+    ray_d[3 * i + 1] = ray.dy;
+    ray_d[3 * i + 2] = ray.dz;
+    traced[i] = ray.ok ? 1.0 : 0.0;
+  }
+}
+
+// Takes the candidates of evaluateLanes into the active lanes' distance and ray; a lost ray
+// ends the lane's search (ok = 0) and leaves its last values.
+PIPESCAN_VECTOR_CLONES
+void commitLanes(const double* __restrict cand_f, const double* __restrict cand_o,
+                 const double* __restrict cand_d, const double* __restrict traced,
+                 const double* __restrict active, double* __restrict ok, double* __restrict f,
+                 double* __restrict ray_o, double* __restrict ray_d, std::size_t begin,
+                 std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    const bool on = active[i] != 0.0, hit = traced[i] != 0.0;
+    const bool take = on & hit;
+    ok[i] = on & !hit ? 0.0 : ok[i];
+    f[i] = take ? cand_f[i] : f[i];
+    for (int k = 0; k < 3; ++k) {
+      ray_o[3 * i + k] = take ? cand_o[3 * i + k] : ray_o[3 * i + k];
+      ray_d[3 * i + k] = take ? cand_d[3 * i + k] : ray_d[3 * i + k];
+    }
+  }
+}
+
+// One secant round of the lanes in [begin, end): a step to the secant root, or the end of the
+// search (converged, lost, or the root next to the two traced rays).
+PIPESCAN_VECTOR_CLONES
+void secantLanes(double* __restrict a0, double* __restrict f0, double* __restrict a1,
+                 double* __restrict f1, const double* __restrict ok, double* __restrict active,
+                 double* __restrict laser0_o, double* __restrict laser0_d,
+                 double* __restrict laser_o, double* __restrict laser_d, std::size_t begin,
+                 std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    const double A0 = a0[i], F0 = f0[i], A1 = a1[i], F1 = f1[i];
+    const bool on = active[i] != 0.0;
+    const bool stop = (ok[i] == 0.0) | (std::abs(F1) < kToleranceM) | (F1 == F0);
+    const double a2 = A1 - F1 * (A1 - A0) / (F1 - F0);
+    const bool close = std::abs((a2 - A0) * (a2 - A1)) < kInterpolationSpan;
+    const bool interpolate = on & !stop & close, step = on & !stop & !close;
+    const double t = (a2 - A0) / (A1 - A0);
+    for (int k = 0; k < 3; ++k) {
+      const double o0 = laser0_o[3 * i + k], o1 = laser_o[3 * i + k];
+      const double d0 = laser0_d[3 * i + k], d1 = laser_d[3 * i + k];
+      laser_o[3 * i + k] = interpolate ? o0 + t * (o1 - o0) : o1;
+      laser_d[3 * i + k] = interpolate ? d0 + t * (d1 - d0) : d1;
+      laser0_o[3 * i + k] = step ? o1 : o0;
+      laser0_d[3 * i + k] = step ? d1 : d0;
+    }
+    a0[i] = step ? A1 : A0;
+    f0[i] = step ? F1 : F0;
+    a1[i] = interpolate | step ? a2 : A1;
+    f1[i] = interpolate ? 0.0 : F1;
+    active[i] = step ? 1.0 : 0.0;
+  }
+}
+
+// The camera ray of each pixel (ScannerGeometry::cameraRay: unit in air, then through the
+// port; all zero where there is none) and the search's start.
+PIPESCAN_VECTOR_CLONES
+void cameraLanes(Slab slab, Pinhole camera, const double* __restrict pixels,
+                 const double* __restrict starts, double* __restrict ray_o,
+                 double* __restrict ray_d, double* __restrict ok, double* __restrict active,
+                 double* __restrict a0, double* __restrict a1, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = (pixels[2 * i] - camera.cx) / camera.fx,
+                 y = (pixels[2 * i + 1] - camera.cy) / camera.fy, z = 1.0;
+    const double norm = std::sqrt(x * x + y * y + z * z);
+    const LaneRay ray = traceLane(slab, 0.0, 0.0, 0.0, x / norm, y / norm, z / norm);
+    ray_o[3 * i] = ray.ok ? ray.ox : 0.0;
+    ray_o[3 * i + 1] = ray.ok ? ray.oy : 0.0;
+    ray_o[3 * i + 2] = ray.ok ? ray.oz : 0.0;
+    ray_d[3 * i] = ray.ok ? ray.dx : 0.0;
+    ray_d[3 * i + 1] = ray.ok ? ray.dy : 0.0;
+    ray_d[3 * i + 2] = ray.ok ? ray.dz : 0.0;
+    ok[i] = ray.ok ? 1.0 : 0.0;
+    active[i] = ray.ok ? 1.0 : 0.0;
+    a0[i] = starts[i];
+    a1[i] = starts[i] + 1e-6;
+  }
+}
+
+PIPESCAN_VECTOR_CLONES
+std::size_t countActive(const double* __restrict active, std::size_t n) {
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < n; ++i) count += active[i] != 0.0;
+  return count;
+}
+
+// Where the rays come closest: their midpoint, unless behind either origin (a spurious root of
+// the distance, not a triangulated point), beyond the fan, or not converged.
+PIPESCAN_VECTOR_CLONES
+void midpointLanes(const double* __restrict camera_o, const double* __restrict camera_d,
+                   const double* __restrict laser_o, const double* __restrict laser_d,
+                   const double* __restrict ok, const double* __restrict f1,
+                   const double* __restrict a1, double max_tan, std::size_t n,
+                   double* __restrict points, std::uint8_t* __restrict status) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double aox = camera_o[3 * i], aoy = camera_o[3 * i + 1], aoz = camera_o[3 * i + 2];
+    const double adx = camera_d[3 * i], ady = camera_d[3 * i + 1], adz = camera_d[3 * i + 2];
+    const double box = laser_o[3 * i], boy = laser_o[3 * i + 1], boz = laser_o[3 * i + 2];
+    const double bdx = laser_d[3 * i], bdy = laser_d[3 * i + 1], bdz = laser_d[3 * i + 2];
+    const double wx = aox - box, wy = aoy - boy, wz = aoz - boz;
+    const double A = adx * adx + ady * ady + adz * adz, B = adx * bdx + ady * bdy + adz * bdz,
+                 C = bdx * bdx + bdy * bdy + bdz * bdz, D = adx * wx + ady * wy + adz * wz,
+                 E = bdx * wx + bdy * wy + bdz * wz;
+    const double denom = A * C - B * B;
+    const double s = (B * E - C * D) / denom, t = (A * E - B * D) / denom;
+    points[3 * i] = 0.5 * (aox + s * adx + box + t * bdx);
+    points[3 * i + 1] = 0.5 * (aoy + s * ady + boy + t * bdy);
+    points[3 * i + 2] = 0.5 * (aoz + s * adz + boz + t * bdz);
+    const bool found = (ok[i] != 0.0) & (std::abs(f1[i]) < 1e-6) & (std::abs(a1[i]) <= max_tan) &
+                       (denom > 1e-15) & !(s <= 0.0) & !(t <= 0.0);
+    const bool has_camera = (adx != 0.0) | (ady != 0.0) | (adz != 0.0);
+    status[i] = found ? kPoint : has_camera ? kNoPoint : kNoCameraRay;
+  }
+}
+
+}  // namespace
+
+void reconstructExact(const Port& camera_port, const Port& laser_port, const Pinhole& camera,
+                      const Sheet& sheet, const double* pixels, const double* starts,
+                      std::size_t n, double* points, std::uint8_t* status) {
+  thread_local Search w;
+  w.resize(n);
+  const Slab laser_slab = slabFrom(laser_port, sheet.mirror[0], sheet.mirror[1], sheet.mirror[2]);
+  const Fan fan{sheet.central[0], sheet.central[1], sheet.central[2],
+                sheet.axis[0],    sheet.axis[1],    sheet.axis[2],
+                sheet.mirror[0],  sheet.mirror[1],  sheet.mirror[2]};
+  cameraLanes(slabFrom(camera_port, 0.0, 0.0, 0.0), camera, pixels, starts, w.camera_o,
+              w.camera_d, w.ok, w.active, w.a0, w.a1, n);
+  auto evaluate = [&](const double* a, double* f, double* ray_o, double* ray_d,
+                      std::size_t begin, std::size_t end) {
+    evaluateLanes(laser_slab, fan, a, w.camera_o, w.camera_d, w.cand_f, w.cand_o, w.cand_d,
+                  w.traced, begin, end);
+    commitLanes(w.cand_f, w.cand_o, w.cand_d, w.traced, w.active, w.ok, f, ray_o, ray_d, begin,
+                end);
+  };
+  auto round_of = [&](std::size_t begin, std::size_t end) {
+    secantLanes(w.a0, w.f0, w.a1, w.f1, w.ok, w.active, w.laser0_o, w.laser0_d, w.laser_o,
+                w.laser_d, begin, end);
+    evaluate(w.a1, w.f1, w.laser_o, w.laser_d, begin, end);
+  };
+  // Every lane one step per round (so that the rays of different pixels overlap in the
+  // processor); the few left after the common rounds finish on their own.
+  evaluate(w.a0, w.f0, w.laser0_o, w.laser0_d, 0, n);
+  evaluate(w.a1, w.f1, w.laser_o, w.laser_d, 0, n);
+  int round = 0;
+  for (; round < kMaxSecantRounds && 8 * countActive(w.active, n) > n; ++round) round_of(0, n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = round; k < kMaxSecantRounds && w.active[i] != 0.0; ++k) round_of(i, i + 1);
+  midpointLanes(w.camera_o, w.camera_d, w.laser_o, w.laser_d, w.ok, w.f1, w.a1, sheet.max_tan,
+                n, points, status);
 }
 
 }  // namespace pipescan::sim::kernels

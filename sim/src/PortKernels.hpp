@@ -35,4 +35,32 @@ void tracePort(const Port& port, const double origin[3], const double* direction
 void pathsToCenter(const Port& port, const double center[3], const double* points, std::size_t n,
                    double* paths, std::uint8_t* ok);
 
+/// The camera's pinhole behind its port: pixel (u, v) looks along ((u - cx) / fx, (v - cy) / fy, 1).
+struct Pinhole {
+  double fx = 1, fy = 1, cx = 0, cy = 0;
+};
+
+/// One line's laser sheet: fan rays leave the mirror at `mirror` along central + tan(alpha) axis
+/// (normalised) into the laser port.
+struct Sheet {
+  double mirror[3] = {0, 0, 0};
+  double central[3] = {0, 0, 1};
+  double axis[3] = {0, 1, 0};
+  double max_tan = 1;  ///< a root beyond this fan tangent is spurious
+};
+
+/// What the exact reconstruction made of a pixel.
+enum ReconstructionStatus : std::uint8_t {
+  kNoCameraRay = 0,  ///< the pixel's ray does not leave the camera port
+  kNoPoint = 1,      ///< no root of the search, or a spurious one
+  kPoint = 2,        ///< points[3 i .. 3 i + 2] holds the point
+};
+
+/// The exact reconstruction (ScannerModel.cpp) of n pixels (u v pairs) of one line: where each
+/// pixel's camera ray meets the sheet, searched by secant steps on the fan tangent from
+/// starts[i] and starts[i] + 1e-6, within 1 nm between the rays.
+void reconstructExact(const Port& camera_port, const Port& laser_port, const Pinhole& camera,
+                      const Sheet& sheet, const double* pixels, const double* starts,
+                      std::size_t n, double* points, std::uint8_t* status);
+
 }  // namespace pipescan::sim::kernels

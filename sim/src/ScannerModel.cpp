@@ -6,23 +6,11 @@
 #include <cmath>
 #include <vector>
 
+#include "PortKernels.hpp"
 #include "pipescan/core/Error.hpp"
 
 namespace pipescan::sim {
 namespace {
-
-// Closest points of two rays: their midpoint, or nothing when the lines come closest behind
-// either origin (a spurious root of the distance, not a triangulated point).
-std::optional<Eigen::Vector3d> rayMidpoint(const WaterRay& a, const WaterRay& b) {
-  const Eigen::Vector3d w0 = a.origin - b.origin;
-  const double A = a.direction.dot(a.direction), B = a.direction.dot(b.direction),
-               C = b.direction.dot(b.direction), D = a.direction.dot(w0), E = b.direction.dot(w0);
-  const double denom = A * C - B * B;
-  if (!(denom > 1e-15)) return std::nullopt;  // parallel rays meet nowhere
-  const double s = (B * E - C * D) / denom, t = (A * E - B * D) / denom;
-  if (s <= 0.0 || t <= 0.0) return std::nullopt;
-  return 0.5 * (a.origin + s * a.direction + b.origin + t * b.direction);
-}
 
 class ExactReconstructor final : public Reconstructor {
  public:
@@ -41,60 +29,35 @@ class ExactReconstructor final : public Reconstructor {
     if (line < 0 || line >= static_cast<int>(central_.size()) || n == 0) return;
     const ScannerProfile& p = geometry_.profile();
     const Eigen::Vector3d& central = central_[line];
-    Work& w = work();
-    w.resize(n);
-    geometry_.cameraRays(pixels, n, w.cameras.data());
     // The unknown is the tangent of the fan angle that lights the camera ray's point. Each
-    // point starts at its guess (else at the camera ray's elevation, close to the fan angle)
-    // and a step beside it; then secant steps, every point one step per round (lockstep, so
-    // that the rays of different points overlap in the processor).
-    w.active.clear();
-    for (std::size_t i = 0; i < n; ++i) {
-      w.ok[i] = w.camera_ok[i] = !w.cameras[i].direction.isZero(0.0);
-      if (!w.ok[i]) continue;
-      Lane& l = w.lanes[i];
-      l.a0 = guesses && std::isfinite(guesses[i])
-                 ? guesses[i]
-                 : central.z() * (pixels[i].y() - p.cy_px) / p.fy_px;
-      l.a1 = l.a0 + 1e-6;
-      w.active.push_back(i);
+    // point starts at its guess, else at the camera ray's elevation (close to the fan angle).
+    thread_local std::vector<double> starts;
+    thread_local std::vector<Eigen::Vector3d> points;
+    thread_local std::vector<std::uint8_t> status;
+    thread_local std::vector<std::size_t> retry;
+    starts.resize(n);
+    points.resize(n);
+    status.resize(n);
+    auto guessed = [&](std::size_t i) { return guesses && std::isfinite(guesses[i]); };
+    for (std::size_t i = 0; i < n; ++i)
+      starts[i] = guessed(i) ? guesses[i] : central.z() * (pixels[i].y() - p.cy_px) / p.fy_px;
+    kernels::Sheet sheet;
+    for (int k = 0; k < 3; ++k) {
+      sheet.mirror[k] = p.mirror_m[k];
+      sheet.central[k] = central[k];
+      sheet.axis[k] = geometry_.fanAxis()[k];
     }
-    evaluate(central, w, true);
-    evaluate(central, w, false);
-    for (int round = 0; round < 30 && !w.active.empty(); ++round) {
-      std::size_t kept = 0;
-      for (const std::size_t i : w.active) {
-        Lane& l = w.lanes[i];
-        if (!w.ok[i] || std::abs(l.f1) < kTolerance || l.f1 == l.f0) continue;
-        const double a2 = l.a1 - l.f1 * (l.a1 - l.a0) / (l.f1 - l.f0);
-        if (std::abs((a2 - l.a0) * (a2 - l.a1)) < kInterpolationSpan) {
-          // The root lies next to two traced rays: the ray there is their linear
-          // interpolation to within half this product times its curvature (at most about
-          // 1.5 per unit tangent squared): below 1e-10 m at 10 m, so no third ray is traced.
-          const double t = (a2 - l.a0) / (l.a1 - l.a0);
-          l.laser.origin = l.laser0.origin + t * (l.laser.origin - l.laser0.origin);
-          l.laser.direction = l.laser0.direction + t * (l.laser.direction - l.laser0.direction);
-          l.a1 = a2;
-          l.f1 = 0.0;
-          continue;
-        }
-        l.a0 = l.a1;
-        l.f0 = l.f1;
-        l.laser0 = l.laser;
-        l.a1 = a2;
-        w.active[kept++] = i;
-      }
-      w.active.resize(kept);
-      evaluate(central, w, false);
-    }
-    std::vector<std::size_t>& retry = w.retry;
+    sheet.max_tan = max_tan_alpha_;
+    const kernels::Pinhole camera{p.fx_px, p.fy_px, p.cx_px, p.cy_px};
+    kernels::reconstructExact(geometry_.cameraOptics().kernelPort(),
+                              geometry_.laserOptics().kernelPort(), camera, sheet,
+                              pixels->data(), starts.data(), n, points.data()->data(),
+                              status.data());
     retry.clear();
     for (std::size_t i = 0; i < n; ++i) {
-      const Lane& l = w.lanes[i];
-      if (w.ok[i] && std::abs(l.f1) < 1e-6 && std::abs(l.a1) <= max_tan_alpha_)
-        out[i] = rayMidpoint(w.cameras[i], l.laser);
+      if (status[i] == kernels::kPoint) out[i] = points[i];
       // A guess that led to a spurious root or none: search again from the pixel alone.
-      if (!out[i] && w.camera_ok[i] && guesses && std::isfinite(guesses[i])) retry.push_back(i);
+      if (status[i] == kernels::kNoPoint && guessed(i)) retry.push_back(i);
     }
     // A copy: each call reuses this thread's work area.
     for (const std::size_t i : std::vector<std::size_t>(retry))
@@ -102,58 +65,6 @@ class ExactReconstructor final : public Reconstructor {
   }
 
  private:
-  static constexpr double kTolerance = 1e-9;  // metres between the rays: far below float output
-  static constexpr double kInterpolationSpan = 1e-11;  // see the secant loop
-
-  struct Lane {
-    double a0 = 0, f0 = 0, a1 = 0, f1 = 0;
-    WaterRay laser0, laser;  // at a0, a1
-  };
-  struct Work {
-    std::vector<Eigen::Vector3d> directions;
-    std::vector<WaterRay> cameras, rays;
-    std::vector<char> ok, camera_ok;  // still searching; the pixel has a camera ray
-    std::vector<Lane> lanes;
-    std::vector<std::size_t> active, retry;
-    void resize(std::size_t n) {
-      cameras.resize(n);
-      ok.assign(n, 0);
-      camera_ok.assign(n, 0);
-      lanes.assign(n, Lane{});
-    }
-  };
-  static Work& work() {
-    thread_local Work w;
-    return w;
-  }
-
-  // Signed distances between each active point's camera ray and the laser ray at its a0
-  // (`first`) or a1: zero where the camera ray meets the sheet.
-  void evaluate(const Eigen::Vector3d& central, Work& w, bool first) const {
-    const std::size_t m = w.active.size();
-    w.directions.resize(m);
-    w.rays.resize(m);
-    for (std::size_t j = 0; j < m; ++j) {
-      const Lane& l = w.lanes[w.active[j]];
-      w.directions[j] = geometry_.fanDirection(central, first ? l.a0 : l.a1);
-    }
-    geometry_.laserOptics().traceMany(geometry_.profile().mirror_m, w.directions.data(), m,
-                                      w.rays.data());
-    for (std::size_t j = 0; j < m; ++j) {
-      const std::size_t i = w.active[j];
-      Lane& l = w.lanes[i];
-      if (w.rays[j].direction.isZero(0.0)) {
-        w.ok[i] = 0;
-        continue;
-      }
-      const WaterRay& camera = w.cameras[i];
-      const Eigen::Vector3d normal = camera.direction.cross(w.rays[j].direction);
-      const double f = (w.rays[j].origin - camera.origin).dot(normal) / normal.norm();
-      (first ? l.f0 : l.f1) = f;
-      (first ? l.laser0 : l.laser) = w.rays[j];
-    }
-  }
-
   ScannerGeometry geometry_;
   double max_tan_alpha_;
   std::vector<Eigen::Vector3d> central_;  // per line, as commanded

@@ -65,6 +65,8 @@ class PortOptics {
   void pathsToCenter(const Eigen::Vector3d& center, const Eigen::Vector3d* water_points,
                      std::size_t n, std::optional<PortPath>* out) const;
   const FlatPort& port() const { return port_; }
+  /// The port as the vectorised kernels take it (sim/src/PortKernels.hpp).
+  kernels::Port kernelPort() const;
 
  private:
   // Defined here so that traceMany's loop inlines it.
@@ -88,8 +90,6 @@ class PortOptics {
     out.direction = r_water_ * tangential + std::sqrt(cos2_water) * N;
     return true;
   }
-
-  kernels::Port kernelPort() const;
 
   FlatPort port_;
   double r_glass_, r_water_;         // n_air / n_glass, n_air / n_water

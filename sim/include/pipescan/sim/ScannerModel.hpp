@@ -48,6 +48,9 @@ class ScannerGeometry {
 
   const ScannerProfile& profile() const { return profile_; }
   const PortOptics& laserOptics() const { return laser_optics_; }
+  const PortOptics& cameraOptics() const { return camera_optics_; }
+  /// Unit direction along which the fan spreads (the mirror axis).
+  const Eigen::Vector3d& fanAxis() const { return fan_axis_; }
 
  private:
   std::optional<Projection> toPixel(const std::optional<PortPath>& path) const;
