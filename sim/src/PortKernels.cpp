@@ -235,12 +235,17 @@ constexpr double kToleranceM = 1e-9;  // between the rays: far below float outpu
 constexpr double kInterpolationSpan = 1e-11;
 constexpr int kMaxSecantRounds = 30;
 
-// The secant search of each pixel, as arrays carved from one buffer: one entry per pixel, or
-// three (x y z) for the rays' origins (_o) and directions (_d).
+// Rays as six arrays, one per coordinate (structure of arrays: each loop below then reads and
+// writes whole vectors without shuffles).
+struct Rays {
+  double *ox, *oy, *oz, *dx, *dy, *dz;
+};
+
+// The secant search of each pixel, as arrays carved from one buffer: one entry per pixel.
 struct Search {
   std::vector<double> buffer;
   double *a0, *f0, *a1, *f1, *ok, *active, *cand_f, *traced;
-  double *camera_o, *camera_d, *laser0_o, *laser0_d, *laser_o, *laser_d, *cand_o, *cand_d;
+  Rays camera, laser0, laser, cand;
   void resize(std::size_t n) {
     buffer.resize(32 * n);
     double* p = buffer.data();
@@ -248,11 +253,11 @@ struct Search {
       *a = p;
       p += n;
     }
-    for (double** a :
-         {&camera_o, &camera_d, &laser0_o, &laser0_d, &laser_o, &laser_d, &cand_o, &cand_d}) {
-      *a = p;
-      p += 3 * n;
-    }
+    for (Rays* r : {&camera, &laser0, &laser, &cand})
+      for (double** a : {&r->ox, &r->oy, &r->oz, &r->dx, &r->dy, &r->dz}) {
+        *a = p;
+        p += n;
+      }
   }
 };
 
@@ -262,19 +267,16 @@ struct Fan {
   double cx, cy, cz, ax, ay, az, mx, my, mz;
 };
 
+// In the loops below every lane reads and writes only its own entries, which the compiler
+// cannot prove of arrays carved from one buffer: `ivdep` tells it so, and the loops vectorise.
+
 // The laser ray at tangent a_of[i] of each lane in [begin, end) and the signed distance
 // between it and the lane's camera ray (zero where the camera ray meets the sheet), written as
-// candidates (traced = 0 where the ray does not leave the port) for commitLanes. (Restrict
-// parameters, constants in locals and stores that read nothing back: so the loop vectorises.)
+// candidates (traced = 0 where the ray does not leave the port) for commitLanes.
 PIPESCAN_VECTOR_CLONES
-void evaluateLanes(const Slab& slab_in, const Fan& fan_in, const double* __restrict a_of,
-                   const double* __restrict camera_o, const double* __restrict camera_d,
-                   double* __restrict f_of, double* __restrict ray_o, double* __restrict ray_d,
-                   double* __restrict traced, std::size_t begin, std::size_t end) {
-  const Slab slab{slab_in.nx, slab_in.ny, slab_in.nz, slab_in.tau,
-                  slab_in.rg, slab_in.rw, slab_in.to_inner};
-  const Fan fan{fan_in.cx, fan_in.cy, fan_in.cz, fan_in.ax, fan_in.ay,
-                fan_in.az, fan_in.mx, fan_in.my, fan_in.mz};
+void evaluateLanes(Slab slab, Fan fan, const double* a_of, Rays camera, double* f_of,
+                   Rays cand, double* traced, std::size_t begin, std::size_t end) {
+#pragma GCC ivdep
   for (std::size_t i = begin; i < end; ++i) {
     const double a = a_of[i];
     // fanDirection: normalised, as the axis need not be square to the central direction.
@@ -285,18 +287,18 @@ void evaluateLanes(const Slab& slab_in, const Fan& fan_in, const double* __restr
     vy = nonzero ? vy / z : vy;
     vz = nonzero ? vz / z : vz;
     const LaneRay ray = traceLane(slab, fan.mx, fan.my, fan.mz, vx, vy, vz);
-    const double cox = camera_o[3 * i], coy = camera_o[3 * i + 1], coz = camera_o[3 * i + 2];
-    const double cdx = camera_d[3 * i], cdy = camera_d[3 * i + 1], cdz = camera_d[3 * i + 2];
+    const double cdx = camera.dx[i], cdy = camera.dy[i], cdz = camera.dz[i];
     const double mx = cdy * ray.dz - cdz * ray.dy, my = cdz * ray.dx - cdx * ray.dz,
                  mz = cdx * ray.dy - cdy * ray.dx;
-    f_of[i] = ((ray.ox - cox) * mx + (ray.oy - coy) * my + (ray.oz - coz) * mz) /
+    f_of[i] = ((ray.ox - camera.ox[i]) * mx + (ray.oy - camera.oy[i]) * my +
+               (ray.oz - camera.oz[i]) * mz) /
               std::sqrt(mx * mx + my * my + mz * mz);
-    ray_o[3 * i] = ray.ox;
-    ray_o[3 * i + 1] = ray.oy;
-    ray_o[3 * i + 2] = ray.oz;
-    ray_d[3 * i] = ray.dx;
-    ray_d[3 * i + 1] = ray.dy;
-    ray_d[3 * i + 2] = ray.dz;
+    cand.ox[i] = ray.ox;
+    cand.oy[i] = ray.oy;
+    cand.oz[i] = ray.oz;
+    cand.dx[i] = ray.dx;
+    cand.dy[i] = ray.dy;
+    cand.dz[i] = ray.dz;
     traced[i] = ray.ok ? 1.0 : 0.0;
   }
 }
@@ -304,31 +306,29 @@ void evaluateLanes(const Slab& slab_in, const Fan& fan_in, const double* __restr
 // Takes the candidates of evaluateLanes into the active lanes' distance and ray; a lost ray
 // ends the lane's search (ok = 0) and leaves its last values.
 PIPESCAN_VECTOR_CLONES
-void commitLanes(const double* __restrict cand_f, const double* __restrict cand_o,
-                 const double* __restrict cand_d, const double* __restrict traced,
-                 const double* __restrict active, double* __restrict ok, double* __restrict f,
-                 double* __restrict ray_o, double* __restrict ray_d, std::size_t begin,
-                 std::size_t end) {
+void commitLanes(const double* cand_f, Rays cand, const double* traced, const double* active,
+                 double* ok, double* f, Rays ray, std::size_t begin, std::size_t end) {
+#pragma GCC ivdep
   for (std::size_t i = begin; i < end; ++i) {
     const bool on = active[i] != 0.0, hit = traced[i] != 0.0;
     const bool take = on & hit;
     ok[i] = on & !hit ? 0.0 : ok[i];
     f[i] = take ? cand_f[i] : f[i];
-    for (int k = 0; k < 3; ++k) {
-      ray_o[3 * i + k] = take ? cand_o[3 * i + k] : ray_o[3 * i + k];
-      ray_d[3 * i + k] = take ? cand_d[3 * i + k] : ray_d[3 * i + k];
-    }
+    ray.ox[i] = take ? cand.ox[i] : ray.ox[i];
+    ray.oy[i] = take ? cand.oy[i] : ray.oy[i];
+    ray.oz[i] = take ? cand.oz[i] : ray.oz[i];
+    ray.dx[i] = take ? cand.dx[i] : ray.dx[i];
+    ray.dy[i] = take ? cand.dy[i] : ray.dy[i];
+    ray.dz[i] = take ? cand.dz[i] : ray.dz[i];
   }
 }
 
 // One secant round of the lanes in [begin, end): a step to the secant root, or the end of the
 // search (converged, lost, or the root next to the two traced rays).
 PIPESCAN_VECTOR_CLONES
-void secantLanes(double* __restrict a0, double* __restrict f0, double* __restrict a1,
-                 double* __restrict f1, const double* __restrict ok, double* __restrict active,
-                 double* __restrict laser0_o, double* __restrict laser0_d,
-                 double* __restrict laser_o, double* __restrict laser_d, std::size_t begin,
-                 std::size_t end) {
+void secantLanes(double* a0, double* f0, double* a1, double* f1, const double* ok,
+                 double* active, Rays laser0, Rays laser, std::size_t begin, std::size_t end) {
+#pragma GCC ivdep
   for (std::size_t i = begin; i < end; ++i) {
     const double A0 = a0[i], F0 = f0[i], A1 = a1[i], F1 = f1[i];
     const bool on = active[i] != 0.0;
@@ -337,14 +337,18 @@ void secantLanes(double* __restrict a0, double* __restrict f0, double* __restric
     const bool close = std::abs((a2 - A0) * (a2 - A1)) < kInterpolationSpan;
     const bool interpolate = on & !stop & close, step = on & !stop & !close;
     const double t = (a2 - A0) / (A1 - A0);
-    for (int k = 0; k < 3; ++k) {
-      const double o0 = laser0_o[3 * i + k], o1 = laser_o[3 * i + k];
-      const double d0 = laser0_d[3 * i + k], d1 = laser_d[3 * i + k];
-      laser_o[3 * i + k] = interpolate ? o0 + t * (o1 - o0) : o1;
-      laser_d[3 * i + k] = interpolate ? d0 + t * (d1 - d0) : d1;
-      laser0_o[3 * i + k] = step ? o1 : o0;
-      laser0_d[3 * i + k] = step ? d1 : d0;
-    }
+    // The interpolated ray, or (a secant step) the current ray becomes the previous one.
+    auto advance = [&](double* prev, double* cur) {
+      const double p = prev[i], c = cur[i];
+      cur[i] = interpolate ? p + t * (c - p) : c;
+      prev[i] = step ? c : p;
+    };
+    advance(laser0.ox, laser.ox);
+    advance(laser0.oy, laser.oy);
+    advance(laser0.oz, laser.oz);
+    advance(laser0.dx, laser.dx);
+    advance(laser0.dy, laser.dy);
+    advance(laser0.dz, laser.dz);
     a0[i] = step ? A1 : A0;
     f0[i] = step ? F1 : F0;
     a1[i] = interpolate | step ? a2 : A1;
@@ -356,30 +360,29 @@ void secantLanes(double* __restrict a0, double* __restrict f0, double* __restric
 // The camera ray of each pixel (ScannerGeometry::cameraRay: unit in air, then through the
 // port; all zero where there is none) and the search's start.
 PIPESCAN_VECTOR_CLONES
-void cameraLanes(Slab slab, Pinhole camera, const double* __restrict pixels,
-                 const double* __restrict starts, double* __restrict ray_o,
-                 double* __restrict ray_d, double* __restrict ok, double* __restrict active,
-                 double* __restrict a0, double* __restrict a1, std::size_t n) {
+void cameraLanes(Slab slab, Pinhole camera, const double* pixels, const double* starts,
+                 Rays ray, double* ok, double* active, double* a0, double* a1, std::size_t n) {
+#pragma GCC ivdep
   for (std::size_t i = 0; i < n; ++i) {
     const double x = (pixels[2 * i] - camera.cx) / camera.fx,
                  y = (pixels[2 * i + 1] - camera.cy) / camera.fy, z = 1.0;
     const double norm = std::sqrt(x * x + y * y + z * z);
-    const LaneRay ray = traceLane(slab, 0.0, 0.0, 0.0, x / norm, y / norm, z / norm);
-    ray_o[3 * i] = ray.ok ? ray.ox : 0.0;
-    ray_o[3 * i + 1] = ray.ok ? ray.oy : 0.0;
-    ray_o[3 * i + 2] = ray.ok ? ray.oz : 0.0;
-    ray_d[3 * i] = ray.ok ? ray.dx : 0.0;
-    ray_d[3 * i + 1] = ray.ok ? ray.dy : 0.0;
-    ray_d[3 * i + 2] = ray.ok ? ray.dz : 0.0;
-    ok[i] = ray.ok ? 1.0 : 0.0;
-    active[i] = ray.ok ? 1.0 : 0.0;
+    const LaneRay r = traceLane(slab, 0.0, 0.0, 0.0, x / norm, y / norm, z / norm);
+    ray.ox[i] = r.ok ? r.ox : 0.0;
+    ray.oy[i] = r.ok ? r.oy : 0.0;
+    ray.oz[i] = r.ok ? r.oz : 0.0;
+    ray.dx[i] = r.ok ? r.dx : 0.0;
+    ray.dy[i] = r.ok ? r.dy : 0.0;
+    ray.dz[i] = r.ok ? r.dz : 0.0;
+    ok[i] = r.ok ? 1.0 : 0.0;
+    active[i] = r.ok ? 1.0 : 0.0;
     a0[i] = starts[i];
     a1[i] = starts[i] + 1e-6;
   }
 }
 
 PIPESCAN_VECTOR_CLONES
-std::size_t countActive(const double* __restrict active, std::size_t n) {
+std::size_t countActive(const double* active, std::size_t n) {
   std::size_t count = 0;
   for (std::size_t i = 0; i < n; ++i) count += active[i] != 0.0;
   return count;
@@ -388,16 +391,14 @@ std::size_t countActive(const double* __restrict active, std::size_t n) {
 // Where the rays come closest: their midpoint, unless behind either origin (a spurious root of
 // the distance, not a triangulated point), beyond the fan, or not converged.
 PIPESCAN_VECTOR_CLONES
-void midpointLanes(const double* __restrict camera_o, const double* __restrict camera_d,
-                   const double* __restrict laser_o, const double* __restrict laser_d,
-                   const double* __restrict ok, const double* __restrict f1,
-                   const double* __restrict a1, double max_tan, std::size_t n,
-                   double* __restrict points, std::uint8_t* __restrict status) {
+void midpointLanes(Rays cam, Rays laser, const double* ok, const double* f1, const double* a1,
+                   double max_tan, std::size_t n, double* points, std::uint8_t* status) {
+#pragma GCC ivdep
   for (std::size_t i = 0; i < n; ++i) {
-    const double aox = camera_o[3 * i], aoy = camera_o[3 * i + 1], aoz = camera_o[3 * i + 2];
-    const double adx = camera_d[3 * i], ady = camera_d[3 * i + 1], adz = camera_d[3 * i + 2];
-    const double box = laser_o[3 * i], boy = laser_o[3 * i + 1], boz = laser_o[3 * i + 2];
-    const double bdx = laser_d[3 * i], bdy = laser_d[3 * i + 1], bdz = laser_d[3 * i + 2];
+    const double aox = cam.ox[i], aoy = cam.oy[i], aoz = cam.oz[i];
+    const double adx = cam.dx[i], ady = cam.dy[i], adz = cam.dz[i];
+    const double box = laser.ox[i], boy = laser.oy[i], boz = laser.oz[i];
+    const double bdx = laser.dx[i], bdy = laser.dy[i], bdz = laser.dz[i];
     const double wx = aox - box, wy = aoy - boy, wz = aoz - boz;
     const double A = adx * adx + ady * ady + adz * adz, B = adx * bdx + ady * bdy + adz * bdz,
                  C = bdx * bdx + bdy * bdy + bdz * bdz, D = adx * wx + ady * wy + adz * wz,
@@ -425,30 +426,25 @@ void reconstructExact(const Port& camera_port, const Port& laser_port, const Pin
   const Fan fan{sheet.central[0], sheet.central[1], sheet.central[2],
                 sheet.axis[0],    sheet.axis[1],    sheet.axis[2],
                 sheet.mirror[0],  sheet.mirror[1],  sheet.mirror[2]};
-  cameraLanes(slabFrom(camera_port, 0.0, 0.0, 0.0), camera, pixels, starts, w.camera_o,
-              w.camera_d, w.ok, w.active, w.a0, w.a1, n);
-  auto evaluate = [&](const double* a, double* f, double* ray_o, double* ray_d,
-                      std::size_t begin, std::size_t end) {
-    evaluateLanes(laser_slab, fan, a, w.camera_o, w.camera_d, w.cand_f, w.cand_o, w.cand_d,
-                  w.traced, begin, end);
-    commitLanes(w.cand_f, w.cand_o, w.cand_d, w.traced, w.active, w.ok, f, ray_o, ray_d, begin,
-                end);
+  cameraLanes(slabFrom(camera_port, 0.0, 0.0, 0.0), camera, pixels, starts, w.camera, w.ok,
+              w.active, w.a0, w.a1, n);
+  auto evaluate = [&](const double* a, double* f, Rays ray, std::size_t begin, std::size_t end) {
+    evaluateLanes(laser_slab, fan, a, w.camera, w.cand_f, w.cand, w.traced, begin, end);
+    commitLanes(w.cand_f, w.cand, w.traced, w.active, w.ok, f, ray, begin, end);
   };
   auto round_of = [&](std::size_t begin, std::size_t end) {
-    secantLanes(w.a0, w.f0, w.a1, w.f1, w.ok, w.active, w.laser0_o, w.laser0_d, w.laser_o,
-                w.laser_d, begin, end);
-    evaluate(w.a1, w.f1, w.laser_o, w.laser_d, begin, end);
+    secantLanes(w.a0, w.f0, w.a1, w.f1, w.ok, w.active, w.laser0, w.laser, begin, end);
+    evaluate(w.a1, w.f1, w.laser, begin, end);
   };
   // Every lane one step per round (so that the rays of different pixels overlap in the
   // processor); the few left after the common rounds finish on their own.
-  evaluate(w.a0, w.f0, w.laser0_o, w.laser0_d, 0, n);
-  evaluate(w.a1, w.f1, w.laser_o, w.laser_d, 0, n);
+  evaluate(w.a0, w.f0, w.laser0, 0, n);
+  evaluate(w.a1, w.f1, w.laser, 0, n);
   int round = 0;
   for (; round < kMaxSecantRounds && 8 * countActive(w.active, n) > n; ++round) round_of(0, n);
   for (std::size_t i = 0; i < n; ++i)
     for (int k = round; k < kMaxSecantRounds && w.active[i] != 0.0; ++k) round_of(i, i + 1);
-  midpointLanes(w.camera_o, w.camera_d, w.laser_o, w.laser_d, w.ok, w.f1, w.a1, sheet.max_tan,
-                n, points, status);
+  midpointLanes(w.camera, w.laser, w.ok, w.f1, w.a1, sheet.max_tan, n, points, status);
 }
 
 }  // namespace pipescan::sim::kernels
