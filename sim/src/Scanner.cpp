@@ -69,17 +69,27 @@ struct LineBuffers {
   std::unique_ptr<bool[]> blocked;
   std::size_t blocked_size = 0;
 
+  std::vector<int> peak_rows;  // rows whose peak is valid, to clear at the next line
+
+  // Sizes the arrays for a line. Only what a line reads before writing is cleared: the loops
+  // below write every other entry (a scan has 400 lines of 1200 rays: clearing whole arrays
+  // each line would cost more than some of the work).
   void reset(int fan, int rows) {
     const auto n = static_cast<std::size_t>(fan);
-    origin.assign(n, Eigen::Vector3f::Zero());
-    direction.assign(n, Eigen::Vector3f::Zero());  // a zero direction is not cast
-    occ_origin.assign(n, Eigen::Vector3f::Zero());
-    occ_direction.assign(n, Eigen::Vector3f::UnitZ());
-    occ_length.assign(n, 0.0f);  // an empty segment is never blocked
+    origin.resize(n);
+    direction.resize(n);
+    occ_origin.resize(n);
+    occ_direction.resize(n);
+    occ_length.resize(n);
     hits.resize(n);
     fan_rays.resize(n);
-    returns.assign(n, Return{});
-    peaks.assign(static_cast<std::size_t>(rows), RowPeak{});
+    returns.resize(n);
+    if (peaks.size() != static_cast<std::size_t>(rows)) {
+      peaks.assign(static_cast<std::size_t>(rows), RowPeak{});
+    } else {
+      for (const int row : peak_rows) peaks[static_cast<std::size_t>(row)].valid = false;
+    }
+    peak_rows.clear();
     if (blocked_size < n) {
       blocked.reset(new bool[n]);
       blocked_size = n;
@@ -186,7 +196,11 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
                              fan_rays.data());
     for (int i = 0; i < fan; ++i) {
       const WaterRay& ray = fan_rays[i];
-      if (ray.direction.isZero(0.0)) continue;  // totally reflected: a zero direction is not cast
+      if (ray.direction.isZero(0.0)) {  // totally reflected: a zero direction is not cast
+        origin[i].setZero();
+        direction[i].setZero();
+        continue;
+      }
       origin[i] = (T_ws * ray.origin).cast<float>();
       direction[i] = (T_ws.linear() * ray.direction).cast<float>();
     }
@@ -201,6 +215,8 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     lit.clear();
     lit_scanner.clear();
     for (int i = 0; i < fan; ++i) {
+      returns[i].valid = false;
+      occ_length[i] = 0.0f;  // an empty segment is never blocked
       const embree::BatchHit& hit = buf.hits[i];
       if (!hit.hit()) continue;
       const GeometryTruth& struck = impl.truthOf(hit);
@@ -261,7 +277,10 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
         const double intensity = a.intensity + w * (b.intensity - a.intensity);
         RowPeak& peak = peaks[row];
         if (peak.valid && peak.intensity >= intensity) continue;
-        peak_count += !peak.valid;
+        if (!peak.valid) {
+          ++peak_count;
+          buf.peak_rows.push_back(row);
+        }
         peak.valid = true;
         peak.u = a.pixel.x() + w * (b.pixel.x() - a.pixel.x());
         peak.intensity = intensity;
