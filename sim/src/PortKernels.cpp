@@ -172,6 +172,38 @@ void tracePort(const Port& port, const double origin[3], const double* __restric
 }
 
 PIPESCAN_VECTOR_CLONES
+void laserFan(const Port& port, const double origin[3], const double central[3],
+              const double axis[3], const double* __restrict weights, std::size_t n,
+              const double R[9], const double t[3], float* __restrict origins,
+              float* __restrict directions) {
+  const double ox = origin[0], oy = origin[1], oz = origin[2];
+  const Slab slab = slabFrom(port, ox, oy, oz);
+  const double cx = central[0], cy = central[1], cz = central[2];
+  const double ax = axis[0], ay = axis[1], az = axis[2];
+  const double r00 = R[0], r01 = R[1], r02 = R[2], r10 = R[3], r11 = R[4], r12 = R[5],
+               r20 = R[6], r21 = R[7], r22 = R[8], tx = t[0], ty = t[1], tz = t[2];
+  for (std::size_t i = 0; i < n; ++i) {
+    const double wc = weights[2 * i], wa = weights[2 * i + 1];
+    const LaneRay ray =
+        traceLane(slab, ox, oy, oz, wc * cx + wa * ax, wc * cy + wa * ay, wc * cz + wa * az);
+    // The sums in the order Eigen's Isometry3d * Vector3d and Matrix3d * Vector3d take them
+    // (the same bits as the scalar code this replaces).
+    const double px = r00 * ray.ox + r01 * ray.oy + r02 * ray.oz + tx,
+                 py = r10 * ray.ox + r11 * ray.oy + r12 * ray.oz + ty,
+                 pz = r20 * ray.ox + r21 * ray.oy + r22 * ray.oz + tz;
+    const double dx = r00 * ray.dx + r01 * ray.dy + r02 * ray.dz,
+                 dy = r10 * ray.dx + r11 * ray.dy + r12 * ray.dz,
+                 dz = r20 * ray.dx + (r21 * ray.dy + r22 * ray.dz);
+    origins[3 * i] = ray.ok ? static_cast<float>(px) : 0.0f;
+    origins[3 * i + 1] = ray.ok ? static_cast<float>(py) : 0.0f;
+    origins[3 * i + 2] = ray.ok ? static_cast<float>(pz) : 0.0f;
+    directions[3 * i] = ray.ok ? static_cast<float>(dx) : 0.0f;
+    directions[3 * i + 1] = ray.ok ? static_cast<float>(dy) : 0.0f;
+    directions[3 * i + 2] = ray.ok ? static_cast<float>(dz) : 0.0f;
+  }
+}
+
+PIPESCAN_VECTOR_CLONES
 void pathsToCenter(const Port& port, const double center[3], const double* __restrict points,
                    std::size_t n, double* __restrict paths, std::uint8_t* __restrict ok) {
   // f(s) = d_air tan(asin(s/na)) + tau tan(asin(s/ng)) + d_w tan(asin(s/nw)) - r rises

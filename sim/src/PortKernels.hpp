@@ -29,6 +29,14 @@ struct Port {
 void tracePort(const Port& port, const double origin[3], const double* directions, std::size_t n,
                double* rays);
 
+/// A line's fan (ScannerGeometry::laserFan) in another frame: the air directions
+/// weights[2 i] central + weights[2 i + 1] axis from `origin` through the port, then moved by
+/// the rigid motion (R row-major, t) and rounded to float, as Embree takes them: three floats
+/// each of origin and direction, all zero where the port reflects the ray totally.
+void laserFan(const Port& port, const double origin[3], const double central[3],
+              const double axis[3], const double* weights, std::size_t n, const double R[9],
+              const double t[3], float* origins, float* directions);
+
 /// The refracted paths from water points to `center` behind the port (PortOptics::pathToCenter):
 /// per path six numbers, the unit air direction leaving the centre and the point on the outer
 /// face (as in a PortPath), and ok[i] = 0 where the point is not in front of the port.

@@ -62,7 +62,6 @@ struct LineBuffers {
   std::vector<int> lit;                      // fan rays bright enough to detect
   std::vector<Eigen::Vector3d> lit_scanner;  // their spots in the scanner frame
   std::vector<std::optional<ScannerGeometry::Projection>> projections;
-  std::vector<WaterRay> fan_rays;         // in the scanner frame
   std::vector<Eigen::Vector2d> measured;  // noisy peak pixels, by row
   std::vector<double> guesses;            // their fan tangents, to start the search
   std::vector<std::optional<Eigen::Vector3d>> reconstructed;
@@ -82,7 +81,6 @@ struct LineBuffers {
     occ_direction.resize(n);
     occ_length.resize(n);
     hits.resize(n);
-    fan_rays.resize(n);
     returns.resize(n);
     if (peaks.size() != static_cast<std::size_t>(rows)) {
       peaks.assign(static_cast<std::size_t>(rows), RowPeak{});
@@ -191,19 +189,8 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     auto& returns = buf.returns;
 
     // 1. The fan through the laser port into the water (scanner-model.md §4.2-3).
-    auto& fan_rays = buf.fan_rays;
     truth_geometry_.laserFan(p.laserCentral(theta), fan_weights_.data(), fan_weights_.size(),
-                             fan_rays.data());
-    for (int i = 0; i < fan; ++i) {
-      const WaterRay& ray = fan_rays[i];
-      if (ray.direction.isZero(0.0)) {  // totally reflected: a zero direction is not cast
-        origin[i].setZero();
-        direction[i].setZero();
-        continue;
-      }
-      origin[i] = (T_ws * ray.origin).cast<float>();
-      direction[i] = (T_ws.linear() * ray.direction).cast<float>();
-    }
+                             T_ws, origin.data(), direction.data());
     embree::intersectBatch(impl.top, origin.data(), direction.data(), fan, buf.hits.data());
 
     // 2. Where the camera sees each lit spot, through its port (§4.4), and its brightness.

@@ -132,12 +132,13 @@ std::vector<Eigen::Vector2d> ScannerGeometry::fanWeights(
 }
 
 void ScannerGeometry::laserFan(const Eigen::Vector3d& central, const Eigen::Vector2d* weights,
-                               std::size_t n, WaterRay* out) const {
-  thread_local std::vector<Eigen::Vector3d> directions;
-  directions.resize(n);
-  for (std::size_t i = 0; i < n; ++i)
-    directions[i] = weights[i].x() * central + weights[i].y() * fan_axis_;
-  laser_optics_.traceMany(profile_.mirror_m, directions.data(), n, out);
+                               std::size_t n, const Eigen::Isometry3d& T_frame_scanner,
+                               Eigen::Vector3f* origins, Eigen::Vector3f* directions) const {
+  if (n == 0) return;
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R = T_frame_scanner.linear();
+  kernels::laserFan(laser_optics_.kernelPort(), profile_.mirror_m.data(), central.data(),
+                    fan_axis_.data(), weights->data(), n, R.data(),
+                    T_frame_scanner.translation().data(), origins->data(), directions->data());
 }
 
 std::optional<WaterRay> ScannerGeometry::laserRay(double mirror_angle_rad, double alpha) const {

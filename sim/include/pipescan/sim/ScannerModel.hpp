@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -28,10 +29,12 @@ class ScannerGeometry {
   /// fanDirection as weights (of the central direction, of the fan axis), the same on every
   /// line: a fan's tangents repeat every line.
   std::vector<Eigen::Vector2d> fanWeights(const std::vector<double>& tan_alpha) const;
-  /// A line's fan at once: the rays of the given fanWeights, with a zero direction where the
-  /// port reflects the ray totally.
+  /// A line's fan at once, in the frame T_frame_scanner leads to and in float (as Embree takes
+  /// rays): the water rays of the given fanWeights, all zero where the port reflects the ray
+  /// totally.
   void laserFan(const Eigen::Vector3d& central, const Eigen::Vector2d* weights, std::size_t n,
-                WaterRay* out) const;
+                const Eigen::Isometry3d& T_frame_scanner, Eigen::Vector3f* origins,
+                Eigen::Vector3f* directions) const;
 
   struct Projection {
     Eigen::Vector2d pixel;        ///< (u, v): column, row; pixel centres at i + 0.5
