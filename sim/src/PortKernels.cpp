@@ -260,6 +260,39 @@ void pathsToCenter(const Port& port, const double center[3], const double* __res
 
 namespace {
 
+// The pixel of each path's air direction (ScannerGeometry::toPixel), where it is on the image.
+PIPESCAN_VECTOR_CLONES
+void pixelLanes(Image image, const double* __restrict paths, const std::uint8_t* __restrict path_ok,
+                std::size_t n, double* __restrict pixels, double* __restrict outer_points,
+                std::uint8_t* __restrict ok) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = paths[6 * i], dy = paths[6 * i + 1], dz = paths[6 * i + 2];
+    const double u = image.cx + image.fx * dx / dz, v = image.cy + image.fy * dy / dz;
+    pixels[2 * i] = u;
+    pixels[2 * i + 1] = v;
+    outer_points[3 * i] = paths[6 * i + 3];
+    outer_points[3 * i + 1] = paths[6 * i + 4];
+    outer_points[3 * i + 2] = paths[6 * i + 5];
+    ok[i] = (path_ok[i] != 0) & (dz > 1e-9) & !(u < 0) & !(v < 0) & !(u >= image.width) &
+            !(v >= image.height);
+  }
+}
+
+}  // namespace
+
+void project(const Port& port, const Image& image, const double* points, std::size_t n,
+             double* pixels, double* outer_points, std::uint8_t* ok) {
+  thread_local std::vector<double> paths;
+  thread_local std::vector<std::uint8_t> path_ok;
+  paths.resize(6 * n);
+  path_ok.resize(n);
+  const double center[3] = {0.0, 0.0, 0.0};
+  pathsToCenter(port, center, points, n, paths.data(), path_ok.data());
+  pixelLanes(image, paths.data(), path_ok.data(), n, pixels, outer_points, ok);
+}
+
+namespace {
+
 constexpr double kToleranceM = 1e-9;  // between the rays: far below float output
 // A secant root this close (in tangent squared) to the two traced rays lies on their linear
 // interpolation to within half this product times the rays' curvature (at most about 1.5 per

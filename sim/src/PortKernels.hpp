@@ -43,6 +43,18 @@ void laserFan(const Port& port, const double origin[3], const double central[3],
 void pathsToCenter(const Port& port, const double center[3], const double* points, std::size_t n,
                    double* paths, std::uint8_t* ok);
 
+/// The camera's image: pinhole intrinsics (pixels) and size.
+struct Image {
+  double fx = 1, fy = 1, cx = 0, cy = 0, width = 0, height = 0;
+};
+
+/// The refractive projection (ScannerGeometry::project) of n water points through the camera
+/// port (camera centre at the origin): per point its pixel (u v), the point where its path
+/// crosses the port's outer face (x y z), and ok[i] = 0 where the point is behind the port or
+/// off the image.
+void project(const Port& port, const Image& image, const double* points, std::size_t n,
+             double* pixels, double* outer_points, std::uint8_t* ok);
+
 /// The camera's pinhole behind its port: pixel (u, v) looks along ((u - cx) / fx, (v - cy) / fy, 1).
 struct Pinhole {
   double fx = 1, fy = 1, cx = 0, cy = 0;

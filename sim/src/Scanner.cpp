@@ -61,7 +61,9 @@ struct LineBuffers {
   std::vector<RowPeak> peaks;
   std::vector<int> lit;                      // fan rays bright enough to detect
   std::vector<Eigen::Vector3d> lit_scanner;  // their spots in the scanner frame
-  std::vector<std::optional<ScannerGeometry::Projection>> projections;
+  std::vector<Eigen::Vector2d> pixels;       // their projections into the image
+  std::vector<Eigen::Vector3d> port_points;  // where their camera paths leave the water
+  std::vector<std::uint8_t> seen;            // projected onto the image
   std::vector<Eigen::Vector2d> measured;  // noisy peak pixels, by row
   std::vector<double> guesses;            // their fan tangents, to start the search
   std::vector<std::optional<Eigen::Vector3d>> reconstructed;
@@ -224,17 +226,18 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       lit_scanner.push_back(T_sw * r.world);
       lit.push_back(i);
     }
-    auto& projections = buf.projections;
-    projections.resize(lit.size());
-    truth_geometry_.projectMany(lit_scanner.data(), lit.size(), projections.data());
+    buf.pixels.resize(lit.size());
+    buf.port_points.resize(lit.size());
+    buf.seen.resize(lit.size());
+    truth_geometry_.projectMany(lit_scanner.data(), lit.size(), buf.pixels.data(),
+                                buf.port_points.data(), buf.seen.data());
     for (std::size_t j = 0; j < lit.size(); ++j) {
-      const auto& proj = projections[j];
-      if (!proj) continue;
+      if (!buf.seen[j]) continue;
       const int i = lit[j];
       Return& r = returns[i];
       r.valid = true;
-      r.pixel = proj->pixel;
-      const Eigen::Vector3d to_port = T_ws * proj->outer_point - r.world;
+      r.pixel = buf.pixels[j];
+      const Eigen::Vector3d to_port = T_ws * buf.port_points[j] - r.world;
       const double length = to_port.norm();
       occ_origin[i] = r.world.cast<float>();
       occ_direction[i] = (to_port / length).cast<float>();

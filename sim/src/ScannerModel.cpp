@@ -150,12 +150,14 @@ std::optional<ScannerGeometry::Projection> ScannerGeometry::project(
   return toPixel(camera_optics_.pathToCenter(Eigen::Vector3d::Zero(), X));
 }
 
-void ScannerGeometry::projectMany(const Eigen::Vector3d* X, std::size_t n,
-                                  std::optional<Projection>* out) const {
-  thread_local std::vector<std::optional<PortPath>> paths;
-  paths.resize(n);
-  camera_optics_.pathsToCenter(Eigen::Vector3d::Zero(), X, n, paths.data());
-  for (std::size_t i = 0; i < n; ++i) out[i] = toPixel(paths[i]);
+void ScannerGeometry::projectMany(const Eigen::Vector3d* X, std::size_t n, Eigen::Vector2d* pixels,
+                                  Eigen::Vector3d* outer_points, std::uint8_t* ok) const {
+  if (n == 0) return;
+  const kernels::Image image{profile_.fx_px, profile_.fy_px, profile_.cx_px, profile_.cy_px,
+                             static_cast<double>(profile_.width_px),
+                             static_cast<double>(profile_.height_px)};
+  kernels::project(camera_optics_.kernelPort(), image, X->data(), n, pixels->data(),
+                   outer_points->data(), ok);
 }
 
 std::optional<ScannerGeometry::Projection> ScannerGeometry::toPixel(

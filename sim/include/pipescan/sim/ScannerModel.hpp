@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -42,8 +43,10 @@ class ScannerGeometry {
   };
   /// Refractive projection of a water point; empty when it is behind the port or off the image.
   std::optional<Projection> project(const Eigen::Vector3d& X_S) const;
-  /// project() for n points at once (solved in lockstep; out[i] for X_S[i]).
-  void projectMany(const Eigen::Vector3d* X_S, std::size_t n, std::optional<Projection>* out) const;
+  /// project() for n points at once (solved together): pixels[i] and outer_points[i] where
+  /// ok[i] is 1.
+  void projectMany(const Eigen::Vector3d* X_S, std::size_t n, Eigen::Vector2d* pixels,
+                   Eigen::Vector3d* outer_points, std::uint8_t* ok) const;
   /// The water ray a pixel sees (back-projection through the camera port).
   std::optional<WaterRay> cameraRay(const Eigen::Vector2d& pixel) const;
   /// cameraRay() for n pixels at once, with a zero direction where it gives nothing.
