@@ -28,4 +28,4 @@ pipescan_add_library(sim
 # whether it changed or not (that is how they vectorise); these flags let the compiler do so.
 # Neither changes a value: same bits.
 set_source_files_properties(src/PortKernels.cpp PROPERTIES COMPILE_OPTIONS
-  "-fno-trapping-math;-fallow-store-data-races")
+  "-fno-trapping-math;-fallow-store-data-races;-ffp-contract=off")

@@ -7,7 +7,7 @@
 // for the processor. Neither may contract a * b + c into a fused multiply-add (neither target
 // enables FMA), so both give the same bits as the scalar formulas they vectorise.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define PIPESCAN_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#define PIPESCAN_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define PIPESCAN_VECTOR_CLONES
 #endif
