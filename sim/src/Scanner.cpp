@@ -56,6 +56,7 @@ struct RowPeak {
 struct LineBuffers {
   std::vector<Eigen::Vector3f> origin, direction, occ_origin, occ_direction;
   std::vector<float> occ_length;
+  std::vector<int> occ_ray;  // the fan ray of each visibility ray (those are packed densely)
   std::vector<embree::BatchHit> hits;
   std::vector<Return> returns;
   std::vector<RowPeak> peaks;
@@ -205,7 +206,6 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     lit_scanner.clear();
     for (int i = 0; i < fan; ++i) {
       returns[i].valid = false;
-      occ_length[i] = 0.0f;  // an empty segment is never blocked
       const embree::BatchHit& hit = buf.hits[i];
       if (!hit.hit()) continue;
       const GeometryTruth& struck = impl.truthOf(hit);
@@ -231,6 +231,10 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     buf.seen.resize(lit.size());
     truth_geometry_.projectMany(lit_scanner.data(), lit.size(), buf.pixels.data(),
                                 buf.port_points.data(), buf.seen.data());
+    // Visibility rays only for the spots the camera would see, packed densely: Embree's
+    // packets then carry no empty lanes.
+    auto& occ_ray = buf.occ_ray;
+    occ_ray.clear();
     for (std::size_t j = 0; j < lit.size(); ++j) {
       if (!buf.seen[j]) continue;
       const int i = lit[j];
@@ -239,14 +243,17 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       r.pixel = buf.pixels[j];
       const Eigen::Vector3d to_port = T_ws * buf.port_points[j] - r.world;
       const double length = to_port.norm();
-      occ_origin[i] = r.world.cast<float>();
-      occ_direction[i] = (to_port / length).cast<float>();
-      occ_length[i] = static_cast<float>(length) - kOcclusionEpsM;
+      const std::size_t m = occ_ray.size();
+      occ_origin[m] = r.world.cast<float>();
+      occ_direction[m] = (to_port / length).cast<float>();
+      occ_length[m] = static_cast<float>(length) - kOcclusionEpsM;
+      occ_ray.push_back(i);
     }
-    embree::occludedBatch(impl.top, occ_origin.data(), occ_direction.data(), occ_length.data(), fan,
-                          kOcclusionEpsM, buf.blocked.get());
-    for (int i = 0; i < fan; ++i)
-      if (buf.blocked[i]) returns[i].valid = false;  // the triangulation shadow
+    const std::size_t occ_count = occ_ray.size();
+    embree::occludedBatch(impl.top, occ_origin.data(), occ_direction.data(), occ_length.data(),
+                          occ_count, kOcclusionEpsM, buf.blocked.get());
+    for (std::size_t m = 0; m < occ_count; ++m)
+      if (buf.blocked[m]) returns[occ_ray[m]].valid = false;  // the triangulation shadow
 
     // 3. Peak detection: per image row the strongest stripe sample, interpolated between the
     // two fan rays that bracket the row centre on one continuous surface (§4.6).
@@ -331,11 +338,11 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       ScanRays& r = line_rays[k];
       r.laser_origin = origin;
       r.laser_direction = direction;
-      for (int i = 0; i < fan; ++i)
-        if (occ_length[i] > 0.0f) {
-          r.occlusion_origin.push_back(occ_origin[i]);
-          r.occlusion_direction.push_back(occ_direction[i]);
-          r.occlusion_length.push_back(occ_length[i]);
+      for (std::size_t m = 0; m < occ_count; ++m)
+        if (occ_length[m] > 0.0f) {
+          r.occlusion_origin.push_back(occ_origin[m]);
+          r.occlusion_direction.push_back(occ_direction[m]);
+          r.occlusion_length.push_back(occ_length[m]);
         }
     }
   });
