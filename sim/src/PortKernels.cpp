@@ -1,6 +1,7 @@
 #include "PortKernels.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 // Every function here is built twice, for AVX2 and for the baseline, and the loader picks one
@@ -117,7 +118,12 @@ struct Slab {
 
 inline Slab slabFrom(const Port& port, double ox, double oy, double oz) {
   const double nx = port.normal[0], ny = port.normal[1], nz = port.normal[2];
-  return {nx, ny, nz, port.tau_m, port.r_glass, port.r_water,
+  return {nx,
+          ny,
+          nz,
+          port.tau_m,
+          port.r_glass,
+          port.r_water,
           (port.point[0] - ox) * nx + (port.point[1] - oy) * ny + (port.point[2] - oz) * nz};
 }
 
@@ -159,8 +165,8 @@ void tracePort(const Port& port, const double origin[3], const double* __restric
   const double ox = origin[0], oy = origin[1], oz = origin[2];
   const Slab slab = slabFrom(port, ox, oy, oz);
   for (std::size_t i = 0; i < n; ++i) {
-    const LaneRay ray =
-        traceLane(slab, ox, oy, oz, directions[3 * i], directions[3 * i + 1], directions[3 * i + 2]);
+    const LaneRay ray = traceLane(slab, ox, oy, oz, directions[3 * i], directions[3 * i + 1],
+                                  directions[3 * i + 2]);
     // Missing the port's side or totally reflected: a zero direction.
     rays[6 * i] = ray.ox;
     rays[6 * i + 1] = ray.oy;
@@ -180,8 +186,8 @@ void laserFan(const Port& port, const double origin[3], const double central[3],
   const Slab slab = slabFrom(port, ox, oy, oz);
   const double cx = central[0], cy = central[1], cz = central[2];
   const double ax = axis[0], ay = axis[1], az = axis[2];
-  const double r00 = R[0], r01 = R[1], r02 = R[2], r10 = R[3], r11 = R[4], r12 = R[5],
-               r20 = R[6], r21 = R[7], r22 = R[8], tx = t[0], ty = t[1], tz = t[2];
+  const double r00 = R[0], r01 = R[1], r02 = R[2], r10 = R[3], r11 = R[4], r12 = R[5], r20 = R[6],
+               r21 = R[7], r22 = R[8], tx = t[0], ty = t[1], tz = t[2];
   for (std::size_t i = 0; i < n; ++i) {
     const double wc = weights[2 * i], wa = weights[2 * i + 1];
     const LaneRay ray =
@@ -339,8 +345,8 @@ struct Fan {
 // between it and the lane's camera ray (zero where the camera ray meets the sheet), written as
 // candidates (traced = 0 where the ray does not leave the port) for commitLanes.
 PIPESCAN_VECTOR_CLONES
-void evaluateLanes(Slab slab, Fan fan, const double* a_of, Rays camera, double* f_of,
-                   Rays cand, double* traced, std::size_t begin, std::size_t end) {
+void evaluateLanes(Slab slab, Fan fan, const double* a_of, Rays camera, double* f_of, Rays cand,
+                   double* traced, std::size_t begin, std::size_t end) {
 #pragma GCC ivdep
   for (std::size_t i = begin; i < end; ++i) {
     const double a = a_of[i];
@@ -391,8 +397,8 @@ void commitLanes(const double* cand_f, Rays cand, const double* traced, const do
 // One secant round of the lanes in [begin, end): a step to the secant root, or the end of the
 // search (converged, lost, or the root next to the two traced rays).
 PIPESCAN_VECTOR_CLONES
-void secantLanes(double* a0, double* f0, double* a1, double* f1, const double* ok,
-                 double* active, Rays laser0, Rays laser, std::size_t begin, std::size_t end) {
+void secantLanes(double* a0, double* f0, double* a1, double* f1, const double* ok, double* active,
+                 Rays laser0, Rays laser, std::size_t begin, std::size_t end) {
 #pragma GCC ivdep
   for (std::size_t i = begin; i < end; ++i) {
     const double A0 = a0[i], F0 = f0[i], A1 = a1[i], F1 = f1[i];
@@ -425,8 +431,8 @@ void secantLanes(double* a0, double* f0, double* a1, double* f1, const double* o
 // The camera ray of each pixel (ScannerGeometry::cameraRay: unit in air, then through the
 // port; all zero where there is none) and the search's start.
 PIPESCAN_VECTOR_CLONES
-void cameraLanes(Slab slab, Pinhole camera, const double* pixels, const double* starts,
-                 Rays ray, double* ok, double* active, double* a0, double* a1, std::size_t n) {
+void cameraLanes(Slab slab, Pinhole camera, const double* pixels, const double* starts, Rays ray,
+                 double* ok, double* active, double* a0, double* a1, std::size_t n) {
 #pragma GCC ivdep
   for (std::size_t i = 0; i < n; ++i) {
     const double x = (pixels[2 * i] - camera.cx) / camera.fx,
@@ -483,14 +489,13 @@ void midpointLanes(Rays cam, Rays laser, const double* ok, const double* f1, con
 }  // namespace
 
 void reconstructExact(const Port& camera_port, const Port& laser_port, const Pinhole& camera,
-                      const Sheet& sheet, const double* pixels, const double* starts,
-                      std::size_t n, double* points, std::uint8_t* status) {
+                      const Sheet& sheet, const double* pixels, const double* starts, std::size_t n,
+                      double* points, std::uint8_t* status) {
   thread_local Search w;
   w.resize(n);
   const Slab laser_slab = slabFrom(laser_port, sheet.mirror[0], sheet.mirror[1], sheet.mirror[2]);
-  const Fan fan{sheet.central[0], sheet.central[1], sheet.central[2],
-                sheet.axis[0],    sheet.axis[1],    sheet.axis[2],
-                sheet.mirror[0],  sheet.mirror[1],  sheet.mirror[2]};
+  const Fan fan{sheet.central[0], sheet.central[1], sheet.central[2], sheet.axis[0],  sheet.axis[1],
+                sheet.axis[2],    sheet.mirror[0],  sheet.mirror[1],  sheet.mirror[2]};
   cameraLanes(slabFrom(camera_port, 0.0, 0.0, 0.0), camera, pixels, starts, w.camera, w.ok,
               w.active, w.a0, w.a1, n);
   auto evaluate = [&](const double* a, double* f, Rays ray, std::size_t begin, std::size_t end) {
@@ -510,6 +515,92 @@ void reconstructExact(const Port& camera_port, const Port& laser_port, const Pin
   for (std::size_t i = 0; i < n; ++i)
     for (int k = round; k < kMaxSecantRounds && w.active[i] != 0.0; ++k) round_of(i, i + 1);
   midpointLanes(w.camera, w.laser, w.ok, w.f1, w.a1, sheet.max_tan, n, points, status);
+}
+
+namespace {
+
+// e^x: x = k ln2 + r with |r| <= ln2 / 2 (Cody and Waite's two-part ln 2, as in fdlibm), e^r by
+// its Taylor series to degree 13 (truncation below 1e-17), and 2^k put into the exponent bits.
+// Only elementwise IEEE operations and integer bit work: a loop over it vectorises, and every
+// processor gives the same bits. x is clamped to [-708, 709] (beyond: under- and overflow).
+inline double expLane(double x) {
+  constexpr double kLog2e = 1.4426950408889634;
+  constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52: adding it rounds to an integer
+  constexpr double kLn2Hi = 6.93147180369123816490e-01, kLn2Lo = 1.90821492927058770002e-10;
+  x = x < -708.0 ? -708.0 : (x > 709.0 ? 709.0 : x);
+  const double shifted = x * kLog2e + kShift;  // k in its low mantissa bits
+  const double k = shifted - kShift;
+  const double r = (x - k * kLn2Hi) - k * kLn2Lo;
+  constexpr double c[] = {1.0 / 6227020800.0,
+                          1.0 / 479001600.0,
+                          1.0 / 39916800.0,
+                          1.0 / 3628800.0,
+                          1.0 / 362880.0,
+                          1.0 / 40320.0,
+                          1.0 / 5040.0,
+                          1.0 / 720.0,
+                          1.0 / 120.0,
+                          1.0 / 24.0,
+                          1.0 / 6.0,
+                          0.5,
+                          1.0,
+                          1.0};
+  double p = c[0];
+  for (int i = 1; i < 14; ++i) p = p * r + c[i];
+  std::uint64_t bits, shift_bits;
+  std::memcpy(&bits, &shifted, sizeof bits);
+  std::memcpy(&shift_bits, &kShift, sizeof shift_bits);
+  const std::uint64_t scale_bits = (bits - shift_bits + 1023u) << 52;  // 2^k
+  double scale;
+  std::memcpy(&scale, &scale_bits, sizeof scale);
+  return p * scale;
+}
+
+PIPESCAN_VECTOR_CLONES
+void exponentialLanes(const double* __restrict x, std::size_t n, double* __restrict out) {
+  for (std::size_t i = 0; i < n; ++i) out[i] = expLane(x[i]);
+}
+
+PIPESCAN_VECTOR_CLONES
+void returnLanes(const float* __restrict origins, const float* __restrict directions,
+                 const double* __restrict normals, const double* __restrict albedo,
+                 const double* __restrict range, double attenuation_per_m, std::size_t n,
+                 const double* __restrict R, const double* __restrict t,
+                 double* __restrict intensity, double* __restrict points,
+                 double* __restrict moved) {
+  const double r00 = R[0], r01 = R[1], r02 = R[2], r10 = R[3], r11 = R[4], r12 = R[5], r20 = R[6],
+               r21 = R[7], r22 = R[8], tx = t[0], ty = t[1], tz = t[2];
+  const double two_c = 2.0 * attenuation_per_m;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = directions[3 * i], dy = directions[3 * i + 1], dz = directions[3 * i + 2];
+    const double nx = normals[3 * i], ny = normals[3 * i + 1], nz = normals[3 * i + 2];
+    const double R_m = range[i];
+    // Only the normal's angle to the ray counts, so its length joins the one division.
+    intensity[i] = albedo[i] * std::abs(nx * dx + ny * dy + nz * dz) * expLane(-two_c * R_m) /
+                   (std::sqrt(nx * nx + ny * ny + nz * nz) * R_m * R_m);
+    const double x = origins[3 * i] + R_m * dx, y = origins[3 * i + 1] + R_m * dy,
+                 z = origins[3 * i + 2] + R_m * dz;
+    points[3 * i] = x;
+    points[3 * i + 1] = y;
+    points[3 * i + 2] = z;
+    moved[3 * i] = r00 * x + r01 * y + r02 * z + tx;
+    moved[3 * i + 1] = r10 * x + r11 * y + r12 * z + ty;
+    moved[3 * i + 2] = r20 * x + r21 * y + r22 * z + tz;
+  }
+}
+
+}  // namespace
+
+void exponential(const double* x, std::size_t n, double* out) {
+  exponentialLanes(x, n, out);
+}
+
+void fanReturns(const float* origins, const float* directions, const double* normals,
+                const double* albedo, const double* range, double attenuation_per_m, std::size_t n,
+                const double R_move[9], const double t_move[3], double* intensity, double* points,
+                double* moved_points) {
+  returnLanes(origins, directions, normals, albedo, range, attenuation_per_m, n, R_move, t_move,
+              intensity, points, moved_points);
 }
 
 }  // namespace pipescan::sim::kernels

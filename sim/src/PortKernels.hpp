@@ -55,7 +55,8 @@ struct Image {
 void project(const Port& port, const Image& image, const double* points, std::size_t n,
              double* pixels, double* outer_points, std::uint8_t* ok);
 
-/// The camera's pinhole behind its port: pixel (u, v) looks along ((u - cx) / fx, (v - cy) / fy, 1).
+/// The camera's pinhole behind its port: pixel (u, v) looks along ((u - cx) / fx, (v - cy) / fy,
+/// 1).
 struct Pinhole {
   double fx = 1, fy = 1, cx = 0, cy = 0;
 };
@@ -80,7 +81,21 @@ enum ReconstructionStatus : std::uint8_t {
 /// pixel's camera ray meets the sheet, searched by secant steps on the fan tangent from
 /// starts[i] and starts[i] + 1e-6, within 1 nm between the rays.
 void reconstructExact(const Port& camera_port, const Port& laser_port, const Pinhole& camera,
-                      const Sheet& sheet, const double* pixels, const double* starts,
-                      std::size_t n, double* points, std::uint8_t* status);
+                      const Sheet& sheet, const double* pixels, const double* starts, std::size_t n,
+                      double* points, std::uint8_t* status);
+
+/// Return strength (scanner-model.md §4.5: albedo, incidence, two-way attenuation exp(-2 c R),
+/// spreading 1/R^2) of the n rays of a fan, given per ray its float origin and unit direction,
+/// the struck surface's normal (x y z, any length) and albedo, and the range R (NaN where the
+/// ray hit nothing: then the intensity is NaN too). Also the hit points (x y z) and the same
+/// points moved by the rigid motion (R_move row-major, t_move).
+void fanReturns(const float* origins, const float* directions, const double* normals,
+                const double* albedo, const double* range, double attenuation_per_m, std::size_t n,
+                const double R_move[9], const double t_move[3], double* intensity, double* points,
+                double* moved_points);
+
+/// e^x for n values, within 2 ulp of the correctly rounded result, by the same elementwise
+/// operations on every processor (so the same bits), and vectorised.
+void exponential(const double* x, std::size_t n, double* out);
 
 }  // namespace pipescan::sim::kernels

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 
+#include "PortKernels.hpp"
 #include "RaySceneImpl.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Labels.hpp"
@@ -60,13 +62,15 @@ struct LineBuffers {
   std::vector<embree::BatchHit> hits;
   std::vector<Return> returns;
   std::vector<RowPeak> peaks;
-  std::vector<int> lit;                      // fan rays bright enough to detect
-  std::vector<Eigen::Vector3d> lit_scanner;  // their spots in the scanner frame
-  std::vector<Eigen::Vector2d> pixels;       // their projections into the image
+  std::vector<Eigen::Vector3d> normal, world, world_scanner;  // of each fan ray's hit
+  std::vector<double> range, albedo, intensity;               // (range NaN: no hit)
+  std::vector<int> lit;                                       // fan rays bright enough to detect
+  std::vector<Eigen::Vector3d> lit_scanner;                   // their spots in the scanner frame
+  std::vector<Eigen::Vector2d> pixels;                        // their projections into the image
   std::vector<Eigen::Vector3d> port_points;  // where their camera paths leave the water
   std::vector<std::uint8_t> seen;            // projected onto the image
-  std::vector<Eigen::Vector2d> measured;  // noisy peak pixels, by row
-  std::vector<double> guesses;            // their fan tangents, to start the search
+  std::vector<Eigen::Vector2d> measured;     // noisy peak pixels, by row
+  std::vector<double> guesses;               // their fan tangents, to start the search
   std::vector<std::optional<Eigen::Vector3d>> reconstructed;
   std::unique_ptr<bool[]> blocked;
   std::size_t blocked_size = 0;
@@ -85,6 +89,8 @@ struct LineBuffers {
     occ_length.resize(n);
     hits.resize(n);
     returns.resize(n);
+    for (auto* v : {&normal, &world, &world_scanner}) v->resize(n);
+    for (auto* v : {&range, &albedo, &intensity}) v->resize(n);
     if (peaks.size() != static_cast<std::size_t>(rows)) {
       peaks.assign(static_cast<std::size_t>(rows), RowPeak{});
     } else {
@@ -192,8 +198,8 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     auto& returns = buf.returns;
 
     // 1. The fan through the laser port into the water (scanner-model.md §4.2-3).
-    truth_geometry_.laserFan(p.laserCentral(theta), fan_weights_.data(), fan_weights_.size(),
-                             T_ws, origin.data(), direction.data());
+    truth_geometry_.laserFan(p.laserCentral(theta), fan_weights_.data(), fan_weights_.size(), T_ws,
+                             origin.data(), direction.data());
     embree::intersectBatch(impl.top, origin.data(), direction.data(), fan, buf.hits.data());
 
     // 2. Where the camera sees each lit spot, through its port (§4.4), and its brightness.
@@ -204,26 +210,40 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     auto& lit_scanner = buf.lit_scanner;
     lit.clear();
     lit_scanner.clear();
+    // What each ray struck, then the brightness and position of every hit in one vectorised
+    // pass, then the bright ones.
     for (int i = 0; i < fan; ++i) {
-      returns[i].valid = false;
-      const embree::BatchHit& hit = buf.hits[i];
-      if (!hit.hit()) continue;
-      const GeometryTruth& struck = impl.truthOf(hit);
-      const Eigen::Vector3d d = direction[i].cast<double>();
-      // Embree's normal is unnormalised and in the instance's frame; only its angle to the
-      // ray counts here, so its length joins the one division.
-      const Eigen::Vector3d ng =
-          struck.R_world_geometry * Eigen::Vector3d(hit.ng[0], hit.ng[1], hit.ng[2]);
-      const double R = hit.t;
-      const double intensity = albedo(p, struck.label) * std::abs(ng.dot(d)) *
-                               std::exp(-2.0 * attenuation_per_m_ * R) / (ng.norm() * R * R);
-      if (!(intensity >= p.detection_threshold)) continue;  // also a degenerate normal
       Return& r = returns[i];
-      r.world = origin[i].cast<double>() + R * d;
-      r.intensity = intensity;
+      r.valid = false;
+      const embree::BatchHit& hit = buf.hits[i];
+      if (!hit.hit()) {
+        buf.range[i] = std::numeric_limits<double>::quiet_NaN();  // never bright
+        buf.albedo[i] = 0.0;
+        buf.normal[i].setZero();
+        continue;
+      }
+      const GeometryTruth& struck = impl.truthOf(hit);
+      // Embree's normal is unnormalised and in the instance's frame.
+      buf.normal[i] = struck.R_world_geometry * Eigen::Vector3d(hit.ng[0], hit.ng[1], hit.ng[2]);
+      buf.range[i] = hit.t;
+      buf.albedo[i] = albedo(p, struck.label);
       r.label = struck.label;
       r.instance = struck.instance;
-      lit_scanner.push_back(T_sw * r.world);
+    }
+    {
+      const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R_sw = T_sw.linear();
+      kernels::fanReturns(origin.data()->data(), direction.data()->data(),
+                          buf.normal.data()->data(), buf.albedo.data(), buf.range.data(),
+                          attenuation_per_m_, buf.range.size(), R_sw.data(),
+                          T_sw.translation().data(), buf.intensity.data(), buf.world.data()->data(),
+                          buf.world_scanner.data()->data());
+    }
+    for (int i = 0; i < fan; ++i) {
+      if (!(buf.intensity[i] >= p.detection_threshold)) continue;  // also a degenerate normal
+      Return& r = returns[i];
+      r.world = buf.world[i];
+      r.intensity = buf.intensity[i];
+      lit_scanner.push_back(buf.world_scanner[i]);
       lit.push_back(i);
     }
     buf.pixels.resize(lit.size());
