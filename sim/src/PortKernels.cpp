@@ -502,18 +502,35 @@ void reconstructExact(const Port& camera_port, const Port& laser_port, const Pin
     evaluateLanes(laser_slab, fan, a, w.camera, w.cand_f, w.cand, w.traced, begin, end);
     commitLanes(w.cand_f, w.cand, w.traced, w.active, w.ok, f, ray, begin, end);
   };
-  auto round_of = [&](std::size_t begin, std::size_t end) {
+  auto secant = [&](std::size_t begin, std::size_t end) {
     secantLanes(w.a0, w.f0, w.a1, w.f1, w.ok, w.active, w.laser0, w.laser, begin, end);
-    evaluate(w.a1, w.f1, w.laser, begin, end);
   };
   // Every lane one step per round (so that the rays of different pixels overlap in the
-  // processor); the few left after the common rounds finish on their own.
+  // processor).
   evaluate(w.a0, w.f0, w.laser0, 0, n);
   evaluate(w.a1, w.f1, w.laser, 0, n);
+  // A round is a secant step, then a ray where the search goes on. Once few lanes go on, each
+  // finishes on its own (its evaluation of the round just stepped still to do).
   int round = 0;
-  for (; round < kMaxSecantRounds && 8 * countActive(w.active, n) > n; ++round) round_of(0, n);
-  for (std::size_t i = 0; i < n; ++i)
-    for (int k = round; k < kMaxSecantRounds && w.active[i] != 0.0; ++k) round_of(i, i + 1);
+  bool few = false;
+  while (round < kMaxSecantRounds) {
+    secant(0, n);
+    ++round;
+    if (8 * countActive(w.active, n) <= n) {
+      few = true;
+      break;
+    }
+    evaluate(w.a1, w.f1, w.laser, 0, n);
+  }
+  for (std::size_t i = 0; few && i < n; ++i) {
+    if (w.active[i] == 0.0) continue;
+    evaluate(w.a1, w.f1, w.laser, i, i + 1);
+    for (int k = round; k < kMaxSecantRounds; ++k) {
+      secant(i, i + 1);
+      if (w.active[i] == 0.0) break;
+      evaluate(w.a1, w.f1, w.laser, i, i + 1);
+    }
+  }
   midpointLanes(w.camera, w.laser, w.ok, w.f1, w.a1, sheet.max_tan, n, points, status);
 }
 
