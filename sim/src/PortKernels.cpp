@@ -302,8 +302,9 @@ namespace {
 constexpr double kToleranceM = 1e-9;  // between the rays: far below float output
 // A secant root this close (in tangent squared) to the two traced rays lies on their linear
 // interpolation to within half this product times the rays' curvature (at most about 1.5 per
-// unit tangent squared): below 1e-10 m at 10 m, so no third ray is traced.
-constexpr double kInterpolationSpan = 1e-11;
+// unit tangent squared): below 0.75 nm at 10 m, inside the search's own 1 nm, so no third ray is
+// traced.
+constexpr double kInterpolationSpan = 1e-10;
 constexpr int kMaxSecantRounds = 30;
 
 // Rays as six arrays, one per coordinate (structure of arrays: each loop below then reads and
