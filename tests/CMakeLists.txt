@@ -12,6 +12,8 @@ add_executable(pipescan_tests
   recognition/ChiSquareTest.cpp
   recognition/RecognitionTest.cpp
   sim/MissionTest.cpp
+  sim/ScanKernelsBaseline.cpp
+  sim/ScanKernelsTest.cpp
   sim/ScannerTest.cpp
   sim/SceneTest.cpp
   TestUtil.cpp)

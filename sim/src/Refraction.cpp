@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "PortKernels.hpp"
+#include "ScanKernels.hpp"
 
 namespace pipescan::sim {
 std::optional<Eigen::Vector3d> refract(const Eigen::Vector3d& d, const Eigen::Vector3d& n,

@@ -5,7 +5,7 @@
 #include <limits>
 #include <memory>
 
-#include "PortKernels.hpp"
+#include "ScanKernels.hpp"
 #include "RaySceneImpl.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Labels.hpp"

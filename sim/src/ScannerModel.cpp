@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "PortKernels.hpp"
+#include "ScanKernels.hpp"
 #include "pipescan/core/Error.hpp"
 
 namespace pipescan::sim {

@@ -65,7 +65,7 @@ class PortOptics {
   void pathsToCenter(const Eigen::Vector3d& center, const Eigen::Vector3d* water_points,
                      std::size_t n, std::optional<PortPath>* out) const;
   const FlatPort& port() const { return port_; }
-  /// The port as the vectorised kernels take it (sim/src/PortKernels.hpp).
+  /// The port as the vectorised kernels take it (sim/src/ScanKernels.hpp).
   kernels::Port kernelPort() const;
 
  private:

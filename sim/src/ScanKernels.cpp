@@ -1,19 +1,25 @@
-#include "PortKernels.hpp"
+#include "ScanKernels.hpp"
 
 #include <cmath>
 #include <cstring>
 #include <vector>
 
-// Every function here is built twice, for AVX2 and for the baseline, and the loader picks one
-// for the processor. Neither may contract a * b + c into a fused multiply-add (neither target
-// enables FMA), so both give the same bits as the scalar formulas they vectorise.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define PIPESCAN_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
+// Every kernel below is built for AVX-512, AVX2 and the x86-64 baseline, and the loader picks
+// one for the processor. This unit is built without contraction of a * b + c into a fused
+// multiply-add (sim/CMakeLists.txt), so every clone gives the same bits as the scalar formulas
+// they vectorise. The test suite builds this file once more for the baseline alone
+// (PIPESCAN_SCAN_KERNELS_BASELINE, into namespace kernels::baseline) to check exactly that.
+#if defined(PIPESCAN_SCAN_KERNELS_BASELINE) || !defined(__GNUC__) || defined(__clang__) || \
+    !defined(__x86_64__)
 #define PIPESCAN_VECTOR_CLONES
+#else
+#define PIPESCAN_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
 
 namespace pipescan::sim::kernels {
+#ifdef PIPESCAN_SCAN_KERNELS_BASELINE
+namespace baseline {
+#endif
 namespace {
 
 constexpr double kResidualM = 1e-13;  // 0.1 pm off in r: far below any other error
@@ -209,9 +215,11 @@ void laserFan(const Port& port, const double origin[3], const double central[3],
   }
 }
 
+namespace {
+
 PIPESCAN_VECTOR_CLONES
-void pathsToCenter(const Port& port, const double center[3], const double* __restrict points,
-                   std::size_t n, double* __restrict paths, std::uint8_t* __restrict ok) {
+void solvePaths(const Port& port, const double center[3], const double* __restrict points,
+                std::size_t n, double* __restrict paths, std::uint8_t* __restrict ok) {
   // f(s) = d_air tan(asin(s/na)) + tau tan(asin(s/ng)) + d_w tan(asin(s/nw)) - r rises
   // monotonically on [0, s_max): safeguarded Newton, kept inside a bracket. All points take
   // their rounds together; the few left after the common ones finish on their own.
@@ -264,6 +272,13 @@ void pathsToCenter(const Port& port, const double center[3], const double* __res
   }
 }
 
+}  // namespace
+
+void pathsToCenter(const Port& port, const double center[3], const double* points, std::size_t n,
+                   double* paths, std::uint8_t* ok) {
+  solvePaths(port, center, points, n, paths, ok);
+}
+
 namespace {
 
 // The pixel of each path's air direction (ScannerGeometry::toPixel), where it is on the image.
@@ -293,7 +308,7 @@ void project(const Port& port, const Image& image, const double* points, std::si
   paths.resize(6 * n);
   path_ok.resize(n);
   const double center[3] = {0.0, 0.0, 0.0};
-  pathsToCenter(port, center, points, n, paths.data(), path_ok.data());
+  solvePaths(port, center, points, n, paths.data(), path_ok.data());
   pixelLanes(image, paths.data(), path_ok.data(), n, pixels, outer_points, ok);
 }
 
@@ -621,4 +636,7 @@ void fanReturns(const float* origins, const float* directions, const double* nor
               intensity, points, moved_points);
 }
 
+#ifdef PIPESCAN_SCAN_KERNELS_BASELINE
+}  // namespace baseline
+#endif
 }  // namespace pipescan::sim::kernels

@@ -1,0 +1,177 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "ScanKernelsBaseline.hpp"
+#include "pipescan/core/Random.hpp"
+#include "pipescan/sim/Refraction.hpp"
+#include "pipescan/sim/ScannerProfile.hpp"
+
+namespace pipescan::test {
+namespace {
+
+namespace kernels = sim::kernels;
+
+// Bit for bit, whatever the values (NaN included).
+template <class T>
+bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+// Inputs where every kernel meets its special cases: rays away from the port and totally
+// reflected, points behind the port, pixels off the sheet, hits and misses. 1003 of each, so
+// that the vector loops' remainders run too.
+struct Inputs {
+  sim::ScannerProfile profile;
+  kernels::Port camera = sim::PortOptics(profile.camera_port).kernelPort();
+  kernels::Port laser = sim::PortOptics(profile.laser_port).kernelPort();
+  std::vector<double> directions, weights, points, pixels, starts, normals, albedo, range, x;
+  std::vector<float> origins_f, directions_f;
+  static constexpr std::size_t n = 1003;
+
+  Inputs() {
+    core::Rng rng(17);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d[3] = {rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.3, 1)};
+      const double norm = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      for (const double c : d) directions.push_back(c / norm);
+      weights.push_back(rng.uniform(0.8, 1.0));
+      weights.push_back(rng.uniform(-0.6, 0.6));
+      for (const double c : {rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-0.2, 4.0)})
+        points.push_back(c);
+      pixels.push_back(rng.uniform(-10, profile.width_px + 10.0));
+      pixels.push_back(rng.uniform(0, profile.height_px));
+      starts.push_back(rng.uniform(-0.5, 0.5));
+      for (int k = 0; k < 3; ++k) normals.push_back(rng.normal());
+      albedo.push_back(rng.uniform(0.1, 0.9));
+      range.push_back(rng.uniform() < 0.1 ? std::nan("") : rng.uniform(0.5, 8.0));
+      for (int k = 0; k < 3; ++k) {
+        origins_f.push_back(static_cast<float>(rng.uniform(-1, 1)));
+        directions_f.push_back(static_cast<float>(directions[3 * i + k]));
+      }
+      x.push_back(rng.uniform(-720, 720));
+    }
+  }
+};
+
+// The kernels this machine runs (AVX-512 or AVX2 where there is one) give the bits of the
+// baseline build: no fused multiply-adds, no reassociation, the same IEEE operations.
+TEST(ScanKernels, EveryCloneGivesTheBaselineBits) {
+  const Inputs in;
+  const std::size_t n = Inputs::n;
+  const double origin[3] = {0.3, 0.0, 0.0}, zero[3] = {0, 0, 0};
+  const double central[3] = {-0.2, 0.1, 0.97}, axis[3] = {0.0, 1.0, 0.0};
+  const double R[9] = {0.36, 0.48, -0.8, -0.8, 0.6, 0.0, 0.48, 0.64, 0.6}, t[3] = {1, -2, 3};
+
+  std::vector<double> rays(6 * n), rays_b(6 * n);
+  kernels::tracePort(in.laser, origin, in.directions.data(), n, rays.data());
+  kernels::baseline::tracePort(in.laser, origin, in.directions.data(), n, rays_b.data());
+  EXPECT_TRUE(sameBits(rays, rays_b));
+
+  std::vector<float> fo(3 * n), fd(3 * n), fo_b(3 * n), fd_b(3 * n);
+  kernels::laserFan(in.laser, origin, central, axis, in.weights.data(), n, R, t, fo.data(),
+                    fd.data());
+  kernels::baseline::laserFan(in.laser, origin, central, axis, in.weights.data(), n, R, t,
+                              fo_b.data(), fd_b.data());
+  EXPECT_TRUE(sameBits(fo, fo_b));
+  EXPECT_TRUE(sameBits(fd, fd_b));
+
+  std::vector<double> paths(6 * n), paths_b(6 * n);
+  std::vector<std::uint8_t> ok(n), ok_b(n);
+  kernels::pathsToCenter(in.camera, zero, in.points.data(), n, paths.data(), ok.data());
+  kernels::baseline::pathsToCenter(in.camera, zero, in.points.data(), n, paths_b.data(),
+                                   ok_b.data());
+  EXPECT_TRUE(sameBits(ok, ok_b));
+  for (std::size_t i = 0; i < n; ++i) {  // where there is no path the values are unspecified
+    if (ok[i]) {
+      EXPECT_EQ(std::memcmp(&paths[6 * i], &paths_b[6 * i], 6 * sizeof(double)), 0);
+    }
+  }
+
+  const sim::ScannerProfile& p = in.profile;
+  const kernels::Image image{p.fx_px,
+                             p.fy_px,
+                             p.cx_px,
+                             p.cy_px,
+                             static_cast<double>(p.width_px),
+                             static_cast<double>(p.height_px)};
+  std::vector<double> px(2 * n), outer(3 * n), px_b(2 * n), outer_b(3 * n);
+  kernels::project(in.camera, image, in.points.data(), n, px.data(), outer.data(), ok.data());
+  kernels::baseline::project(in.camera, image, in.points.data(), n, px_b.data(), outer_b.data(),
+                             ok_b.data());
+  EXPECT_TRUE(sameBits(ok, ok_b));
+  for (std::size_t i = 0; i < n; ++i)
+    if (ok[i]) {
+      EXPECT_EQ(std::memcmp(&px[2 * i], &px_b[2 * i], 2 * sizeof(double)), 0);
+      EXPECT_EQ(std::memcmp(&outer[3 * i], &outer_b[3 * i], 3 * sizeof(double)), 0);
+    }
+
+  kernels::Sheet sheet;
+  const Eigen::Vector3d c = p.laserCentral(p.mirrorAngle(p.lines / 3));
+  for (int k = 0; k < 3; ++k) {
+    sheet.mirror[k] = p.mirror_m[k];
+    sheet.central[k] = c[k];
+    sheet.axis[k] = p.mirror_axis.normalized()[k];
+  }
+  const kernels::Pinhole pinhole{p.fx_px, p.fy_px, p.cx_px, p.cy_px};
+  std::vector<double> X(3 * n), X_b(3 * n);
+  std::vector<std::uint8_t> status(n), status_b(n);
+  kernels::reconstructExact(in.camera, in.laser, pinhole, sheet, in.pixels.data(), in.starts.data(),
+                            n, X.data(), status.data());
+  kernels::baseline::reconstructExact(in.camera, in.laser, pinhole, sheet, in.pixels.data(),
+                                      in.starts.data(), n, X_b.data(), status_b.data());
+  EXPECT_TRUE(sameBits(status, status_b));
+  int found = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (status[i] == kernels::kPoint) {
+      ++found;
+      EXPECT_EQ(std::memcmp(&X[3 * i], &X_b[3 * i], 3 * sizeof(double)), 0) << i;
+    }
+  EXPECT_GT(found, 100);  // the searches did find points
+
+  std::vector<double> intensity(n), hit(3 * n), moved(3 * n), intensity_b(n), hit_b(3 * n),
+      moved_b(3 * n);
+  kernels::fanReturns(in.origins_f.data(), in.directions_f.data(), in.normals.data(),
+                      in.albedo.data(), in.range.data(), 0.2, n, R, t, intensity.data(), hit.data(),
+                      moved.data());
+  kernels::baseline::fanReturns(in.origins_f.data(), in.directions_f.data(), in.normals.data(),
+                                in.albedo.data(), in.range.data(), 0.2, n, R, t, intensity_b.data(),
+                                hit_b.data(), moved_b.data());
+  EXPECT_TRUE(sameBits(intensity, intensity_b));
+  EXPECT_TRUE(sameBits(hit, hit_b));
+  EXPECT_TRUE(sameBits(moved, moved_b));
+
+  std::vector<double> e(n), e_b(n);
+  kernels::exponential(in.x.data(), n, e.data());
+  kernels::baseline::exponential(in.x.data(), n, e_b.data());
+  EXPECT_TRUE(sameBits(e, e_b));
+}
+
+// The kernels' exponential against the C library's, over the whole range and densely where
+// the scanner uses it (two-way attenuation: -2 c R down to about -40).
+TEST(ScanKernels, ExponentialIsWithinTwoUlp) {
+  std::vector<double> x;
+  for (int i = 0; i <= 200000; ++i) x.push_back(-40.0 + 40.0 * i / 200000.0);
+  for (int i = 0; i <= 20000; ++i) x.push_back(-708.0 + 1417.0 * i / 20000.0);
+  std::vector<double> e(x.size());
+  sim::kernels::exponential(x.data(), x.size(), e.data());
+  double worst = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double ref = std::exp(x[i]);
+    // In units of the last place of the reference (glibc's exp is within 1 ulp of exact).
+    worst = std::max(worst, std::abs(e[i] - ref) / (std::nextafter(ref, INFINITY) - ref));
+  }
+  EXPECT_LE(worst, 2.0);
+  RecordProperty("worst_ulp", std::to_string(worst));
+  // Beyond the range: clamped, never infinite or NaN.
+  const double far[2] = {-1000.0, 1000.0};
+  double out[2];
+  sim::kernels::exponential(far, 2, out);
+  EXPECT_NEAR(out[0] / std::exp(-708.0), 1.0, 1e-15);
+  EXPECT_NEAR(out[1] / std::exp(709.0), 1.0, 1e-15);
+}
+
+}  // namespace
+}  // namespace pipescan::test
