@@ -340,7 +340,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
         *X += iso_sigma * Eigen::Vector3d(iso_rng.normal(), iso_rng.normal(), iso_rng.normal());
       const Eigen::Vector3d x_ref = T_line_to_ref * *X;
       const Eigen::Vector3d g_ref = true_ref_inv * peak.world;
-      core::LabelledPoint q;
+      core::LabelledPoint& q = out.emplace_back();  // filled in place (reserved above)
       q.x = static_cast<float>(x_ref.x());
       q.y = static_cast<float>(x_ref.y());
       q.z = static_cast<float>(x_ref.z());
@@ -352,7 +352,6 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       q.gx = static_cast<float>(g_ref.x());
       q.gy = static_cast<float>(g_ref.y());
       q.gz = static_cast<float>(g_ref.z());
-      out.push_back(q);
     }
     if (rays) {
       ScanRays& r = line_rays[k];
