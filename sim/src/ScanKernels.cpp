@@ -281,7 +281,7 @@ void pathsToCenter(const Port& port, const double center[3], const double* point
 
 namespace {
 
-// The pixel of each path's air direction (ScannerGeometry::toPixel), where it is on the image.
+// The pixel of each path's air direction, where it is on the image.
 PIPESCAN_VECTOR_CLONES
 void pixelLanes(Image image, const double* __restrict paths, const std::uint8_t* __restrict path_ok,
                 std::size_t n, double* __restrict pixels, double* __restrict outer_points,

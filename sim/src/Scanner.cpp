@@ -5,8 +5,8 @@
 #include <limits>
 #include <memory>
 
-#include "ScanKernels.hpp"
 #include "RaySceneImpl.hpp"
+#include "ScanKernels.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Labels.hpp"
 #include "pipescan/core/Parallel.hpp"

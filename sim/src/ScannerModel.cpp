@@ -50,9 +50,8 @@ class ExactReconstructor final : public Reconstructor {
     sheet.max_tan = max_tan_alpha_;
     const kernels::Pinhole camera{p.fx_px, p.fy_px, p.cx_px, p.cy_px};
     kernels::reconstructExact(geometry_.cameraOptics().kernelPort(),
-                              geometry_.laserOptics().kernelPort(), camera, sheet,
-                              pixels->data(), starts.data(), n, points.data()->data(),
-                              status.data());
+                              geometry_.laserOptics().kernelPort(), camera, sheet, pixels->data(),
+                              starts.data(), n, points.data()->data(), status.data());
     retry.clear();
     for (std::size_t i = 0; i < n; ++i) {
       if (status[i] == kernels::kPoint) out[i] = points[i];
@@ -147,29 +146,24 @@ std::optional<WaterRay> ScannerGeometry::laserRay(double mirror_angle_rad, doubl
 
 std::optional<ScannerGeometry::Projection> ScannerGeometry::project(
     const Eigen::Vector3d& X) const {
-  return toPixel(camera_optics_.pathToCenter(Eigen::Vector3d::Zero(), X));
+  Projection p;
+  std::uint8_t ok = 0;
+  projectMany(&X, 1, &p.pixel, &p.outer_point, &ok);
+  if (!ok) return std::nullopt;
+  return p;
 }
 
 void ScannerGeometry::projectMany(const Eigen::Vector3d* X, std::size_t n, Eigen::Vector2d* pixels,
                                   Eigen::Vector3d* outer_points, std::uint8_t* ok) const {
   if (n == 0) return;
-  const kernels::Image image{profile_.fx_px, profile_.fy_px, profile_.cx_px, profile_.cy_px,
+  const kernels::Image image{profile_.fx_px,
+                             profile_.fy_px,
+                             profile_.cx_px,
+                             profile_.cy_px,
                              static_cast<double>(profile_.width_px),
                              static_cast<double>(profile_.height_px)};
   kernels::project(camera_optics_.kernelPort(), image, X->data(), n, pixels->data(),
                    outer_points->data(), ok);
-}
-
-std::optional<ScannerGeometry::Projection> ScannerGeometry::toPixel(
-    const std::optional<PortPath>& path) const {
-  if (!path || path->air_direction.z() <= 1e-9) return std::nullopt;
-  const Eigen::Vector3d& d = path->air_direction;
-  const Eigen::Vector2d pixel(profile_.cx_px + profile_.fx_px * d.x() / d.z(),
-                              profile_.cy_px + profile_.fy_px * d.y() / d.z());
-  if (pixel.x() < 0 || pixel.y() < 0 || pixel.x() >= profile_.width_px ||
-      pixel.y() >= profile_.height_px)
-    return std::nullopt;
-  return Projection{pixel, path->outer_point};
 }
 
 Eigen::Vector3d ScannerGeometry::pixelDirection(const Eigen::Vector2d& pixel) const {
@@ -180,14 +174,6 @@ Eigen::Vector3d ScannerGeometry::pixelDirection(const Eigen::Vector2d& pixel) co
 
 std::optional<WaterRay> ScannerGeometry::cameraRay(const Eigen::Vector2d& pixel) const {
   return camera_optics_.trace(Eigen::Vector3d::Zero(), pixelDirection(pixel));
-}
-
-void ScannerGeometry::cameraRays(const Eigen::Vector2d* pixels, std::size_t n,
-                                 WaterRay* out) const {
-  thread_local std::vector<Eigen::Vector3d> directions;
-  directions.resize(n);
-  for (std::size_t i = 0; i < n; ++i) directions[i] = pixelDirection(pixels[i]);
-  camera_optics_.traceMany(Eigen::Vector3d::Zero(), directions.data(), n, out);
 }
 
 ScannerProfile believedProfile(const ScannerProfile& profile) {

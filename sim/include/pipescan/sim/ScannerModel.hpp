@@ -49,8 +49,6 @@ class ScannerGeometry {
                    Eigen::Vector3d* outer_points, std::uint8_t* ok) const;
   /// The water ray a pixel sees (back-projection through the camera port).
   std::optional<WaterRay> cameraRay(const Eigen::Vector2d& pixel) const;
-  /// cameraRay() for n pixels at once, with a zero direction where it gives nothing.
-  void cameraRays(const Eigen::Vector2d* pixels, std::size_t n, WaterRay* out) const;
 
   const ScannerProfile& profile() const { return profile_; }
   const PortOptics& laserOptics() const { return laser_optics_; }
@@ -59,7 +57,6 @@ class ScannerGeometry {
   const Eigen::Vector3d& fanAxis() const { return fan_axis_; }
 
  private:
-  std::optional<Projection> toPixel(const std::optional<PortPath>& path) const;
   Eigen::Vector3d pixelDirection(const Eigen::Vector2d& pixel) const;  // unit, in air
 
   ScannerProfile profile_;
