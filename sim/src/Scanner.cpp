@@ -64,6 +64,7 @@ struct LineBuffers {
   std::vector<RowPeak> peaks;
   std::vector<Eigen::Vector3d> normal, world, world_scanner;  // of each fan ray's hit
   std::vector<double> range, albedo, intensity;               // (range NaN: no hit)
+  std::vector<const GeometryTruth*> struck;                   // what each hit struck
   std::vector<int> lit;                                       // fan rays bright enough to detect
   std::vector<Eigen::Vector3d> lit_scanner;                   // their spots in the scanner frame
   std::vector<Eigen::Vector2d> pixels;                        // their projections into the image
@@ -91,6 +92,7 @@ struct LineBuffers {
     returns.resize(n);
     for (auto* v : {&normal, &world, &world_scanner}) v->resize(n);
     for (auto* v : {&range, &albedo, &intensity}) v->resize(n);
+    struck.resize(n);
     if (peaks.size() != static_cast<std::size_t>(rows)) {
       peaks.assign(static_cast<std::size_t>(rows), RowPeak{});
     } else {
@@ -175,6 +177,9 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
   const Eigen::Isometry3d true_ref_inv = result.T_world_scanner_true.inverse();
   const Eigen::Isometry3d assumed_ref_inv = result.T_world_scanner_assumed.inverse();
 
+  // Each surface's albedo, by top-level geometry id (as truthOf indexes it).
+  std::vector<double> albedo_of;
+  for (const GeometryTruth& g : impl.truth) albedo_of.push_back(albedo(p, g.label));
   std::vector<core::LabelledCloud> per_line(lines);
   std::vector<ScanRays> line_rays(rays ? lines : 0);
   core::parallelFor(static_cast<std::size_t>(lines), [&](std::size_t k_index) {
@@ -213,8 +218,6 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     // What each ray struck, then the brightness and position of every hit in one vectorised
     // pass, then the bright ones.
     for (int i = 0; i < fan; ++i) {
-      Return& r = returns[i];
-      r.valid = false;
       const embree::BatchHit& hit = buf.hits[i];
       if (!hit.hit()) {
         buf.range[i] = std::numeric_limits<double>::quiet_NaN();  // never bright
@@ -223,12 +226,11 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
         continue;
       }
       const GeometryTruth& struck = impl.truthOf(hit);
+      buf.struck[i] = &struck;
       // Embree's normal is unnormalised and in the instance's frame.
       buf.normal[i] = struck.R_world_geometry * Eigen::Vector3d(hit.ng[0], hit.ng[1], hit.ng[2]);
       buf.range[i] = hit.t;
-      buf.albedo[i] = albedo(p, struck.label);
-      r.label = struck.label;
-      r.instance = struck.instance;
+      buf.albedo[i] = albedo_of[static_cast<std::size_t>(&struck - impl.truth.data())];
     }
     {
       const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R_sw = T_sw.linear();
@@ -239,10 +241,13 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
                           buf.world_scanner.data()->data());
     }
     for (int i = 0; i < fan; ++i) {
-      if (!(buf.intensity[i] >= p.detection_threshold)) continue;  // also a degenerate normal
       Return& r = returns[i];
+      r.valid = false;
+      if (!(buf.intensity[i] >= p.detection_threshold)) continue;  // also a degenerate normal
       r.world = buf.world[i];
       r.intensity = buf.intensity[i];
+      r.label = buf.struck[i]->label;
+      r.instance = buf.struck[i]->instance;
       lit_scanner.push_back(buf.world_scanner[i]);
       lit.push_back(i);
     }
@@ -278,7 +283,6 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     // 3. Peak detection: per image row the strongest stripe sample, interpolated between the
     // two fan rays that bracket the row centre on one continuous surface (§4.6).
     auto& peaks = buf.peaks;
-    int peak_count = 0;
     for (int i = 0; i + 1 < fan; ++i) {
       const Return &a = returns[i], &b = returns[i + 1];
       if (!a.valid || !b.valid || a.instance != b.instance || a.label != b.label) continue;
@@ -294,10 +298,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
         const double intensity = a.intensity + w * (b.intensity - a.intensity);
         RowPeak& peak = peaks[row];
         if (peak.valid && peak.intensity >= intensity) continue;
-        if (!peak.valid) {
-          ++peak_count;
-          buf.peak_rows.push_back(row);
-        }
+        if (!peak.valid) buf.peak_rows.push_back(row);
         peak.valid = true;
         peak.u = a.pixel.x() + w * (b.pixel.x() - a.pixel.x());
         peak.intensity = intensity;
@@ -314,7 +315,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     if (config.deskew == Deskew::kPose)
       T_line_to_ref = assumed_ref_inv * T_world_scanner(*assumed, t);
     core::LabelledCloud& out = per_line[k];
-    out.reserve(static_cast<std::size_t>(peak_count));
+    out.reserve(buf.peak_rows.size());
     // The search for each row's fan angle starts at the angle of the light that made the
     // peak; the root it finds does not depend on the start, only its length does.
     auto& measured = buf.measured;
@@ -322,9 +323,10 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     auto& reconstructed = buf.reconstructed;
     measured.clear();
     guesses.clear();
-    for (int row = 0; row < rows; ++row) {
+    // The rows with a peak, in order (the noise draws go row by row).
+    std::sort(buf.peak_rows.begin(), buf.peak_rows.end());
+    for (const int row : buf.peak_rows) {
       const RowPeak& peak = peaks[row];
-      if (!peak.valid) continue;
       measured.emplace_back(peak.u + (peak_sigma != 0.0 ? peak_sigma * rng.normal() : 0.0),
                             row + 0.5);
       guesses.push_back(peak.tan_alpha);
