@@ -69,7 +69,8 @@ class PortOptics {
   kernels::Port kernelPort() const;
 
  private:
-  // Defined here so that traceMany's loop inlines it.
+  // The one-ray form (trace); traceMany runs the same formulas vectorised in
+  // sim/src/ScanKernels.cpp (a test checks that the two agree bit for bit).
   bool traceInto(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                  WaterRay& out) const {
     // Both faces are parallel, so the tangential part of n d is the same in every medium
