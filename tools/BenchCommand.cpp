@@ -127,8 +127,12 @@ void runBenchScan(const BenchArgs& a) {
   const Eigen::Vector3d eye = target + Eigen::Vector3d(0.8, -2.75, 1.0);
   const auto r = sim::benchmarkScan(rays, scanner, sim::lookAtScanner(eye, target), a.repeats);
   if (a.json) {
+    nlohmann::json stages;
+    for (int i = 0; i < sim::ScanStages::kCount; ++i)
+      stages[sim::ScanStages::kNames[i]] = r.stages.ms[i];
     std::printf("%s\n", nlohmann::json{{"points", r.points},
                                        {"scan_ms", r.scan_ms},
+                                       {"stages_ms", stages},
                                        {"bare_embree_ms", r.bare_embree_ms},
                                        {"ratio", r.ratio},
                                        {"laser_rays", r.laser_rays},
@@ -150,6 +154,10 @@ void runBenchScan(const BenchArgs& a) {
   std::printf("  %-28s %12.2f ms\n", "bare Embree, same rays", r.bare_embree_ms);
   std::printf("  %-28s %12.2f\n", "ratio", r.ratio);
   std::printf("  %-28s %12.1f x\n", "faster than the device (2 s)", 2000.0 / r.scan_ms);
+  std::printf("stages of a scan (thread time, mean of %d; %.1f ms in all)\n", a.repeats,
+              r.stages.total());
+  for (int i = 0; i < sim::ScanStages::kCount; ++i)
+    std::printf("  %-28s %12.2f ms\n", sim::ScanStages::kNames[i], r.stages.ms[i]);
 }
 
 }  // namespace
@@ -164,7 +172,8 @@ void registerBenchCommand(CLI::App& app) {
   scan->add_option("--repeats", a->repeats, "Timed repeats (the median is reported)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  scan->add_flag("--json", a->json, "One JSON object: points, scan_ms, bare_embree_ms, ratio");
+  scan->add_flag("--json", a->json,
+                 "One JSON object: points, scan_ms, bare_embree_ms, ratio, stages_ms");
   scan->add_option("--models", a->models, "Model catalog folder")->capture_default_str();
   addThreadsOption(scan, a->common);
   scan->callback([a] { runBenchScan(*a); });

@@ -67,6 +67,11 @@ ScanBenchmarkResult benchmarkScan(const RayScene& scene, const Scanner& scanner,
     });
     bare_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   }
+  ScanConfig timed = config;
+  timed.time_stages = true;
+  for (int i = 0; i < repeats; ++i)
+    r.stages += scanner.scan(scene, pose, Eigen::Isometry3d::Identity(), 0.0, timed).stages;
+  r.stages *= 1.0 / repeats;
   r.scan_ms = median(scan_ms);
   r.bare_embree_ms = median(bare_ms);
   r.ratio = r.scan_ms / r.bare_embree_ms;

@@ -1,6 +1,7 @@
 #include "pipescan/sim/Scanner.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -106,6 +107,24 @@ struct LineBuffers {
   }
 };
 
+// Times a line's stages when asked to: lap() adds the time since the last lap to a stage.
+class StageClock {
+ public:
+  explicit StageClock(bool on) : on_(on) {
+    if (on_) last_ = std::chrono::steady_clock::now();
+  }
+  void lap(double& stage_ms) {
+    if (!on_) return;
+    const auto now = std::chrono::steady_clock::now();
+    stage_ms += std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  bool on_;
+  std::chrono::steady_clock::time_point last_;
+};
+
 LineBuffers& threadBuffers() {
   thread_local LineBuffers buffers;
   return buffers;
@@ -118,6 +137,22 @@ ScannerProfile withWater(ScannerProfile p, const Water& water) {
 }
 
 }  // namespace
+
+double ScanStages::total() const {
+  double sum = 0;
+  for (const double t : ms) sum += t;
+  return sum;
+}
+
+ScanStages& ScanStages::operator+=(const ScanStages& o) {
+  for (int i = 0; i < kCount; ++i) ms[i] += o.ms[i];
+  return *this;
+}
+
+ScanStages& ScanStages::operator*=(double factor) {
+  for (double& t : ms) t *= factor;
+  return *this;
+}
 
 Eigen::Isometry3d ConstantMotion::T_world_body(double t) const {
   Eigen::Isometry3d T = T0_;
@@ -182,6 +217,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
   for (const GeometryTruth& g : impl.truth) albedo_of.push_back(albedo(p, g.label));
   std::vector<core::LabelledCloud> per_line(lines);
   std::vector<ScanRays> line_rays(rays ? lines : 0);
+  std::vector<ScanStages> line_stages(config.time_stages ? lines : 0);
   core::parallelFor(static_cast<std::size_t>(lines), [&](std::size_t k_index) {
     embree::setFlushDenormals();
     const int k = static_cast<int>(k_index);
@@ -202,10 +238,14 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     auto& occ_length = buf.occ_length;
     auto& returns = buf.returns;
 
+    ScanStages stages;
+    StageClock clock(config.time_stages);
     // 1. The fan through the laser port into the water (scanner-model.md §4.2-3).
     truth_geometry_.laserFan(p.laserCentral(theta), fan_weights_.data(), fan_weights_.size(), T_ws,
                              origin.data(), direction.data());
+    clock.lap(stages.ms[ScanStages::kFan]);
     embree::intersectBatch(impl.top, origin.data(), direction.data(), fan, buf.hits.data());
+    clock.lap(stages.ms[ScanStages::kLaserEmbree]);
 
     // 2. Where the camera sees each lit spot, through its port (§4.4), and its brightness.
     // Return strength (§4.5): albedo, incidence, two-way attenuation, spreading. Tested
@@ -251,11 +291,13 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       lit_scanner.push_back(buf.world_scanner[i]);
       lit.push_back(i);
     }
+    clock.lap(stages.ms[ScanStages::kReturns]);
     buf.pixels.resize(lit.size());
     buf.port_points.resize(lit.size());
     buf.seen.resize(lit.size());
     truth_geometry_.projectMany(lit_scanner.data(), lit.size(), buf.pixels.data(),
                                 buf.port_points.data(), buf.seen.data());
+    clock.lap(stages.ms[ScanStages::kProjection]);
     // Visibility rays only for the spots the camera would see, packed densely: Embree's
     // packets then carry no empty lanes.
     auto& occ_ray = buf.occ_ray;
@@ -275,8 +317,10 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       occ_ray.push_back(i);
     }
     const std::size_t occ_count = occ_ray.size();
+    clock.lap(stages.ms[ScanStages::kVisibility]);
     embree::occludedBatch(impl.top, occ_origin.data(), occ_direction.data(), occ_length.data(),
                           occ_count, kOcclusionEpsM, buf.blocked.get());
+    clock.lap(stages.ms[ScanStages::kOcclusionEmbree]);
     for (std::size_t m = 0; m < occ_count; ++m)
       if (buf.blocked[m]) returns[occ_ray[m]].valid = false;  // the triangulation shadow
 
@@ -309,6 +353,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       }
     }
 
+    clock.lap(stages.ms[ScanStages::kPeaks]);
     // 4. Measurement noise, reconstruction (§4.7) and assembly in the start frame (§6).
     Eigen::Isometry3d T_line_to_ref = Eigen::Isometry3d::Identity();
     if (config.deskew == Deskew::kTruth) T_line_to_ref = true_ref_inv * T_ws;
@@ -331,9 +376,11 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
                             row + 0.5);
       guesses.push_back(peak.tan_alpha);
     }
+    clock.lap(stages.ms[ScanStages::kNoise]);
     reconstructed.resize(measured.size());
     reconstructor_->reconstructMany(measured.data(), guesses.data(), measured.size(), k,
                                     reconstructed.data());
+    clock.lap(stages.ms[ScanStages::kReconstruction]);
     for (std::size_t j = 0; j < measured.size(); ++j) {
       const RowPeak& peak = peaks[static_cast<std::size_t>(measured[j].y())];
       auto& X = reconstructed[j];
@@ -355,6 +402,8 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       q.gy = static_cast<float>(g_ref.y());
       q.gz = static_cast<float>(g_ref.z());
     }
+    clock.lap(stages.ms[ScanStages::kOutput]);
+    if (config.time_stages) line_stages[k] = stages;
     if (rays) {
       ScanRays& r = line_rays[k];
       r.laser_origin = origin;
@@ -375,6 +424,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
   core::parallelFor(static_cast<std::size_t>(lines), [&](std::size_t k) {
     std::copy(per_line[k].begin(), per_line[k].end(), result.points.begin() + offset[k]);
   });
+  for (const ScanStages& s : line_stages) result.stages += s;
   result.laser_rays = static_cast<std::size_t>(lines) * static_cast<std::size_t>(fan);
   if (rays) {
     for (auto& r : line_rays) {

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <optional>
@@ -313,6 +314,28 @@ TEST(Scanner, YawDuringScanDistortsWithoutDeskewAndNotWithTruth) {
   EXPECT_NEAR(ratio_sum / n, 1.0, 0.05);
   EXPECT_GT(max_none, 0.09);  // about 10 cm at 3 m after 2 s (scanner-model.md §6)
   EXPECT_LT(worst_truth, 1e-4);
+}
+
+// Timing the stages reads clocks between them and must change nothing else; every stage
+// takes some time, and a scan not asked for them reports none.
+TEST(Scanner, TimingTheStagesChangesNoPoint) {
+  const sim::Scene scene = parse(kFloorOnly);
+  const sim::RayScene rays(scene);
+  const sim::ScannerProfile profile;
+  const sim::Scanner scanner(profile, scene.water, sim::ReconstructionModel::kExact);
+  const Fixed pose(sim::lookAtScanner({2, 2, 3}, {2, 4, 0}));
+  sim::ScanConfig config;
+  const sim::Scan plain = scanner.scan(rays, pose, Eigen::Isometry3d::Identity(), 0.0, config);
+  config.time_stages = true;
+  const sim::Scan timed = scanner.scan(rays, pose, Eigen::Isometry3d::Identity(), 0.0, config);
+  ASSERT_GT(plain.points.size(), 10000u);
+  ASSERT_EQ(plain.points.size(), timed.points.size());
+  EXPECT_EQ(std::memcmp(plain.points.data(), timed.points.data(),
+                        plain.points.size() * sizeof(core::LabelledPoint)),
+            0);
+  EXPECT_EQ(plain.stages.total(), 0.0);
+  for (int i = 0; i < sim::ScanStages::kCount; ++i)
+    EXPECT_GT(timed.stages.ms[i], 0.0) << sim::ScanStages::kNames[i];
 }
 
 TEST(ScanCli, SameSeedSameBytesWithOneAndTwoThreads) {

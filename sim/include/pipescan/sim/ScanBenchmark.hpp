@@ -13,11 +13,13 @@ struct ScanBenchmarkResult {
   double scan_ms = 0;              ///< median wall time of a whole simulated scan
   double bare_embree_ms = 0;       ///< median time of the same rays with bare Embree packets
   double ratio = 0;                ///< scan_ms / bare_embree_ms
+  ScanStages stages;               ///< where a scan's thread time goes (mean of `repeats`)
 };
 
 /// Times `repeats` scans of `scene` from `T_world_scanner` (noise on, exact reconstruction),
 /// then casts the same laser and occlusion rays with bare 16-wide Embree calls, parallel over
-/// lines like the scanner: no refraction, projection or peak logic.
+/// lines like the scanner: no refraction, projection or peak logic. Then `repeats` more scans
+/// timed stage by stage (apart, so that the clock reads do not weigh on scan_ms).
 ScanBenchmarkResult benchmarkScan(const RayScene& scene, const Scanner& scanner,
                                   const Eigen::Isometry3d& T_world_scanner, int repeats);
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -46,6 +47,35 @@ struct ScanConfig {
   Deskew deskew = Deskew::kNone;
   std::uint64_t seed = 1;        ///< with the scan's index, seeds every line's random stream
   std::uint64_t scan_index = 0;  ///< distinguishes the scans of one mission
+  bool time_stages = false;      ///< fill Scan::stages (a clock read per stage and line)
+};
+
+/// Where a scan's time went, stage by stage of a line: thread time summed over all lines
+/// (milliseconds; with one thread their sum is about the scan's wall time). Never written to
+/// data files.
+struct ScanStages {
+  enum Stage {
+    kFan,              ///< the fan through the laser port into Embree's rays
+    kLaserEmbree,      ///< Embree: the fan's closest hits
+    kReturns,          ///< what each ray struck and the return strength
+    kProjection,       ///< refractive projection of the bright spots into the camera
+    kVisibility,       ///< setting up the visibility rays
+    kOcclusionEmbree,  ///< Embree: the visibility rays
+    kPeaks,            ///< peak detection per image row
+    kNoise,            ///< measurement noise
+    kReconstruction,   ///< the reconstruction model
+    kOutput,           ///< points into the start frame
+    kCount
+  };
+  /// Short names (JSON keys, table rows), by Stage.
+  static constexpr const char* kNames[kCount] = {
+      "fan",   "laser_embree", "returns",        "projection", "visibility", "occlusion_embree",
+      "peaks", "noise",        "reconstruction", "output"};
+  std::array<double, kCount> ms{};  ///< thread time of each stage
+
+  double total() const;
+  ScanStages& operator+=(const ScanStages& o);
+  ScanStages& operator*=(double factor);
 };
 
 /// A simulated scan in the scanner frame at its start time t_start.
@@ -56,6 +86,7 @@ struct Scan {
   Eigen::Isometry3d T_world_scanner_assumed = Eigen::Isometry3d::Identity();  ///< at t_start
   std::size_t laser_rays = 0;                                                 ///< fan rays cast
   std::size_t occlusion_rays = 0;  ///< camera visibility rays cast (counted when rays are recorded)
+  ScanStages stages;               ///< with ScanConfig::time_stages
 };
 
 /// Water rays a scan cast, for the bare-Embree benchmark (world frame).
