@@ -133,6 +133,31 @@ inline Slab slabFrom(const Port& port, double ox, double oy, double oz) {
           (port.point[0] - ox) * nx + (port.point[1] - oy) * ny + (port.point[2] - oz) * nz};
 }
 
+// A rigid motion (R row-major, t) as plain numbers, applied with the sums in the order
+// Eigen's Isometry3d * Vector3d and Matrix3d * Vector3d take them (the same bits as the scalar
+// code the kernels replace).
+struct Motion {
+  double r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz;
+};
+
+inline Motion motionFrom(const double R[9], const double t[3]) {
+  return {R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8], t[0], t[1], t[2]};
+}
+
+struct Vec3 {
+  double x, y, z;
+};
+
+inline Vec3 movePoint(const Motion& m, double x, double y, double z) {
+  return {m.r00 * x + m.r01 * y + m.r02 * z + m.tx, m.r10 * x + m.r11 * y + m.r12 * z + m.ty,
+          m.r20 * x + m.r21 * y + m.r22 * z + m.tz};
+}
+
+inline Vec3 turnDirection(const Motion& m, double x, double y, double z) {
+  return {m.r00 * x + m.r01 * y + m.r02 * z, m.r10 * x + m.r11 * y + m.r12 * z,
+          m.r20 * x + (m.r21 * y + m.r22 * z)};
+}
+
 // A water ray (origin o, direction d), and whether there is one.
 struct LaneRay {
   double ox, oy, oz, dx, dy, dz;
@@ -192,26 +217,19 @@ void laserFan(const Port& port, const double origin[3], const double central[3],
   const Slab slab = slabFrom(port, ox, oy, oz);
   const double cx = central[0], cy = central[1], cz = central[2];
   const double ax = axis[0], ay = axis[1], az = axis[2];
-  const double r00 = R[0], r01 = R[1], r02 = R[2], r10 = R[3], r11 = R[4], r12 = R[5], r20 = R[6],
-               r21 = R[7], r22 = R[8], tx = t[0], ty = t[1], tz = t[2];
+  const Motion m = motionFrom(R, t);
   for (std::size_t i = 0; i < n; ++i) {
     const double wc = weights[2 * i], wa = weights[2 * i + 1];
     const LaneRay ray =
         traceLane(slab, ox, oy, oz, wc * cx + wa * ax, wc * cy + wa * ay, wc * cz + wa * az);
-    // The sums in the order Eigen's Isometry3d * Vector3d and Matrix3d * Vector3d take them
-    // (the same bits as the scalar code this replaces).
-    const double px = r00 * ray.ox + r01 * ray.oy + r02 * ray.oz + tx,
-                 py = r10 * ray.ox + r11 * ray.oy + r12 * ray.oz + ty,
-                 pz = r20 * ray.ox + r21 * ray.oy + r22 * ray.oz + tz;
-    const double dx = r00 * ray.dx + r01 * ray.dy + r02 * ray.dz,
-                 dy = r10 * ray.dx + r11 * ray.dy + r12 * ray.dz,
-                 dz = r20 * ray.dx + (r21 * ray.dy + r22 * ray.dz);
-    origins[3 * i] = ray.ok ? static_cast<float>(px) : 0.0f;
-    origins[3 * i + 1] = ray.ok ? static_cast<float>(py) : 0.0f;
-    origins[3 * i + 2] = ray.ok ? static_cast<float>(pz) : 0.0f;
-    directions[3 * i] = ray.ok ? static_cast<float>(dx) : 0.0f;
-    directions[3 * i + 1] = ray.ok ? static_cast<float>(dy) : 0.0f;
-    directions[3 * i + 2] = ray.ok ? static_cast<float>(dz) : 0.0f;
+    const Vec3 o = movePoint(m, ray.ox, ray.oy, ray.oz),
+               d = turnDirection(m, ray.dx, ray.dy, ray.dz);
+    origins[3 * i] = ray.ok ? static_cast<float>(o.x) : 0.0f;
+    origins[3 * i + 1] = ray.ok ? static_cast<float>(o.y) : 0.0f;
+    origins[3 * i + 2] = ray.ok ? static_cast<float>(o.z) : 0.0f;
+    directions[3 * i] = ray.ok ? static_cast<float>(d.x) : 0.0f;
+    directions[3 * i + 1] = ray.ok ? static_cast<float>(d.y) : 0.0f;
+    directions[3 * i + 2] = ray.ok ? static_cast<float>(d.z) : 0.0f;
   }
 }
 
@@ -225,8 +243,7 @@ void solvePaths(const Port& port, const double center[3], const double* __restri
   // their rounds together; the few left after the common ones finish on their own.
   const double nx = port.normal[0], ny = port.normal[1], nz = port.normal[2];
   const double cx = center[0], cy = center[1], cz = center[2];
-  const double d_air =
-      (port.point[0] - cx) * nx + (port.point[1] - cy) * ny + (port.point[2] - cz) * nz;
+  const double d_air = slabFrom(port, cx, cy, cz).to_inner;
   const double tau = port.tau_m;
   const double inv_na = port.inv_na, inv_ng = port.inv_ng, inv_nw = port.inv_nw;
   const double nw = port.n_water, hi_start = port.s_max * (1.0 - 1e-12);
@@ -447,7 +464,7 @@ void secantLanes(double* a0, double* f0, double* a1, double* f1, const double* o
 // The camera ray of each pixel (ScannerGeometry::cameraRay: unit in air, then through the
 // port; all zero where there is none) and the search's start.
 PIPESCAN_VECTOR_CLONES
-void cameraLanes(Slab slab, Pinhole camera, const double* pixels, const double* starts, Rays ray,
+void cameraLanes(Slab slab, Image camera, const double* pixels, const double* starts, Rays ray,
                  double* ok, double* active, double* a0, double* a1, std::size_t n) {
 #pragma GCC ivdep
   for (std::size_t i = 0; i < n; ++i) {
@@ -504,7 +521,7 @@ void midpointLanes(Rays cam, Rays laser, const double* ok, const double* f1, con
 
 }  // namespace
 
-void reconstructExact(const Port& camera_port, const Port& laser_port, const Pinhole& camera,
+void reconstructExact(const Port& camera_port, const Port& laser_port, const Image& camera,
                       const Sheet& sheet, const double* pixels, const double* starts, std::size_t n,
                       double* points, std::uint8_t* status) {
   thread_local Search w;
@@ -601,8 +618,7 @@ void returnLanes(const float* __restrict origins, const float* __restrict direct
                  const double* __restrict R, const double* __restrict t,
                  double* __restrict intensity, double* __restrict points,
                  double* __restrict moved) {
-  const double r00 = R[0], r01 = R[1], r02 = R[2], r10 = R[3], r11 = R[4], r12 = R[5], r20 = R[6],
-               r21 = R[7], r22 = R[8], tx = t[0], ty = t[1], tz = t[2];
+  const Motion m = motionFrom(R, t);
   const double two_c = 2.0 * attenuation_per_m;
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = directions[3 * i], dy = directions[3 * i + 1], dz = directions[3 * i + 2];
@@ -616,9 +632,10 @@ void returnLanes(const float* __restrict origins, const float* __restrict direct
     points[3 * i] = x;
     points[3 * i + 1] = y;
     points[3 * i + 2] = z;
-    moved[3 * i] = r00 * x + r01 * y + r02 * z + tx;
-    moved[3 * i + 1] = r10 * x + r11 * y + r12 * z + ty;
-    moved[3 * i + 2] = r20 * x + r21 * y + r22 * z + tz;
+    const Vec3 q = movePoint(m, x, y, z);
+    moved[3 * i] = q.x;
+    moved[3 * i + 1] = q.y;
+    moved[3 * i + 2] = q.z;
   }
 }
 

@@ -26,15 +26,10 @@ struct Port {
   double s_max = 1;  ///< the largest Snell invariant every medium passes
 };
 
-/// The camera's image: pinhole intrinsics (pixels) and size.
+/// The camera behind its port: pinhole intrinsics (pixels; pixel (u, v) looks along
+/// ((u - cx) / fx, (v - cy) / fy, 1)) and the image size.
 struct Image {
   double fx = 1, fy = 1, cx = 0, cy = 0, width = 0, height = 0;
-};
-
-/// The camera's pinhole behind its port: pixel (u, v) looks along ((u - cx) / fx, (v - cy) / fy,
-/// 1).
-struct Pinhole {
-  double fx = 1, fy = 1, cx = 0, cy = 0;
 };
 
 /// One line's laser sheet: fan rays leave the mirror at `mirror` along central + tan(alpha) axis

@@ -41,17 +41,12 @@ class ExactReconstructor final : public Reconstructor {
     auto guessed = [&](std::size_t i) { return guesses && std::isfinite(guesses[i]); };
     for (std::size_t i = 0; i < n; ++i)
       starts[i] = guessed(i) ? guesses[i] : central.z() * (pixels[i].y() - p.cy_px) / p.fy_px;
-    kernels::Sheet sheet;
-    for (int k = 0; k < 3; ++k) {
-      sheet.mirror[k] = p.mirror_m[k];
-      sheet.central[k] = central[k];
-      sheet.axis[k] = geometry_.fanAxis()[k];
-    }
+    kernels::Sheet sheet = geometry_.kernelSheet(central);
     sheet.max_tan = max_tan_alpha_;
-    const kernels::Pinhole camera{p.fx_px, p.fy_px, p.cx_px, p.cy_px};
     kernels::reconstructExact(geometry_.cameraOptics().kernelPort(),
-                              geometry_.laserOptics().kernelPort(), camera, sheet, pixels->data(),
-                              starts.data(), n, points.data()->data(), status.data());
+                              geometry_.laserOptics().kernelPort(), geometry_.kernelImage(), sheet,
+                              pixels->data(), starts.data(), n, points.data()->data(),
+                              status.data());
     retry.clear();
     for (std::size_t i = 0; i < n; ++i) {
       if (status[i] == kernels::kPoint) out[i] = points[i];
@@ -156,14 +151,27 @@ std::optional<ScannerGeometry::Projection> ScannerGeometry::project(
 void ScannerGeometry::projectMany(const Eigen::Vector3d* X, std::size_t n, Eigen::Vector2d* pixels,
                                   Eigen::Vector3d* outer_points, std::uint8_t* ok) const {
   if (n == 0) return;
-  const kernels::Image image{profile_.fx_px,
-                             profile_.fy_px,
-                             profile_.cx_px,
-                             profile_.cy_px,
-                             static_cast<double>(profile_.width_px),
-                             static_cast<double>(profile_.height_px)};
-  kernels::project(camera_optics_.kernelPort(), image, X->data(), n, pixels->data(),
+  kernels::project(camera_optics_.kernelPort(), kernelImage(), X->data(), n, pixels->data(),
                    outer_points->data(), ok);
+}
+
+kernels::Image ScannerGeometry::kernelImage() const {
+  return {profile_.fx_px,
+          profile_.fy_px,
+          profile_.cx_px,
+          profile_.cy_px,
+          static_cast<double>(profile_.width_px),
+          static_cast<double>(profile_.height_px)};
+}
+
+kernels::Sheet ScannerGeometry::kernelSheet(const Eigen::Vector3d& central) const {
+  kernels::Sheet sheet;
+  for (int k = 0; k < 3; ++k) {
+    sheet.mirror[k] = profile_.mirror_m[k];
+    sheet.central[k] = central[k];
+    sheet.axis[k] = fan_axis_[k];
+  }
+  return sheet;
 }
 
 Eigen::Vector3d ScannerGeometry::pixelDirection(const Eigen::Vector2d& pixel) const {

@@ -7,6 +7,7 @@
 #include "ScanKernelsBaseline.hpp"
 #include "pipescan/core/Random.hpp"
 #include "pipescan/sim/Refraction.hpp"
+#include "pipescan/sim/ScannerModel.hpp"
 #include "pipescan/sim/ScannerProfile.hpp"
 
 namespace pipescan::test {
@@ -91,12 +92,8 @@ TEST(ScanKernels, EveryCloneGivesTheBaselineBits) {
   }
 
   const sim::ScannerProfile& p = in.profile;
-  const kernels::Image image{p.fx_px,
-                             p.fy_px,
-                             p.cx_px,
-                             p.cy_px,
-                             static_cast<double>(p.width_px),
-                             static_cast<double>(p.height_px)};
+  const sim::ScannerGeometry geometry(p);
+  const kernels::Image image = geometry.kernelImage();
   std::vector<double> px(2 * n), outer(3 * n), px_b(2 * n), outer_b(3 * n);
   kernels::project(in.camera, image, in.points.data(), n, px.data(), outer.data(), ok.data());
   kernels::baseline::project(in.camera, image, in.points.data(), n, px_b.data(), outer_b.data(),
@@ -108,19 +105,12 @@ TEST(ScanKernels, EveryCloneGivesTheBaselineBits) {
       EXPECT_EQ(std::memcmp(&outer[3 * i], &outer_b[3 * i], 3 * sizeof(double)), 0);
     }
 
-  kernels::Sheet sheet;
-  const Eigen::Vector3d c = p.laserCentral(p.mirrorAngle(p.lines / 3));
-  for (int k = 0; k < 3; ++k) {
-    sheet.mirror[k] = p.mirror_m[k];
-    sheet.central[k] = c[k];
-    sheet.axis[k] = p.mirror_axis.normalized()[k];
-  }
-  const kernels::Pinhole pinhole{p.fx_px, p.fy_px, p.cx_px, p.cy_px};
+  const kernels::Sheet sheet = geometry.kernelSheet(p.laserCentral(p.mirrorAngle(p.lines / 3)));
   std::vector<double> X(3 * n), X_b(3 * n);
   std::vector<std::uint8_t> status(n), status_b(n);
-  kernels::reconstructExact(in.camera, in.laser, pinhole, sheet, in.pixels.data(), in.starts.data(),
+  kernels::reconstructExact(in.camera, in.laser, image, sheet, in.pixels.data(), in.starts.data(),
                             n, X.data(), status.data());
-  kernels::baseline::reconstructExact(in.camera, in.laser, pinhole, sheet, in.pixels.data(),
+  kernels::baseline::reconstructExact(in.camera, in.laser, image, sheet, in.pixels.data(),
                                       in.starts.data(), n, X_b.data(), status_b.data());
   EXPECT_TRUE(sameBits(status, status_b));
   int found = 0;

@@ -12,6 +12,10 @@
 #include "pipescan/sim/ScannerProfile.hpp"
 
 namespace pipescan::sim {
+namespace kernels {
+struct Image;
+struct Sheet;
+}  // namespace kernels
 
 /// The scanner's optics in its own frame S: laser fan rays through the laser port, the
 /// refractive projection of a water point into the camera, and the back-projection of a pixel.
@@ -55,6 +59,10 @@ class ScannerGeometry {
   const PortOptics& cameraOptics() const { return camera_optics_; }
   /// Unit direction along which the fan spreads (the mirror axis).
   const Eigen::Vector3d& fanAxis() const { return fan_axis_; }
+  /// The camera and one line's laser sheet as the vectorised kernels take them
+  /// (sim/src/ScanKernels.hpp; the sheet's max_tan is left at its default).
+  kernels::Image kernelImage() const;
+  kernels::Sheet kernelSheet(const Eigen::Vector3d& central) const;
 
  private:
   Eigen::Vector3d pixelDirection(const Eigen::Vector2d& pixel) const;  // unit, in air
