@@ -3,6 +3,7 @@
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
+#include <algorithm>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -82,7 +83,9 @@ void Scene::commit() {
 }
 
 void intersectBatch(const Scene& scene, const Eigen::Vector3f* o, const Eigen::Vector3f* d,
-                    std::size_t n, BatchHit* out) {
+                    std::size_t n, BatchHits& out) {
+  for (auto* v : {&out.t, &out.ng_x, &out.ng_y, &out.ng_z}) v->resize(n);
+  out.top.resize(n);
   RTCIntersectContext context;
   for (std::size_t base = 0; base < n; base += 16) {
     alignas(64) RTCRayHit16 rh;
@@ -101,14 +104,17 @@ void intersectBatch(const Scene& scene, const Eigen::Vector3f* o, const Eigen::V
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     rtcIntersect16(valid, scene.get(), &context, &rh);
-    for (int k = 0; k < 16 && base + k < n; ++k) {
-      BatchHit& h = out[base + k];
-      h.geom = valid[k] ? rh.hit.geomID[k] : RTC_INVALID_GEOMETRY_ID;
-      h.inst = rh.hit.instID[0][k];
-      h.t = rh.ray.tfar[k];
-      h.ng[0] = rh.hit.Ng_x[k];
-      h.ng[1] = rh.hit.Ng_y[k];
-      h.ng[2] = rh.hit.Ng_z[k];
+    const int lanes = static_cast<int>(std::min<std::size_t>(16, n - base));
+    for (int k = 0; k < lanes; ++k) {
+      const std::size_t i = base + k;
+      const unsigned inst = rh.hit.instID[0][k];
+      out.top[i] = !valid[k]                         ? RTC_INVALID_GEOMETRY_ID
+                   : inst != RTC_INVALID_GEOMETRY_ID ? inst
+                                                     : rh.hit.geomID[k];
+      out.t[i] = rh.ray.tfar[k];
+      out.ng_x[i] = rh.hit.Ng_x[k];
+      out.ng_y[i] = rh.hit.Ng_y[k];
+      out.ng_z[i] = rh.hit.Ng_z[k];
     }
   }
 }

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <vector>
 
 #include "pipescan/models/Mesh.hpp"
 
@@ -78,19 +79,29 @@ inline RTCRayHit intersect(const Scene& scene, RTCRayHit rh) {
   return rh;
 }
 
-/// Result of one ray of a batch.
-struct BatchHit {
+/// One ray's closest hit, as RayScene's single queries resolve it.
+struct Hit {
   float t = 0.0f;                           ///< distance along the (unit) direction
   unsigned geom = RTC_INVALID_GEOMETRY_ID;  ///< geometry id (in the instanced scene if inst is set)
   unsigned inst = RTC_INVALID_GEOMETRY_ID;  ///< instance id in the top scene
   float ng[3] = {0, 0, 0};                  ///< unnormalised geometric normal (instance frame)
   bool hit() const { return geom != RTC_INVALID_GEOMETRY_ID; }
+  /// What was struck in the top scene: the instance, or a mesh of the top scene itself.
+  unsigned top() const { return inst != RTC_INVALID_GEOMETRY_ID ? inst : geom; }
+};
+
+/// The closest hits of a batch of rays as arrays, one entry per ray (the layout the vectorised
+/// passes over a fan read).
+struct BatchHits {
+  std::vector<float> t;                 ///< distance along the (unit) direction
+  std::vector<unsigned> top;            ///< Hit::top(), RTC_INVALID_GEOMETRY_ID where no hit
+  std::vector<float> ng_x, ng_y, ng_z;  ///< unnormalised geometric normal (instance frame)
 };
 
 /// Closest hits of n rays, traced as coherent 16-wide packets (the fast path for a fan).
-/// Directions must be unit; rays with a zero direction are skipped (no hit).
+/// Directions must be unit; rays with a zero direction are skipped (no hit). `out` is sized n.
 void intersectBatch(const Scene& scene, const Eigen::Vector3f* origins,
-                    const Eigen::Vector3f* directions, std::size_t n, BatchHit* out);
+                    const Eigen::Vector3f* directions, std::size_t n, BatchHits& out);
 
 /// Occlusion of n segments origin + t dir, t in (tnear, tfar[i]), as 16-wide packets.
 void occludedBatch(const Scene& scene, const Eigen::Vector3f* origins,

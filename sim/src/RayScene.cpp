@@ -7,9 +7,9 @@
 
 namespace pipescan::sim {
 
-SurfaceHit RayScene::Impl::resolve(const embree::BatchHit& hit, const Eigen::Vector3d& origin,
+SurfaceHit RayScene::Impl::resolve(const embree::Hit& hit, const Eigen::Vector3d& origin,
                                    const Eigen::Vector3d& unit_dir) const {
-  const GeometryTruth& g = truthOf(hit);
+  const GeometryTruth& g = truthOf(hit.top());
   SurfaceHit h;
   h.hit = true;
   h.distance_m = hit.t;
@@ -70,7 +70,7 @@ SurfaceHit RayScene::intersect(const Eigen::Vector3d& origin, const Eigen::Vecto
                                      static_cast<float>(tnear * scale),
                                      static_cast<float>(std::min(tfar * scale, 1e30))));
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return {};
-  embree::BatchHit hit;
+  embree::Hit hit;
   hit.t = rh.ray.tfar;
   hit.geom = rh.hit.geomID;
   hit.inst = rh.hit.instID[0];

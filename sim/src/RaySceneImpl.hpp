@@ -25,16 +25,14 @@ struct RayScene::Impl {
 
   explicit Impl(const Scene& s) : scene(s), top(device) {}
 
-  /// What a hit struck (it must have hit): instanced hits report the instance in inst, world
-  /// meshes in geom.
-  const GeometryTruth& truthOf(const embree::BatchHit& hit) const {
-    const unsigned top_id = hit.inst != RTC_INVALID_GEOMETRY_ID ? hit.inst : hit.geom;
+  /// What a hit struck, by its top-level id (Hit::top(); it must have hit).
+  const GeometryTruth& truthOf(unsigned top_id) const {
     PIPESCAN_CHECK_LT(top_id, truth.size());
     return truth[top_id];
   }
 
   /// Ground truth and world normal of a hit (it must have hit).
-  SurfaceHit resolve(const embree::BatchHit& hit, const Eigen::Vector3d& origin,
+  SurfaceHit resolve(const embree::Hit& hit, const Eigen::Vector3d& origin,
                      const Eigen::Vector3d& unit_dir) const;
 };
 

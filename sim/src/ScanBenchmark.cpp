@@ -55,9 +55,9 @@ ScanBenchmarkResult benchmarkScan(const RayScene& scene, const Scanner& scanner,
     const auto t0 = Clock::now();
     core::parallelFor(lines, [&](std::size_t k) {
       embree::setFlushDenormals();
-      std::vector<embree::BatchHit> hits(fan);
+      embree::BatchHits hits;
       embree::intersectBatch(impl.top, rays.laser_origin.data() + k * fan,
-                             rays.laser_direction.data() + k * fan, fan, hits.data());
+                             rays.laser_direction.data() + k * fan, fan, hits);
       const std::size_t begin = std::min(k * occ_per_line, r.occlusion_rays);
       const std::size_t end = std::min(begin + occ_per_line, r.occlusion_rays);
       std::unique_ptr<bool[]> blocked(new bool[end - begin + 1]);

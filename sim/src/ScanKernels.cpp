@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 // Every kernel below is built for AVX-512, AVX2 and the x86-64 baseline, and the loader picks
@@ -611,19 +612,47 @@ void exponentialLanes(const double* __restrict x, std::size_t n, double* __restr
   for (std::size_t i = 0; i < n; ++i) out[i] = expLane(x[i]);
 }
 
+// What each ray struck, looked up per ray: the struck surface's albedo and its normal turned
+// into the fan's frame, as arrays (zero where nothing was hit). A gather by surface, which the
+// compiler does not vectorise next to the float inputs; returnLanes then reads plain arrays.
+void surfaceLanes(const unsigned* __restrict surface, const float* __restrict ng_x,
+                  const float* __restrict ng_y, const float* __restrict ng_z,
+                  const double* __restrict rotation, const double* __restrict albedo,
+                  std::size_t surfaces, std::size_t n, double* __restrict normals,
+                  double* __restrict albedo_of) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t s = surface[i];
+    if (s >= surfaces) {
+      normals[3 * i] = normals[3 * i + 1] = normals[3 * i + 2] = 0.0;
+      albedo_of[i] = 0.0;
+      continue;
+    }
+    const double* r = rotation + 9 * s;
+    const Motion turn{r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], 0.0, 0.0, 0.0};
+    const Vec3 normal = turnDirection(turn, ng_x[i], ng_y[i], ng_z[i]);
+    normals[3 * i] = normal.x;
+    normals[3 * i + 1] = normal.y;
+    normals[3 * i + 2] = normal.z;
+    albedo_of[i] = albedo[s];
+  }
+}
+
 PIPESCAN_VECTOR_CLONES
 void returnLanes(const float* __restrict origins, const float* __restrict directions,
+                 const float* __restrict range, const unsigned* __restrict surface,
                  const double* __restrict normals, const double* __restrict albedo,
-                 const double* __restrict range, double attenuation_per_m, std::size_t n,
+                 std::size_t surfaces, double attenuation_per_m, std::size_t n,
                  const double* __restrict R, const double* __restrict t,
                  double* __restrict intensity, double* __restrict points,
                  double* __restrict moved) {
   const Motion m = motionFrom(R, t);
   const double two_c = 2.0 * attenuation_per_m;
+  const double no_hit = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = 0; i < n; ++i) {
+    const double range_i = range[i];
+    const double R_m = surface[i] < surfaces ? range_i : no_hit;
     const double dx = directions[3 * i], dy = directions[3 * i + 1], dz = directions[3 * i + 2];
     const double nx = normals[3 * i], ny = normals[3 * i + 1], nz = normals[3 * i + 2];
-    const double R_m = range[i];
     // Only the normal's angle to the ray counts, so its length joins the one division.
     intensity[i] = albedo[i] * std::abs(nx * dx + ny * dy + nz * dz) * expLane(-two_c * R_m) /
                    (std::sqrt(nx * nx + ny * ny + nz * nz) * R_m * R_m);
@@ -645,12 +674,18 @@ void exponential(const double* x, std::size_t n, double* out) {
   exponentialLanes(x, n, out);
 }
 
-void fanReturns(const float* origins, const float* directions, const double* normals,
-                const double* albedo, const double* range, double attenuation_per_m, std::size_t n,
+void fanReturns(const float* origins, const float* directions, const FanHits& hits,
+                const Surfaces& surfaces, double attenuation_per_m, std::size_t n,
                 const double R_move[9], const double t_move[3], double* intensity, double* points,
                 double* moved_points) {
-  returnLanes(origins, directions, normals, albedo, range, attenuation_per_m, n, R_move, t_move,
-              intensity, points, moved_points);
+  thread_local std::vector<double> normals, albedo;
+  normals.resize(3 * n);
+  albedo.resize(n);
+  surfaceLanes(hits.surface, hits.ng_x, hits.ng_y, hits.ng_z, surfaces.rotation, surfaces.albedo,
+               surfaces.count, n, normals.data(), albedo.data());
+  returnLanes(origins, directions, hits.range, hits.surface, normals.data(), albedo.data(),
+              surfaces.count, attenuation_per_m, n, R_move, t_move, intensity, points,
+              moved_points);
 }
 
 #ifdef PIPESCAN_SCAN_KERNELS_BASELINE

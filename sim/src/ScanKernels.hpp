@@ -41,6 +41,22 @@ struct Sheet {
   double max_tan = 1;  ///< a root beyond this fan tangent is spurious
 };
 
+/// A fan's closest hits as arrays, one entry per ray (Embree's, as embree::BatchHits holds them).
+struct FanHits {
+  const float* range = nullptr;       ///< distance along the unit direction
+  const unsigned* surface = nullptr;  ///< what was struck, a Surfaces index (beyond: no hit)
+  const float* ng_x = nullptr;        ///< unnormalised geometric normal in the surface's frame
+  const float* ng_y = nullptr;
+  const float* ng_z = nullptr;
+};
+
+/// The surfaces a fan can strike, by index.
+struct Surfaces {
+  const double* rotation = nullptr;  ///< 9 per surface: row-major, its frame to the fan's
+  const double* albedo = nullptr;
+  std::size_t count = 0;
+};
+
 /// What the exact reconstruction made of a pixel.
 enum ReconstructionStatus : std::uint8_t {
   kNoCameraRay = 0,  ///< the pixel's ray does not leave the camera port

@@ -36,12 +36,12 @@ void reconstructExact(const Port& camera_port, const Port& laser_port, const Ima
                       double* points, std::uint8_t* status);
 
 /// Return strength (scanner-model.md §4.5: albedo, incidence, two-way attenuation exp(-2 c R),
-/// spreading 1/R^2) of the n rays of a fan, given per ray its float origin and unit direction,
-/// the struck surface's normal (x y z, any length) and albedo, and the range R (NaN where the
-/// ray hit nothing: then the intensity is NaN too). Also the hit points (x y z) and the same
-/// points moved by the rigid motion (R_move row-major, t_move).
-void fanReturns(const float* origins, const float* directions, const double* normals,
-                const double* albedo, const double* range, double attenuation_per_m, std::size_t n,
+/// spreading 1/R^2) of the n rays of a fan, given per ray its float origin and unit direction
+/// and what it hit: the struck surface's normal turned into the fan's frame, its albedo, and
+/// the range R (where a ray hit nothing, the intensity and the points are NaN). Also the hit
+/// points (x y z) and the same points moved by the rigid motion (R_move row-major, t_move).
+void fanReturns(const float* origins, const float* directions, const FanHits& hits,
+                const Surfaces& surfaces, double attenuation_per_m, std::size_t n,
                 const double R_move[9], const double t_move[3], double* intensity, double* points,
                 double* moved_points);
 

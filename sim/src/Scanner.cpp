@@ -37,22 +37,18 @@ double albedo(const ScannerProfile& p, unsigned label) {
   }
 }
 
-// What one fan ray produced, if its spot is lit, seen and bright enough.
-struct Return {
-  bool valid = false;
-  Eigen::Vector2d pixel;
-  Eigen::Vector3d world;  // true surface point
-  double intensity = 0;
-  unsigned label = 0, instance = 0;
-};
+// What a ray struck, as the peak detector compares it: label in the high half, instance in
+// the low (a stripe is continuous only on one surface).
+std::uint64_t surfaceKey(const GeometryTruth& g) {
+  return (std::uint64_t{g.label} << 32) | g.instance;
+}
 
 // The strongest stripe sample of an image row, interpolated to the row's centre.
 struct RowPeak {
-  bool valid = false;
   double u = 0, intensity = 0;
   double tan_alpha = 0;  // of the light that made it (interpolated between fan rays)
   Eigen::Vector3d world;
-  unsigned label = 0, instance = 0;
+  std::uint64_t key = 0;  // surfaceKey of what it lies on
 };
 
 // One line's working arrays, kept per thread so that lines do not allocate.
@@ -60,15 +56,19 @@ struct LineBuffers {
   std::vector<Eigen::Vector3f> origin, direction, occ_origin, occ_direction;
   std::vector<float> occ_length;
   std::vector<int> occ_ray;  // the fan ray of each visibility ray (those are packed densely)
-  std::vector<embree::BatchHit> hits;
-  std::vector<Return> returns;
-  std::vector<RowPeak> peaks;
-  std::vector<Eigen::Vector3d> normal, world, world_scanner;  // of each fan ray's hit
-  std::vector<double> range, albedo, intensity;               // (range NaN: no hit)
-  std::vector<const GeometryTruth*> struck;                   // what each hit struck
-  std::vector<int> lit;                                       // fan rays bright enough to detect
-  std::vector<Eigen::Vector3d> lit_scanner;                   // their spots in the scanner frame
-  std::vector<Eigen::Vector2d> pixels;                        // their projections into the image
+  embree::BatchHits hits;
+  // Of each fan ray: its hit, the hit's brightness (NaN: no hit), and where the camera sees it
+  // (valid: lit, bright enough, and seen: then pixel and key are set).
+  std::vector<Eigen::Vector3d> world, world_scanner;
+  std::vector<double> intensity;
+  std::vector<std::uint8_t> valid;
+  std::vector<Eigen::Vector2d> pixel;
+  std::vector<std::uint64_t> key;
+  std::vector<RowPeak> peaks;                // by image row
+  std::vector<std::uint8_t> has_peak;        // by image row
+  std::vector<int> lit;                      // fan rays bright enough to detect
+  std::vector<Eigen::Vector3d> lit_scanner;  // their spots in the scanner frame
+  std::vector<Eigen::Vector2d> pixels;       // their projections into the image
   std::vector<Eigen::Vector3d> port_points;  // where their camera paths leave the water
   std::vector<std::uint8_t> seen;            // projected onto the image
   std::vector<Eigen::Vector2d> measured;     // noisy peak pixels, by row
@@ -77,7 +77,7 @@ struct LineBuffers {
   std::unique_ptr<bool[]> blocked;
   std::size_t blocked_size = 0;
 
-  std::vector<int> peak_rows;  // rows whose peak is valid, to clear at the next line
+  std::vector<int> peak_rows;  // rows with a peak, in order (and to clear at the next line)
 
   // Sizes the arrays for a line. Only what a line reads before writing is cleared: the loops
   // below write every other entry (a scan has 400 lines of 1200 rays: clearing whole arrays
@@ -89,15 +89,16 @@ struct LineBuffers {
     occ_origin.resize(n);
     occ_direction.resize(n);
     occ_length.resize(n);
-    hits.resize(n);
-    returns.resize(n);
-    for (auto* v : {&normal, &world, &world_scanner}) v->resize(n);
-    for (auto* v : {&range, &albedo, &intensity}) v->resize(n);
-    struck.resize(n);
-    if (peaks.size() != static_cast<std::size_t>(rows)) {
-      peaks.assign(static_cast<std::size_t>(rows), RowPeak{});
+    for (auto* v : {&world, &world_scanner}) v->resize(n);
+    intensity.resize(n);
+    valid.resize(n);
+    pixel.resize(n);
+    key.resize(n);
+    peaks.resize(static_cast<std::size_t>(rows));
+    if (has_peak.size() != static_cast<std::size_t>(rows)) {
+      has_peak.assign(static_cast<std::size_t>(rows), 0);
     } else {
-      for (const int row : peak_rows) peaks[static_cast<std::size_t>(row)].valid = false;
+      for (const int row : peak_rows) has_peak[static_cast<std::size_t>(row)] = 0;
     }
     peak_rows.clear();
     if (blocked_size < n) {
@@ -212,9 +213,19 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
   const Eigen::Isometry3d true_ref_inv = result.T_world_scanner_true.inverse();
   const Eigen::Isometry3d assumed_ref_inv = result.T_world_scanner_assumed.inverse();
 
-  // Each surface's albedo, by top-level geometry id (as truthOf indexes it).
-  std::vector<double> albedo_of;
-  for (const GeometryTruth& g : impl.truth) albedo_of.push_back(albedo(p, g.label));
+  // What a ray can strike, by top-level geometry id (as Embree reports it).
+  std::vector<double> rotation_of, albedo_of;
+  std::vector<std::uint64_t> key_of;
+  for (const GeometryTruth& g : impl.truth) {
+    key_of.push_back(surfaceKey(g));
+    const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R = g.R_world_geometry;
+    rotation_of.insert(rotation_of.end(), R.data(), R.data() + 9);
+    albedo_of.push_back(albedo(p, g.label));
+  }
+  kernels::Surfaces surfaces;
+  surfaces.rotation = rotation_of.data();
+  surfaces.albedo = albedo_of.data();
+  surfaces.count = impl.truth.size();
   std::vector<core::LabelledCloud> per_line(lines);
   std::vector<ScanRays> line_rays(rays ? lines : 0);
   std::vector<ScanStages> line_stages(config.time_stages ? lines : 0);
@@ -236,7 +247,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     auto &origin = buf.origin, &direction = buf.direction;
     auto &occ_origin = buf.occ_origin, &occ_direction = buf.occ_direction;
     auto& occ_length = buf.occ_length;
-    auto& returns = buf.returns;
+    auto& valid = buf.valid;
 
     ScanStages stages;
     StageClock clock(config.time_stages);
@@ -244,7 +255,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     truth_geometry_.laserFan(p.laserCentral(theta), fan_weights_.data(), fan_weights_.size(), T_ws,
                              origin.data(), direction.data());
     clock.lap(stages.ms[ScanStages::kFan]);
-    embree::intersectBatch(impl.top, origin.data(), direction.data(), fan, buf.hits.data());
+    embree::intersectBatch(impl.top, origin.data(), direction.data(), fan, buf.hits);
     clock.lap(stages.ms[ScanStages::kLaserEmbree]);
 
     // 2. Where the camera sees each lit spot, through its port (§4.4), and its brightness.
@@ -255,39 +266,23 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     auto& lit_scanner = buf.lit_scanner;
     lit.clear();
     lit_scanner.clear();
-    // What each ray struck, then the brightness and position of every hit in one vectorised
-    // pass, then the bright ones.
-    for (int i = 0; i < fan; ++i) {
-      const embree::BatchHit& hit = buf.hits[i];
-      if (!hit.hit()) {
-        buf.range[i] = std::numeric_limits<double>::quiet_NaN();  // never bright
-        buf.albedo[i] = 0.0;
-        buf.normal[i].setZero();
-        continue;
-      }
-      const GeometryTruth& struck = impl.truthOf(hit);
-      buf.struck[i] = &struck;
-      // Embree's normal is unnormalised and in the instance's frame.
-      buf.normal[i] = struck.R_world_geometry * Eigen::Vector3d(hit.ng[0], hit.ng[1], hit.ng[2]);
-      buf.range[i] = hit.t;
-      buf.albedo[i] = albedo_of[static_cast<std::size_t>(&struck - impl.truth.data())];
-    }
+    // The brightness and position of every hit in one vectorised pass, then the bright ones.
     {
       const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R_sw = T_sw.linear();
-      kernels::fanReturns(origin.data()->data(), direction.data()->data(),
-                          buf.normal.data()->data(), buf.albedo.data(), buf.range.data(),
-                          attenuation_per_m_, buf.range.size(), R_sw.data(),
+      kernels::FanHits hits;
+      hits.range = buf.hits.t.data();
+      hits.surface = buf.hits.top.data();
+      hits.ng_x = buf.hits.ng_x.data();
+      hits.ng_y = buf.hits.ng_y.data();
+      hits.ng_z = buf.hits.ng_z.data();
+      kernels::fanReturns(origin.data()->data(), direction.data()->data(), hits, surfaces,
+                          attenuation_per_m_, buf.intensity.size(), R_sw.data(),
                           T_sw.translation().data(), buf.intensity.data(), buf.world.data()->data(),
                           buf.world_scanner.data()->data());
     }
     for (int i = 0; i < fan; ++i) {
-      Return& r = returns[i];
-      r.valid = false;
+      valid[i] = 0;
       if (!(buf.intensity[i] >= p.detection_threshold)) continue;  // also a degenerate normal
-      r.world = buf.world[i];
-      r.intensity = buf.intensity[i];
-      r.label = buf.struck[i]->label;
-      r.instance = buf.struck[i]->instance;
       lit_scanner.push_back(buf.world_scanner[i]);
       lit.push_back(i);
     }
@@ -305,13 +300,14 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     for (std::size_t j = 0; j < lit.size(); ++j) {
       if (!buf.seen[j]) continue;
       const int i = lit[j];
-      Return& r = returns[i];
-      r.valid = true;
-      r.pixel = buf.pixels[j];
-      const Eigen::Vector3d to_port = T_ws * buf.port_points[j] - r.world;
+      valid[i] = 1;
+      buf.pixel[i] = buf.pixels[j];
+      buf.key[i] = key_of[buf.hits.top[i]];
+      const Eigen::Vector3d& world = buf.world[i];
+      const Eigen::Vector3d to_port = T_ws * buf.port_points[j] - world;
       const double length = to_port.norm();
       const std::size_t m = occ_ray.size();
-      occ_origin[m] = r.world.cast<float>();
+      occ_origin[m] = world.cast<float>();
       occ_direction[m] = (to_port / length).cast<float>();
       occ_length[m] = static_cast<float>(length) - kOcclusionEpsM;
       occ_ray.push_back(i);
@@ -322,36 +318,45 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
                           occ_count, kOcclusionEpsM, buf.blocked.get());
     clock.lap(stages.ms[ScanStages::kOcclusionEmbree]);
     for (std::size_t m = 0; m < occ_count; ++m)
-      if (buf.blocked[m]) returns[occ_ray[m]].valid = false;  // the triangulation shadow
+      if (buf.blocked[m]) valid[occ_ray[m]] = 0;  // the triangulation shadow
 
     // 3. Peak detection: per image row the strongest stripe sample, interpolated between the
     // two fan rays that bracket the row centre on one continuous surface (§4.6).
     auto& peaks = buf.peaks;
+    auto& has_peak = buf.has_peak;
+    const Eigen::Vector2d* pixel = buf.pixel.data();
+    const Eigen::Vector3d* world = buf.world.data();
+    const double* intensity = buf.intensity.data();
+    int row_lo = rows, row_hi = -1;  // of the rows given a peak
     for (int i = 0; i + 1 < fan; ++i) {
-      const Return &a = returns[i], &b = returns[i + 1];
-      if (!a.valid || !b.valid || a.instance != b.instance || a.label != b.label) continue;
-      const double dv = b.pixel.y() - a.pixel.y();
+      if (!(valid[i] & valid[i + 1]) || buf.key[i] != buf.key[i + 1]) continue;
+      const Eigen::Vector2d &pa = pixel[i], &pb = pixel[i + 1];
+      const double dv = pb.y() - pa.y();
       if (std::abs(dv) > kMaxRowGapPx || std::abs(dv) < 1e-12 ||
-          (b.world - a.world).norm() > kMaxPointGapM)
+          (world[i + 1] - world[i]).norm() > kMaxPointGapM)
         continue;
-      const double v_lo = std::min(a.pixel.y(), b.pixel.y()),
-                   v_hi = std::max(a.pixel.y(), b.pixel.y());
+      const double v_lo = std::min(pa.y(), pb.y()), v_hi = std::max(pa.y(), pb.y());
       for (int row = static_cast<int>(std::ceil(v_lo - 0.5)); row + 0.5 < v_hi; ++row) {
         if (row < 0 || row >= rows) continue;
-        const double w = (row + 0.5 - a.pixel.y()) / dv;
-        const double intensity = a.intensity + w * (b.intensity - a.intensity);
+        const double w = (row + 0.5 - pa.y()) / dv;
+        const double row_intensity = intensity[i] + w * (intensity[i + 1] - intensity[i]);
         RowPeak& peak = peaks[row];
-        if (peak.valid && peak.intensity >= intensity) continue;
-        if (!peak.valid) buf.peak_rows.push_back(row);
-        peak.valid = true;
-        peak.u = a.pixel.x() + w * (b.pixel.x() - a.pixel.x());
-        peak.intensity = intensity;
-        peak.world = a.world + w * (b.world - a.world);
-        peak.label = a.label;
-        peak.instance = a.instance;
+        if (has_peak[row] && peak.intensity >= row_intensity) continue;
+        if (!has_peak[row]) {
+          has_peak[row] = 1;
+          row_lo = std::min(row_lo, row);
+          row_hi = std::max(row_hi, row);
+        }
+        peak.u = pa.x() + w * (pb.x() - pa.x());
+        peak.intensity = row_intensity;
+        peak.world = world[i] + w * (world[i + 1] - world[i]);
+        peak.key = buf.key[i];
         peak.tan_alpha = fan_tan_[i] + w * (fan_tan_[i + 1] - fan_tan_[i]);
       }
     }
+    // The rows with a peak, in order (the noise draws go row by row).
+    for (int row = row_lo; row <= row_hi; ++row)
+      if (has_peak[row]) buf.peak_rows.push_back(row);
 
     clock.lap(stages.ms[ScanStages::kPeaks]);
     // 4. Measurement noise, reconstruction (§4.7) and assembly in the start frame (§6).
@@ -368,8 +373,6 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     auto& reconstructed = buf.reconstructed;
     measured.clear();
     guesses.clear();
-    // The rows with a peak, in order (the noise draws go row by row).
-    std::sort(buf.peak_rows.begin(), buf.peak_rows.end());
     for (const int row : buf.peak_rows) {
       const RowPeak& peak = peaks[row];
       measured.emplace_back(peak.u + (peak_sigma != 0.0 ? peak_sigma * rng.normal() : 0.0),
@@ -394,8 +397,8 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       q.y = static_cast<float>(x_ref.y());
       q.z = static_cast<float>(x_ref.z());
       q.intensity = static_cast<float>(peak.intensity);
-      q.label = peak.label;
-      q.instance = peak.instance;
+      q.label = static_cast<std::uint32_t>(peak.key >> 32);
+      q.instance = static_cast<std::uint32_t>(peak.key);
       q.line = static_cast<std::uint32_t>(k);
       q.t = static_cast<float>(t - t_start);
       q.gx = static_cast<float>(g_ref.x());

@@ -28,8 +28,14 @@ struct Inputs {
   sim::ScannerProfile profile;
   kernels::Port camera = sim::PortOptics(profile.camera_port).kernelPort();
   kernels::Port laser = sim::PortOptics(profile.laser_port).kernelPort();
-  std::vector<double> directions, weights, points, pixels, starts, normals, albedo, range, x;
-  std::vector<float> origins_f, directions_f;
+  std::vector<double> directions, weights, points, pixels, starts, x;
+  std::vector<float> origins_f, directions_f, range_f, ng_x, ng_y, ng_z;
+  std::vector<unsigned> surface;  // one in ten past the table: a miss
+  // Three surfaces: the world's frame and two turned ones.
+  std::vector<double> rotation = {1,    0,    0,    0,    1,   0,   0,    0,    1,
+                                  0.36, 0.48, -0.8, -0.8, 0.6, 0.0, 0.48, 0.64, 0.6,
+                                  0.0,  -1.0, 0.0,  1.0,  0.0, 0.0, 0.0,  0.0,  1.0};
+  std::vector<double> albedo = {0.2, 0.5, 0.9};
   static constexpr std::size_t n = 1003;
 
   Inputs() {
@@ -45,9 +51,11 @@ struct Inputs {
       pixels.push_back(rng.uniform(-10, profile.width_px + 10.0));
       pixels.push_back(rng.uniform(0, profile.height_px));
       starts.push_back(rng.uniform(-0.5, 0.5));
-      for (int k = 0; k < 3; ++k) normals.push_back(rng.normal());
-      albedo.push_back(rng.uniform(0.1, 0.9));
-      range.push_back(rng.uniform() < 0.1 ? std::nan("") : rng.uniform(0.5, 8.0));
+      ng_x.push_back(static_cast<float>(rng.normal()));
+      ng_y.push_back(static_cast<float>(rng.normal()));
+      ng_z.push_back(static_cast<float>(rng.normal()));
+      surface.push_back(rng.uniform() < 0.1 ? 0xFFFFFFFFu : static_cast<unsigned>(rng.below(3)));
+      range_f.push_back(static_cast<float>(rng.uniform(0.5, 8.0)));
       for (int k = 0; k < 3; ++k) {
         origins_f.push_back(static_cast<float>(rng.uniform(-1, 1)));
         directions_f.push_back(static_cast<float>(directions[3 * i + k]));
@@ -123,12 +131,20 @@ TEST(ScanKernels, EveryCloneGivesTheBaselineBits) {
 
   std::vector<double> intensity(n), hit(3 * n), moved(3 * n), intensity_b(n), hit_b(3 * n),
       moved_b(3 * n);
-  kernels::fanReturns(in.origins_f.data(), in.directions_f.data(), in.normals.data(),
-                      in.albedo.data(), in.range.data(), 0.2, n, R, t, intensity.data(), hit.data(),
-                      moved.data());
-  kernels::baseline::fanReturns(in.origins_f.data(), in.directions_f.data(), in.normals.data(),
-                                in.albedo.data(), in.range.data(), 0.2, n, R, t, intensity_b.data(),
-                                hit_b.data(), moved_b.data());
+  kernels::FanHits hits;
+  hits.range = in.range_f.data();
+  hits.surface = in.surface.data();
+  hits.ng_x = in.ng_x.data();
+  hits.ng_y = in.ng_y.data();
+  hits.ng_z = in.ng_z.data();
+  kernels::Surfaces surfaces;
+  surfaces.rotation = in.rotation.data();
+  surfaces.albedo = in.albedo.data();
+  surfaces.count = 3;
+  kernels::fanReturns(in.origins_f.data(), in.directions_f.data(), hits, surfaces, 0.2, n, R, t,
+                      intensity.data(), hit.data(), moved.data());
+  kernels::baseline::fanReturns(in.origins_f.data(), in.directions_f.data(), hits, surfaces, 0.2, n,
+                                R, t, intensity_b.data(), hit_b.data(), moved_b.data());
   EXPECT_TRUE(sameBits(intensity, intensity_b));
   EXPECT_TRUE(sameBits(hit, hit_b));
   EXPECT_TRUE(sameBits(moved, moved_b));
@@ -137,6 +153,51 @@ TEST(ScanKernels, EveryCloneGivesTheBaselineBits) {
   kernels::exponential(in.x.data(), n, e.data());
   kernels::baseline::exponential(in.x.data(), n, e_b.data());
   EXPECT_TRUE(sameBits(e, e_b));
+}
+
+// scanner-model.md §4.5 by hand: albedo times the incidence cosine, two-way attenuation and
+// 1/R^2, with the normal turned by the struck surface's rotation (its length must not count),
+// the hit point at origin + R d, and nothing (NaN) for a miss or a scene without surfaces.
+TEST(ScanKernels, ReturnStrengthIsAlbedoIncidenceAttenuationAndSpreading) {
+  // Two rays along +z from the origin; surface 1 is turned 90 degrees about x, so that its
+  // normal (0, -2, 0) in its own frame is (0, 0, -2) in the fan's: head-on for the first ray.
+  const float origins[9] = {0, 0, 0, 1, 0, 0, 0, 0, 0};
+  const float c = std::cos(0.6f), s = std::sin(0.6f);
+  const float directions[9] = {0, 0, 1, 0, s, c, 0, 0, 1};
+  const float range[3] = {2.0f, 3.0f, 1.0f};
+  const unsigned surface[3] = {1, 0, 7};  // the third: a miss
+  const float ng_x[3] = {0, 0, 1}, ng_y[3] = {-2, 0, 0}, ng_z[3] = {0, -0.5f, 0};
+  const double rotation[18] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 0, 0, 0, 0, -1, 0, 1, 0};
+  const double albedo[2] = {0.3, 0.8};
+  const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, no_move[3] = {0, 0, 0};
+  const double attenuation = 0.25;
+  kernels::FanHits hits;
+  hits.range = range;
+  hits.surface = surface;
+  hits.ng_x = ng_x;
+  hits.ng_y = ng_y;
+  hits.ng_z = ng_z;
+  kernels::Surfaces surfaces;
+  surfaces.rotation = rotation;
+  surfaces.albedo = albedo;
+  surfaces.count = 2;
+  double intensity[3], points[9], moved[9];
+  kernels::fanReturns(origins, directions, hits, surfaces, attenuation, 3, identity, no_move,
+                      intensity, points, moved);
+  EXPECT_NEAR(intensity[0], 0.8 * std::exp(-2 * 0.25 * 2.0) / 4.0, 1e-15);
+  // Surface 0's normal is -z; the ray meets it at 0.6 rad.
+  EXPECT_NEAR(intensity[1], 0.3 * std::cos(0.6) * std::exp(-2 * 0.25 * 3.0) / 9.0, 1e-7);
+  EXPECT_TRUE(std::isnan(intensity[2]));
+  EXPECT_TRUE(std::isnan(points[6]));
+  EXPECT_DOUBLE_EQ(points[2], 2.0);
+  EXPECT_DOUBLE_EQ(points[3], 1.0);
+  EXPECT_NEAR(points[4], 3.0 * s, 1e-7);
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(moved[k], points[k]);
+
+  surfaces = kernels::Surfaces{};
+  kernels::fanReturns(origins, directions, hits, surfaces, attenuation, 3, identity, no_move,
+                      intensity, points, moved);
+  for (const double value : intensity) EXPECT_TRUE(std::isnan(value));
 }
 
 // The kernels' exponential against the C library's, over the whole range and densely where
