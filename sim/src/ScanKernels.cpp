@@ -209,29 +209,54 @@ void tracePort(const Port& port, const double origin[3], const double* __restric
   }
 }
 
+namespace {
+
+// The fan's rays in double precision, as arrays (zero where totally reflected).
 PIPESCAN_VECTOR_CLONES
-void laserFan(const Port& port, const double origin[3], const double central[3],
-              const double axis[3], const double* __restrict weights, std::size_t n,
-              const double R[9], const double t[3], float* __restrict origins,
-              float* __restrict directions) {
-  const double ox = origin[0], oy = origin[1], oz = origin[2];
-  const Slab slab = slabFrom(port, ox, oy, oz);
-  const double cx = central[0], cy = central[1], cz = central[2];
-  const double ax = axis[0], ay = axis[1], az = axis[2];
-  const Motion m = motionFrom(R, t);
+void fanLanes(Slab slab, double ox, double oy, double oz, double cx, double cy, double cz,
+              double ax, double ay, double az, Motion m, const double* __restrict weights,
+              std::size_t n, double* __restrict rox, double* __restrict roy, double* __restrict roz,
+              double* __restrict rdx, double* __restrict rdy, double* __restrict rdz) {
   for (std::size_t i = 0; i < n; ++i) {
     const double wc = weights[2 * i], wa = weights[2 * i + 1];
     const LaneRay ray =
         traceLane(slab, ox, oy, oz, wc * cx + wa * ax, wc * cy + wa * ay, wc * cz + wa * az);
     const Vec3 o = movePoint(m, ray.ox, ray.oy, ray.oz),
                d = turnDirection(m, ray.dx, ray.dy, ray.dz);
-    origins[3 * i] = ray.ok ? static_cast<float>(o.x) : 0.0f;
-    origins[3 * i + 1] = ray.ok ? static_cast<float>(o.y) : 0.0f;
-    origins[3 * i + 2] = ray.ok ? static_cast<float>(o.z) : 0.0f;
-    directions[3 * i] = ray.ok ? static_cast<float>(d.x) : 0.0f;
-    directions[3 * i + 1] = ray.ok ? static_cast<float>(d.y) : 0.0f;
-    directions[3 * i + 2] = ray.ok ? static_cast<float>(d.z) : 0.0f;
+    rox[i] = ray.ok ? o.x : 0.0;
+    roy[i] = ray.ok ? o.y : 0.0;
+    roz[i] = ray.ok ? o.z : 0.0;
+    rdx[i] = ray.ok ? d.x : 0.0;
+    rdy[i] = ray.ok ? d.y : 0.0;
+    rdz[i] = ray.ok ? d.z : 0.0;
   }
+}
+
+// Rounded to float and interleaved, as Embree takes them. (A pass of its own: in one loop with
+// the doubles, the compiler's vectors follow the floats and run out of registers.)
+PIPESCAN_VECTOR_CLONES
+void toFloatTriples(const double* __restrict x, const double* __restrict y,
+                    const double* __restrict z, std::size_t n, float* __restrict out) {
+  for (std::size_t i = 0; i < n; ++i) {
+    out[3 * i] = static_cast<float>(x[i]);
+    out[3 * i + 1] = static_cast<float>(y[i]);
+    out[3 * i + 2] = static_cast<float>(z[i]);
+  }
+}
+
+}  // namespace
+
+void laserFan(const Port& port, const double origin[3], const double central[3],
+              const double axis[3], const double* weights, std::size_t n, const double R[9],
+              const double t[3], float* origins, float* directions) {
+  thread_local std::vector<double> work;
+  work.resize(6 * n);
+  double* w = work.data();
+  fanLanes(slabFrom(port, origin[0], origin[1], origin[2]), origin[0], origin[1], origin[2],
+           central[0], central[1], central[2], axis[0], axis[1], axis[2], motionFrom(R, t), weights,
+           n, w, w + n, w + 2 * n, w + 3 * n, w + 4 * n, w + 5 * n);
+  toFloatTriples(w, w + n, w + 2 * n, n, origins);
+  toFloatTriples(w + 3 * n, w + 4 * n, w + 5 * n, n, directions);
 }
 
 namespace {
