@@ -7,6 +7,9 @@ function(pipescan_target_options target)
   # sqrt and friends inline as single instructions when they need not set errno (nothing here
   # reads it); the results are the same bits.
   target_compile_options(${target} PRIVATE -fno-math-errno)
+  # The libraries are static: no call is interposed, so calls within a unit may inline (with
+  # -fPIC alone the compiler may not inline an exported function into its neighbours).
+  target_compile_options(${target} PRIVATE -fno-semantic-interposition)
   if(PIPESCAN_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=${PIPESCAN_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
     # Under AddressSanitizer Eigen switches to its own aligned allocator, while the system's

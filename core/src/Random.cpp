@@ -1,5 +1,6 @@
 #include "pipescan/core/Random.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "pipescan/core/Error.hpp"
@@ -58,6 +59,39 @@ double Rng::normal() {
   spare_ = v * f;
   has_spare_ = true;
   return u * f;
+}
+
+void Rng::normals(double* out, std::size_t n) {
+  std::size_t i = 0;
+  if (n > 0 && has_spare_) {
+    out[i++] = spare_;
+    has_spare_ = false;
+  }
+  // Blocks of pairs: the accepted points of each (drawn in normal()'s order), their logs, then
+  // the factors of the whole block in one vectorised loop.
+  constexpr std::size_t kBlock = 64;
+  double u[kBlock], v[kBlock], s[kBlock], f[kBlock];
+  while (i < n) {
+    const std::size_t pairs = std::min(kBlock, (n - i + 1) / 2);
+    for (std::size_t k = 0; k < pairs; ++k) {
+      do {
+        u[k] = 2.0 * uniform() - 1.0;
+        v[k] = 2.0 * uniform() - 1.0;
+        s[k] = u[k] * u[k] + v[k] * v[k];
+      } while (s[k] >= 1.0 || s[k] == 0.0);
+    }
+    for (std::size_t k = 0; k < pairs; ++k) f[k] = std::log(s[k]);
+    for (std::size_t k = 0; k < pairs; ++k) f[k] = std::sqrt(-2.0 * f[k] / s[k]);
+    for (std::size_t k = 0; k < pairs; ++k) {
+      out[i++] = u[k] * f[k];
+      if (i < n) {
+        out[i++] = v[k] * f[k];
+      } else {
+        spare_ = v[k] * f[k];
+        has_spare_ = true;
+      }
+    }
+  }
 }
 
 std::uint64_t Rng::below(std::uint64_t n) {

@@ -71,6 +71,7 @@ struct LineBuffers {
   std::vector<Eigen::Vector2d> pixels;       // their projections into the image
   std::vector<Eigen::Vector3d> port_points;  // where their camera paths leave the water
   std::vector<std::uint8_t> seen;            // projected onto the image
+  std::vector<double> draws;                 // the peak noise's standard normals, by row
   std::vector<Eigen::Vector2d> measured;     // noisy peak pixels, by row
   std::vector<double> guesses;               // their fan tangents, to start the search
   std::vector<std::optional<Eigen::Vector3d>> reconstructed;
@@ -373,10 +374,14 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     auto& reconstructed = buf.reconstructed;
     measured.clear();
     guesses.clear();
-    for (const int row : buf.peak_rows) {
+    // One draw per row, row by row.
+    auto& draws = buf.draws;
+    draws.assign(buf.peak_rows.size(), 0.0);
+    if (peak_sigma != 0.0) rng.normals(draws.data(), draws.size());
+    for (std::size_t j = 0; j < draws.size(); ++j) {
+      const int row = buf.peak_rows[j];
       const RowPeak& peak = peaks[row];
-      measured.emplace_back(peak.u + (peak_sigma != 0.0 ? peak_sigma * rng.normal() : 0.0),
-                            row + 0.5);
+      measured.emplace_back(peak.u + peak_sigma * draws[j], row + 0.5);
       guesses.push_back(peak.tan_alpha);
     }
     clock.lap(stages.ms[ScanStages::kNoise]);

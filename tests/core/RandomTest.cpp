@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "pipescan/core/Random.hpp"
 
@@ -32,6 +33,19 @@ TEST(Rng, GoldenValuesNeverChange) {
   EXPECT_EQ(r.next(), 15481925071032317162ULL);
   core::Rng q(2024, 3);
   EXPECT_DOUBLE_EQ(q.normal(), 2.0986100144171993);
+}
+
+TEST(Rng, NormalsInBulkAreTheDrawsOneByOne) {
+  // Odd and even counts, blocks' edges (64 pairs), and a spare carried across calls both ways.
+  core::Rng bulk(77, 5), single(77, 5);
+  std::vector<double> out;
+  for (const std::size_t n : {1, 2, 3, 0, 127, 128, 129, 300, 1, 1, 5}) {
+    out.assign(n, 0.0);
+    bulk.normals(out.data(), n);
+    for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(out[i], single.normal()) << n << " " << i;
+    ASSERT_EQ(bulk.normal(), single.normal());
+  }
+  ASSERT_EQ(bulk.next(), single.next());
 }
 
 TEST(Rng, NormalHasUnitMomentsAndUniformIsInRange) {

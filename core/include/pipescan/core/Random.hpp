@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 namespace pipescan::core {
@@ -20,6 +21,9 @@ class Rng {
   /// Standard normal (Marsaglia's polar method; the spare value is kept).
   double normal();
   double normal(double mean, double sigma) { return mean + sigma * normal(); }
+  /// n standard normals: the same values, and the same state after, as n calls of normal()
+  /// (the expensive part, a square root and a division per pair, done for many pairs at once).
+  void normals(double* out, std::size_t n);
   /// Uniform integer in [0, n); n > 0.
   std::uint64_t below(std::uint64_t n);
 
