@@ -713,6 +713,24 @@ void fanReturns(const float* origins, const float* directions, const FanHits& hi
               moved_points);
 }
 
+PIPESCAN_VECTOR_CLONES
+void visibilityRays(const double* __restrict spots, const double* __restrict outer_points,
+                    std::size_t n, const double R[9], const double t[3],
+                    double* __restrict directions, double* __restrict lengths) {
+  const Motion m = motionFrom(R, t);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 port =
+        movePoint(m, outer_points[3 * i], outer_points[3 * i + 1], outer_points[3 * i + 2]);
+    const double x = port.x - spots[3 * i], y = port.y - spots[3 * i + 1],
+                 z = port.z - spots[3 * i + 2];
+    const double length = std::sqrt(x * x + y * y + z * z);
+    directions[3 * i] = x / length;
+    directions[3 * i + 1] = y / length;
+    directions[3 * i + 2] = z / length;
+    lengths[i] = length;
+  }
+}
+
 #ifdef PIPESCAN_SCAN_KERNELS_BASELINE
 }  // namespace baseline
 #endif

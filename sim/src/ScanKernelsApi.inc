@@ -45,6 +45,12 @@ void fanReturns(const float* origins, const float* directions, const FanHits& hi
                 const double R_move[9], const double t_move[3], double* intensity, double* points,
                 double* moved_points);
 
+/// The visibility rays of n lit spots (x y z each): from the spot to where its camera path
+/// leaves the water (outer_points, moved by the rigid motion R row-major, t into the spots'
+/// frame), as the unit direction (x y z) and the length.
+void visibilityRays(const double* spots, const double* outer_points, std::size_t n,
+                    const double R[9], const double t[3], double* directions, double* lengths);
+
 /// e^x for n values, within 2 ulp of the correctly rounded result, by the same elementwise
 /// operations on every processor (so the same bits), and vectorised.
 void exponential(const double* x, std::size_t n, double* out);

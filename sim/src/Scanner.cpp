@@ -64,16 +64,18 @@ struct LineBuffers {
   std::vector<std::uint8_t> valid;
   std::vector<Eigen::Vector2d> pixel;
   std::vector<std::uint64_t> key;
-  std::vector<RowPeak> peaks;                // by image row
-  std::vector<std::uint8_t> has_peak;        // by image row
-  std::vector<int> lit;                      // fan rays bright enough to detect
-  std::vector<Eigen::Vector3d> lit_scanner;  // their spots in the scanner frame
-  std::vector<Eigen::Vector2d> pixels;       // their projections into the image
-  std::vector<Eigen::Vector3d> port_points;  // where their camera paths leave the water
-  std::vector<std::uint8_t> seen;            // projected onto the image
-  std::vector<double> draws;                 // the peak noise's standard normals, by row
-  std::vector<Eigen::Vector2d> measured;     // noisy peak pixels, by row
-  std::vector<double> guesses;               // their fan tangents, to start the search
+  std::vector<RowPeak> peaks;                           // by image row
+  std::vector<std::uint8_t> has_peak;                   // by image row
+  std::vector<int> lit;                                 // fan rays bright enough to detect
+  std::vector<Eigen::Vector3d> lit_scanner, lit_world;  // their spots, scanner and world frame
+  std::vector<Eigen::Vector2d> pixels;                  // their projections into the image
+  std::vector<Eigen::Vector3d> port_points;             // where their camera paths leave the water
+  std::vector<Eigen::Vector3d> to_port;  // unit, from the spot to there (world frame)
+  std::vector<double> to_port_length;
+  std::vector<std::uint8_t> seen;         // projected onto the image
+  std::vector<double> draws;              // the peak noise's standard normals, by row
+  std::vector<Eigen::Vector2d> measured;  // noisy peak pixels, by row
+  std::vector<double> guesses;            // their fan tangents, to start the search
   std::vector<std::optional<Eigen::Vector3d>> reconstructed;
   std::unique_ptr<bool[]> blocked;
   std::size_t blocked_size = 0;
@@ -267,6 +269,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     auto& lit_scanner = buf.lit_scanner;
     lit.clear();
     lit_scanner.clear();
+    buf.lit_world.clear();
     // The brightness and position of every hit in one vectorised pass, then the bright ones.
     {
       const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R_sw = T_sw.linear();
@@ -285,6 +288,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       valid[i] = 0;
       if (!(buf.intensity[i] >= p.detection_threshold)) continue;  // also a degenerate normal
       lit_scanner.push_back(buf.world_scanner[i]);
+      buf.lit_world.push_back(buf.world[i]);
       lit.push_back(i);
     }
     clock.lap(stages.ms[ScanStages::kReturns]);
@@ -298,19 +302,24 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     // packets then carry no empty lanes.
     auto& occ_ray = buf.occ_ray;
     occ_ray.clear();
+    buf.to_port.resize(lit.size());
+    buf.to_port_length.resize(lit.size());
+    {
+      const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R_ws = T_ws.linear();
+      kernels::visibilityRays(buf.lit_world.data()->data(), buf.port_points.data()->data(),
+                              lit.size(), R_ws.data(), T_ws.translation().data(),
+                              buf.to_port.data()->data(), buf.to_port_length.data());
+    }
     for (std::size_t j = 0; j < lit.size(); ++j) {
       if (!buf.seen[j]) continue;
       const int i = lit[j];
       valid[i] = 1;
       buf.pixel[i] = buf.pixels[j];
       buf.key[i] = key_of[buf.hits.top[i]];
-      const Eigen::Vector3d& world = buf.world[i];
-      const Eigen::Vector3d to_port = T_ws * buf.port_points[j] - world;
-      const double length = to_port.norm();
       const std::size_t m = occ_ray.size();
-      occ_origin[m] = world.cast<float>();
-      occ_direction[m] = (to_port / length).cast<float>();
-      occ_length[m] = static_cast<float>(length) - kOcclusionEpsM;
+      occ_origin[m] = buf.lit_world[j].cast<float>();
+      occ_direction[m] = buf.to_port[j].cast<float>();
+      occ_length[m] = static_cast<float>(buf.to_port_length[j]) - kOcclusionEpsM;
       occ_ray.push_back(i);
     }
     const std::size_t occ_count = occ_ray.size();

@@ -149,6 +149,22 @@ TEST(ScanKernels, EveryCloneGivesTheBaselineBits) {
   EXPECT_TRUE(sameBits(hit, hit_b));
   EXPECT_TRUE(sameBits(moved, moved_b));
 
+  // Visibility rays from the hit points to the projection's port points moved by R, t: each
+  // ends where it should.
+  std::vector<double> vd(3 * n), vl(n), vd_b(3 * n), vl_b(n);
+  kernels::visibilityRays(hit.data(), outer.data(), n, R, t, vd.data(), vl.data());
+  kernels::baseline::visibilityRays(hit.data(), outer.data(), n, R, t, vd_b.data(), vl_b.data());
+  EXPECT_TRUE(sameBits(vd, vd_b));
+  EXPECT_TRUE(sameBits(vl, vl_b));
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!ok[i] || !std::isfinite(hit[3 * i])) continue;
+    for (int k = 0; k < 3; ++k) {
+      const double* o = &outer[3 * i];
+      const double moved_k = R[3 * k] * o[0] + R[3 * k + 1] * o[1] + R[3 * k + 2] * o[2] + t[k];
+      EXPECT_NEAR(hit[3 * i + k] + vl[i] * vd[3 * i + k], moved_k, 1e-12 * (1 + vl[i]));
+    }
+  }
+
   std::vector<double> e(n), e_b(n);
   kernels::exponential(in.x.data(), n, e.data());
   kernels::baseline::exponential(in.x.data(), n, e_b.data());
