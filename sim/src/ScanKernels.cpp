@@ -638,8 +638,9 @@ void exponentialLanes(const double* __restrict x, std::size_t n, double* __restr
 }
 
 // What each ray struck, looked up per ray: the struck surface's albedo and its normal turned
-// into the fan's frame, as arrays (zero where nothing was hit). A gather by surface, which the
-// compiler does not vectorise next to the float inputs; returnLanes then reads plain arrays.
+// into the fan's frame, as arrays (zero where nothing was hit). A gather by surface, left
+// scalar: vectorised (the index masked, the table as planes) it was slower on this project's
+// processors, whose gathers are slow. returnLanes then reads plain arrays.
 void surfaceLanes(const unsigned* __restrict surface, const float* __restrict ng_x,
                   const float* __restrict ng_y, const float* __restrict ng_z,
                   const double* __restrict rotation, const double* __restrict albedo,

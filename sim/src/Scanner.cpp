@@ -304,7 +304,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     occ_ray.clear();
     buf.to_port.resize(lit.size());
     buf.to_port_length.resize(lit.size());
-    {
+    if (!lit.empty()) {
       const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R_ws = T_ws.linear();
       kernels::visibilityRays(buf.lit_world.data()->data(), buf.port_points.data()->data(),
                               lit.size(), R_ws.data(), T_ws.translation().data(),
