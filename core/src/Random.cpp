@@ -19,6 +19,21 @@ std::uint64_t rotl(std::uint64_t x, int k) {
   return (x << k) | (x >> (64 - k));
 }
 
+// The polar method's next accepted point (u, v) in the unit disc, s = u^2 + v^2.
+inline void polarPoint(Rng& rng, double& u, double& v, double& s) {
+  do {
+    u = 2.0 * rng.uniform() - 1.0;
+    v = 2.0 * rng.uniform() - 1.0;
+    s = u * u + v * v;
+  } while (s >= 1.0 || s == 0.0);
+}
+
+// The factor that turns an accepted polar point into two normals, given log(s) (which
+// normals() takes for many points before the rest, so that the rest vectorises).
+double polarFactor(double s, double log_s) {
+  return std::sqrt(-2.0 * log_s / s);
+}
+
 }  // namespace
 
 Rng::Rng(std::uint64_t seed, std::uint64_t stream) {
@@ -50,12 +65,8 @@ double Rng::normal() {
     return spare_;
   }
   double u, v, s;
-  do {
-    u = 2.0 * uniform() - 1.0;
-    v = 2.0 * uniform() - 1.0;
-    s = u * u + v * v;
-  } while (s >= 1.0 || s == 0.0);
-  const double f = std::sqrt(-2.0 * std::log(s) / s);
+  polarPoint(*this, u, v, s);
+  const double f = polarFactor(s, std::log(s));
   spare_ = v * f;
   has_spare_ = true;
   return u * f;
@@ -73,15 +84,9 @@ void Rng::normals(double* out, std::size_t n) {
   double u[kBlock], v[kBlock], s[kBlock], f[kBlock];
   while (i < n) {
     const std::size_t pairs = std::min(kBlock, (n - i + 1) / 2);
-    for (std::size_t k = 0; k < pairs; ++k) {
-      do {
-        u[k] = 2.0 * uniform() - 1.0;
-        v[k] = 2.0 * uniform() - 1.0;
-        s[k] = u[k] * u[k] + v[k] * v[k];
-      } while (s[k] >= 1.0 || s[k] == 0.0);
-    }
+    for (std::size_t k = 0; k < pairs; ++k) polarPoint(*this, u[k], v[k], s[k]);
     for (std::size_t k = 0; k < pairs; ++k) f[k] = std::log(s[k]);
-    for (std::size_t k = 0; k < pairs; ++k) f[k] = std::sqrt(-2.0 * f[k] / s[k]);
+    for (std::size_t k = 0; k < pairs; ++k) f[k] = polarFactor(s[k], f[k]);
     for (std::size_t k = 0; k < pairs; ++k) {
       out[i++] = u[k] * f[k];
       if (i < n) {

@@ -107,10 +107,8 @@ void intersectBatch(const Scene& scene, const Eigen::Vector3f* o, const Eigen::V
     const int lanes = static_cast<int>(std::min<std::size_t>(16, n - base));
     for (int k = 0; k < lanes; ++k) {
       const std::size_t i = base + k;
-      const unsigned inst = rh.hit.instID[0][k];
-      out.top[i] = !valid[k]                         ? RTC_INVALID_GEOMETRY_ID
-                   : inst != RTC_INVALID_GEOMETRY_ID ? inst
-                                                     : rh.hit.geomID[k];
+      out.top[i] =
+          valid[k] ? topId(rh.hit.geomID[k], rh.hit.instID[0][k]) : RTC_INVALID_GEOMETRY_ID;
       out.t[i] = rh.ray.tfar[k];
       out.ng_x[i] = rh.hit.Ng_x[k];
       out.ng_y[i] = rh.hit.Ng_y[k];

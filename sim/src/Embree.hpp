@@ -79,6 +79,11 @@ inline RTCRayHit intersect(const Scene& scene, RTCRayHit rh) {
   return rh;
 }
 
+/// What a hit struck in the top scene: the instance, or a mesh of the top scene itself.
+inline unsigned topId(unsigned geom, unsigned inst) {
+  return inst != RTC_INVALID_GEOMETRY_ID ? inst : geom;
+}
+
 /// One ray's closest hit, as RayScene's single queries resolve it.
 struct Hit {
   float t = 0.0f;                           ///< distance along the (unit) direction
@@ -86,15 +91,14 @@ struct Hit {
   unsigned inst = RTC_INVALID_GEOMETRY_ID;  ///< instance id in the top scene
   float ng[3] = {0, 0, 0};                  ///< unnormalised geometric normal (instance frame)
   bool hit() const { return geom != RTC_INVALID_GEOMETRY_ID; }
-  /// What was struck in the top scene: the instance, or a mesh of the top scene itself.
-  unsigned top() const { return inst != RTC_INVALID_GEOMETRY_ID ? inst : geom; }
+  unsigned top() const { return topId(geom, inst); }  ///< what it struck (topId)
 };
 
 /// The closest hits of a batch of rays as arrays, one entry per ray (the layout the vectorised
 /// passes over a fan read).
 struct BatchHits {
   std::vector<float> t;                 ///< distance along the (unit) direction
-  std::vector<unsigned> top;            ///< Hit::top(), RTC_INVALID_GEOMETRY_ID where no hit
+  std::vector<unsigned> top;            ///< topId(), RTC_INVALID_GEOMETRY_ID where no hit
   std::vector<float> ng_x, ng_y, ng_z;  ///< unnormalised geometric normal (instance frame)
 };
 

@@ -25,7 +25,7 @@ struct RayScene::Impl {
 
   explicit Impl(const Scene& s) : scene(s), top(device) {}
 
-  /// What a hit struck, by its top-level id (Hit::top(); it must have hit).
+  /// What a hit struck, by its top-level id (topId(); it must have hit).
   const GeometryTruth& truthOf(unsigned top_id) const {
     PIPESCAN_CHECK_LT(top_id, truth.size());
     return truth[top_id];
