@@ -374,22 +374,32 @@ struct Rays {
 // The secant search of each pixel, as arrays carved from one buffer: one entry per pixel.
 struct Search {
   std::vector<double> buffer;
-  double *a0, *f0, *a1, *f1, *ok, *active, *cand_f, *traced;
-  Rays camera, laser0, laser, cand;
+  double *a0, *f0, *df0, *a1, *f1, *ok, *active, *cand_f, *traced;
+  Rays camera, laser0, dlaser0, laser, cand;
   void resize(std::size_t n) {
-    buffer.resize(32 * n);
+    buffer.resize(39 * n);
     double* p = buffer.data();
-    for (double** a : {&a0, &f0, &a1, &f1, &ok, &active, &cand_f, &traced}) {
+    for (double** a : {&a0, &f0, &df0, &a1, &f1, &ok, &active, &cand_f, &traced}) {
       *a = p;
       p += n;
     }
-    for (Rays* r : {&camera, &laser0, &laser, &cand})
+    for (Rays* r : {&camera, &laser0, &dlaser0, &laser, &cand})
       for (double** a : {&r->ox, &r->oy, &r->oz, &r->dx, &r->dy, &r->dz}) {
         *a = p;
         p += n;
       }
   }
 };
+
+inline void putRay(Rays r, std::size_t i, double ox, double oy, double oz, double dx, double dy,
+                   double dz) {
+  r.ox[i] = ox;
+  r.oy[i] = oy;
+  r.oz[i] = oz;
+  r.dx[i] = dx;
+  r.dy[i] = dy;
+  r.dz[i] = dz;
+}
 
 // The line's fan: central direction, fan axis and the mirror (where the rays start), as plain
 // numbers so that a loop over lanes holds them in registers.
@@ -423,13 +433,98 @@ void evaluateLanes(Slab slab, Fan fan, const double* a_of, Rays camera, double* 
     f_of[i] = ((ray.ox - camera.ox[i]) * mx + (ray.oy - camera.oy[i]) * my +
                (ray.oz - camera.oz[i]) * mz) /
               std::sqrt(mx * mx + my * my + mz * mz);
-    cand.ox[i] = ray.ox;
-    cand.oy[i] = ray.oy;
-    cand.oz[i] = ray.oz;
-    cand.dx[i] = ray.dx;
-    cand.dy[i] = ray.dy;
-    cand.dz[i] = ray.dz;
+    putRay(cand, i, ray.ox, ray.oy, ray.oz, ray.dx, ray.dy, ray.dz);
     traced[i] = ray.ok ? 1.0 : 0.0;
+  }
+}
+
+// The laser ray at tangent a0 of every lane, the signed distance f between it and the lane's
+// camera ray as in evaluateLanes, and both their derivatives in the tangent (forward mode
+// through the normalisation, both refractions and the distance): one ray gives a Newton step.
+PIPESCAN_VECTOR_CLONES
+void tangentLanes(Slab p, Fan fan, const double* a_of, Rays camera, double* f_of, double* df_of,
+                  Rays ray_of, Rays dray_of, double* traced, std::size_t n) {
+#pragma GCC ivdep
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = a_of[i];
+    // The unit fan direction u and du/da = (axis - u (u . axis)) / |v|.
+    const double vx = fan.cx + a * fan.ax, vy = fan.cy + a * fan.ay, vz = fan.cz + a * fan.az;
+    const double inv_z = 1.0 / std::sqrt(vx * vx + vy * vy + vz * vz);
+    const double ux = vx * inv_z, uy = vy * inv_z, uz = vz * inv_z;
+    const double u_axis = ux * fan.ax + uy * fan.ay + uz * fan.az;
+    const double dux = (fan.ax - u_axis * ux) * inv_z, duy = (fan.ay - u_axis * uy) * inv_z,
+                 duz = (fan.az - u_axis * uz) * inv_z;
+    // traceLane and its derivative: the tangential part t, the path to the inner face (A), the
+    // sideways shift in the glass (B) and the water direction's normal part (C).
+    const double along = ux * p.nx + uy * p.ny + uz * p.nz;
+    const double d_along = dux * p.nx + duy * p.ny + duz * p.nz;
+    const double tx = ux - along * p.nx, ty = uy - along * p.ny, tz = uz - along * p.nz;
+    const double dtx = dux - d_along * p.nx, dty = duy - d_along * p.ny, dtz = duz - d_along * p.nz;
+    const double sin2 = tx * tx + ty * ty + tz * tz;
+    const double d_sin2 = 2.0 * (tx * dtx + ty * dty + tz * dtz);
+    const double cos2_glass = 1.0 - p.rg * p.rg * sin2, cos2_water = 1.0 - p.rw * p.rw * sin2;
+    const double inv_along = 1.0 / along;
+    const double A = p.to_inner * inv_along, dA = -A * d_along * inv_along;
+    const double inv_glass = 1.0 / std::sqrt(cos2_glass);
+    const double B = p.tau * p.rg * inv_glass;
+    const double dB = 0.5 * B * p.rg * p.rg * d_sin2 * inv_glass * inv_glass;
+    const double C = std::sqrt(cos2_water), dC = -0.5 * p.rw * p.rw * d_sin2 / C;
+    const double ox = fan.mx + A * ux + p.tau * p.nx + B * tx,
+                 oy = fan.my + A * uy + p.tau * p.ny + B * ty,
+                 oz = fan.mz + A * uz + p.tau * p.nz + B * tz;
+    const double dox = dA * ux + A * dux + dB * tx + B * dtx,
+                 doy = dA * uy + A * duy + dB * ty + B * dty,
+                 doz = dA * uz + A * duz + dB * tz + B * dtz;
+    const double dx = p.rw * tx + C * p.nx, dy = p.rw * ty + C * p.ny, dz = p.rw * tz + C * p.nz;
+    const double ddx = p.rw * dtx + dC * p.nx, ddy = p.rw * dty + dC * p.ny,
+                 ddz = p.rw * dtz + dC * p.nz;
+    // f = w . m / |m| with w from the camera ray's origin, m = (camera direction) x d.
+    const double cdx = camera.dx[i], cdy = camera.dy[i], cdz = camera.dz[i];
+    const double wx = ox - camera.ox[i], wy = oy - camera.oy[i], wz = oz - camera.oz[i];
+    const double mx = cdy * dz - cdz * dy, my = cdz * dx - cdx * dz, mz = cdx * dy - cdy * dx;
+    const double dmx = cdy * ddz - cdz * ddy, dmy = cdz * ddx - cdx * ddz,
+                 dmz = cdx * ddy - cdy * ddx;
+    const double inv_m = 1.0 / std::sqrt(mx * mx + my * my + mz * mz);
+    const double f = (wx * mx + wy * my + wz * mz) * inv_m;
+    const double m_dm = (mx * dmx + my * dmy + mz * dmz) * inv_m;
+    f_of[i] = f;
+    df_of[i] = (dox * mx + doy * my + doz * mz + wx * dmx + wy * dmy + wz * dmz) * inv_m -
+               f * m_dm * inv_m;
+    putRay(ray_of, i, ox, oy, oz, dx, dy, dz);
+    putRay(dray_of, i, dox, doy, doz, ddx, ddy, ddz);
+    traced[i] = (along > 0.0) & (cos2_glass >= 0.0) & (cos2_water >= 0.0) ? 1.0 : 0.0;
+  }
+}
+
+// The Newton step from each active lane's start: where it is short enough, the end of the
+// search, with the ray at the root on the start ray's tangent line (its distance from the true
+// ray is half the step squared times the rays' curvature: within the search's tolerance, as
+// for an interpolated secant root, see kInterpolationSpan). Elsewhere the search goes on from
+// the start and the Newton root (or the start plus 1e-6 where the slope is of no use); a lost
+// start ray ends it.
+PIPESCAN_VECTOR_CLONES
+void newtonLanes(const double* a0, const double* f0, const double* df0, const double* traced,
+                 Rays ray0, Rays dray0, double* ok, double* active, double* a1, double* f1,
+                 Rays ray, std::size_t n) {
+#pragma GCC ivdep
+  for (std::size_t i = 0; i < n; ++i) {
+    const double A0 = a0[i], F0 = f0[i], step = -F0 / df0[i];
+    const bool on = active[i] != 0.0, lost = traced[i] == 0.0;
+    const bool usable = std::abs(step) < 1.0;  // also not NaN
+    const bool converged = std::abs(F0) < kToleranceM;
+    const bool close = usable & (step * step < kInterpolationSpan);
+    const double h = converged ? 0.0 : step;
+    const bool finish = on & !lost & (converged | close);
+    ray.ox[i] = ray0.ox[i] + h * dray0.ox[i];
+    ray.oy[i] = ray0.oy[i] + h * dray0.oy[i];
+    ray.oz[i] = ray0.oz[i] + h * dray0.oz[i];
+    ray.dx[i] = ray0.dx[i] + h * dray0.dx[i];
+    ray.dy[i] = ray0.dy[i] + h * dray0.dy[i];
+    ray.dz[i] = ray0.dz[i] + h * dray0.dz[i];
+    a1[i] = finish ? A0 + h : (usable ? A0 + step : A0 + 1e-6);
+    f1[i] = finish ? (converged ? F0 : 0.0) : F0;
+    ok[i] = on & lost ? 0.0 : ok[i];
+    active[i] = on & !lost & !finish ? 1.0 : 0.0;
   }
 }
 
@@ -564,32 +659,25 @@ void reconstructExact(const Port& camera_port, const Port& laser_port, const Ima
   auto secant = [&](std::size_t begin, std::size_t end) {
     secantLanes(w.a0, w.f0, w.a1, w.f1, w.ok, w.active, w.laser0, w.laser, begin, end);
   };
-  // Every lane one step per round (so that the rays of different pixels overlap in the
-  // processor).
-  evaluate(w.a0, w.f0, w.laser0, 0, n);
-  evaluate(w.a1, w.f1, w.laser, 0, n);
-  // A round is a secant step, then a ray where the search goes on. Once few lanes go on, each
-  // finishes on its own (its evaluation of the round just stepped still to do).
+  // A Newton step from the start ends nearly every search (the start is the fan angle of the
+  // light that made the peak, within about 1e-5 of the root).
+  tangentLanes(laser_slab, fan, w.a0, w.camera, w.f0, w.df0, w.laser0, w.dlaser0, w.traced, n);
+  newtonLanes(w.a0, w.f0, w.df0, w.traced, w.laser0, w.dlaser0, w.ok, w.active, w.a1, w.f1, w.laser,
+              n);
+  // The rest by secant steps from the start and the Newton root: a round is a ray, then a step.
+  // Every lane takes the rounds together while many search (so that the rays of different
+  // pixels overlap in the processor), then each finishes on its own.
   int round = 0;
-  bool few = false;
-  while (round < kMaxSecantRounds) {
+  while (round < kMaxSecantRounds && 8 * countActive(w.active, n) > n) {
+    evaluate(w.a1, w.f1, w.laser, 0, n);
     secant(0, n);
     ++round;
-    if (8 * countActive(w.active, n) <= n) {
-      few = true;
-      break;
-    }
-    evaluate(w.a1, w.f1, w.laser, 0, n);
   }
-  for (std::size_t i = 0; few && i < n; ++i) {
-    if (w.active[i] == 0.0) continue;
-    evaluate(w.a1, w.f1, w.laser, i, i + 1);
-    for (int k = round; k < kMaxSecantRounds; ++k) {
-      secant(i, i + 1);
-      if (w.active[i] == 0.0) break;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = round; k < kMaxSecantRounds && w.active[i] != 0.0; ++k) {
       evaluate(w.a1, w.f1, w.laser, i, i + 1);
+      secant(i, i + 1);
     }
-  }
   midpointLanes(w.camera, w.laser, w.ok, w.f1, w.a1, sheet.max_tan, n, points, status);
 }
 

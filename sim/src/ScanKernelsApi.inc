@@ -29,8 +29,9 @@ void project(const Port& port, const Image& image, const double* points, std::si
              double* pixels, double* outer_points, std::uint8_t* ok);
 
 /// The exact reconstruction (ScannerModel.cpp) of n pixels (u v pairs) of one line: where each
-/// pixel's camera ray meets the sheet, searched by secant steps on the fan tangent from
-/// starts[i] and starts[i] + 1e-6, within 1 nm between the rays.
+/// pixel's camera ray meets the sheet, searched on the fan tangent from starts[i] by a Newton
+/// step (the laser ray's derivative in the tangent is analytic), then secant steps where that
+/// is not enough, within 1 nm between the rays.
 void reconstructExact(const Port& camera_port, const Port& laser_port, const Image& camera,
                       const Sheet& sheet, const double* pixels, const double* starts, std::size_t n,
                       double* points, std::uint8_t* status);
