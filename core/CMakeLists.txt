@@ -20,3 +20,7 @@ target_include_directories(pipescan_core SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 set_source_files_properties(src/Paths.cpp PROPERTIES COMPILE_DEFINITIONS
   "PIPESCAN_SOURCE_DATA_DIR=\"${PROJECT_SOURCE_DIR}\";PIPESCAN_INSTALL_DATA_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/pipescan\"")
 target_include_directories(pipescan_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+# Random.cpp's normals are vectorised clones (VectorClones.hpp): without contraction of
+# a * b + c into a fused multiply-add, every clone gives the same bits.
+set_source_files_properties(src/Random.cpp PROPERTIES COMPILE_OPTIONS
+  "-fno-trapping-math;-ffp-contract=off")

@@ -5,17 +5,15 @@
 #include <limits>
 #include <vector>
 
-// Every kernel below is built for AVX-512, AVX2 and the x86-64 baseline, and the loader picks
-// one for the processor. This unit is built without contraction of a * b + c into a fused
-// multiply-add (sim/CMakeLists.txt), so every clone gives the same bits as the scalar formulas
-// they vectorise. The test suite builds this file once more for the baseline alone
+// Every kernel below is built for AVX-512, AVX2 and the x86-64 baseline (VectorClones.hpp).
+// This unit is built without contraction of a * b + c into a fused multiply-add
+// (sim/CMakeLists.txt), so every clone gives the same bits as the scalar formulas they
+// vectorise. The test suite builds this file once more for the baseline alone
 // (PIPESCAN_SCAN_KERNELS_BASELINE, into namespace kernels::baseline) to check exactly that.
-#if defined(PIPESCAN_SCAN_KERNELS_BASELINE) || !defined(__GNUC__) || defined(__clang__) || \
-    !defined(__x86_64__)
-#define PIPESCAN_VECTOR_CLONES
-#else
-#define PIPESCAN_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#ifdef PIPESCAN_SCAN_KERNELS_BASELINE
+#define PIPESCAN_NO_VECTOR_CLONES 1
 #endif
+#include "pipescan/core/VectorClones.hpp"
 
 namespace pipescan::sim::kernels {
 #ifdef PIPESCAN_SCAN_KERNELS_BASELINE

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -31,8 +32,30 @@ TEST(Rng, GoldenValuesNeverChange) {
   core::Rng r(1, 0);
   EXPECT_EQ(r.next(), 17154914556750032435ULL);
   EXPECT_EQ(r.next(), 15481925071032317162ULL);
+  // (The normal changed once, deliberately, from Marsaglia's polar method to Box-Muller.)
   core::Rng q(2024, 3);
-  EXPECT_DOUBLE_EQ(q.normal(), 2.0986100144171993);
+  EXPECT_EQ(q.normal(), 0.17734848254121183);
+}
+
+TEST(Rng, NormalPairsAreBoxMullerOfTwoUniforms) {
+  // Against the C library's logarithm, cosine and sine on the same uniforms. Both sides are
+  // within a few ulp of the exact pair: the angle 2 pi u2 carries up to 7e-16 of rounding and
+  // the radius is at most 8.6, so 1e-14 bounds the difference; a wrong quarter turn, sign or
+  // series coefficient gives differences of 1e-6 and more.
+  core::Rng rng(31, 2), twin(31, 2);
+  constexpr double kTwoPi = 6.283185307179586;
+  double worst = 0, largest = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const double z0 = rng.normal(), z1 = rng.normal();
+    const double u1 = twin.uniform(), u2 = twin.uniform();
+    const double radius = std::sqrt(-2.0 * std::log(1.0 - u1));
+    worst = std::max({worst, std::abs(z0 - radius * std::cos(kTwoPi * u2)),
+                      std::abs(z1 - radius * std::sin(kTwoPi * u2))});
+    largest = std::max(largest, radius);
+  }
+  EXPECT_LT(worst, 1e-14);
+  EXPECT_GT(largest, 4.0);             // the tail was reached
+  ASSERT_EQ(rng.next(), twin.next());  // two uniforms a pair, none rejected
 }
 
 TEST(Rng, NormalsInBulkAreTheDrawsOneByOne) {

@@ -18,11 +18,12 @@ class Rng {
   double uniform();
   /// Uniform in [lo, hi).
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-  /// Standard normal (Marsaglia's polar method; the spare value is kept).
+  /// Standard normal (Box-Muller from two uniforms, in plain IEEE operations: the same bits
+  /// with every C library and processor; the pair's second value is kept for the next call).
   double normal();
   double normal(double mean, double sigma) { return mean + sigma * normal(); }
   /// n standard normals: the same values, and the same state after, as n calls of normal()
-  /// (the expensive part, a square root and a division per pair, done for many pairs at once).
+  /// (the transforms of many pairs at once, vectorised).
   void normals(double* out, std::size_t n);
   /// Uniform integer in [0, n); n > 0.
   std::uint64_t below(std::uint64_t n);
