@@ -92,7 +92,9 @@ struct LineBuffers {
     occ_origin.resize(n);
     occ_direction.resize(n);
     occ_length.resize(n);
-    for (auto* v : {&world, &world_scanner}) v->resize(n);
+    for (auto* v : {&world, &world_scanner, &lit_scanner, &lit_world}) v->resize(n);
+    lit.resize(n);
+    occ_ray.resize(n);
     intensity.resize(n);
     valid.resize(n);
     pixel.resize(n);
@@ -267,9 +269,6 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     const Eigen::Isometry3d T_sw = T_ws.inverse();
     auto& lit = buf.lit;
     auto& lit_scanner = buf.lit_scanner;
-    lit.clear();
-    lit_scanner.clear();
-    buf.lit_world.clear();
     // The brightness and position of every hit in one vectorised pass, then the bright ones.
     {
       const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R_sw = T_sw.linear();
@@ -284,13 +283,17 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
                           T_sw.translation().data(), buf.intensity.data(), buf.world.data()->data(),
                           buf.world_scanner.data()->data());
     }
+    // (Written by index into arrays sized for the whole fan: push_back's capacity checks
+    // cost more than the copies.)
+    std::size_t lit_count = 0;
     for (int i = 0; i < fan; ++i) {
       valid[i] = 0;
       if (!(buf.intensity[i] >= p.detection_threshold)) continue;  // also a degenerate normal
-      lit_scanner.push_back(buf.world_scanner[i]);
-      buf.lit_world.push_back(buf.world[i]);
-      lit.push_back(i);
+      lit_scanner[lit_count] = buf.world_scanner[i];
+      buf.lit_world[lit_count] = buf.world[i];
+      lit[lit_count++] = i;
     }
+    lit.resize(lit_count);
     clock.lap(stages.ms[ScanStages::kReturns]);
     buf.pixels.resize(lit.size());
     buf.port_points.resize(lit.size());
@@ -301,7 +304,6 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     // Visibility rays only for the spots the camera would see, packed densely: Embree's
     // packets then carry no empty lanes.
     auto& occ_ray = buf.occ_ray;
-    occ_ray.clear();
     buf.to_port.resize(lit.size());
     buf.to_port_length.resize(lit.size());
     if (!lit.empty()) {
@@ -310,19 +312,18 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
                               lit.size(), R_ws.data(), T_ws.translation().data(),
                               buf.to_port.data()->data(), buf.to_port_length.data());
     }
+    std::size_t occ_count = 0;
     for (std::size_t j = 0; j < lit.size(); ++j) {
       if (!buf.seen[j]) continue;
       const int i = lit[j];
       valid[i] = 1;
       buf.pixel[i] = buf.pixels[j];
       buf.key[i] = key_of[buf.hits.top[i]];
-      const std::size_t m = occ_ray.size();
-      occ_origin[m] = buf.lit_world[j].cast<float>();
-      occ_direction[m] = buf.to_port[j].cast<float>();
-      occ_length[m] = static_cast<float>(buf.to_port_length[j]) - kOcclusionEpsM;
-      occ_ray.push_back(i);
+      occ_origin[occ_count] = buf.lit_world[j].cast<float>();
+      occ_direction[occ_count] = buf.to_port[j].cast<float>();
+      occ_length[occ_count] = static_cast<float>(buf.to_port_length[j]) - kOcclusionEpsM;
+      occ_ray[occ_count++] = i;
     }
-    const std::size_t occ_count = occ_ray.size();
     clock.lap(stages.ms[ScanStages::kVisibility]);
     embree::occludedBatch(impl.top, occ_origin.data(), occ_direction.data(), occ_length.data(),
                           occ_count, kOcclusionEpsM, buf.blocked.get());
@@ -381,17 +382,22 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     auto& measured = buf.measured;
     auto& guesses = buf.guesses;
     auto& reconstructed = buf.reconstructed;
-    measured.clear();
-    guesses.clear();
     // One draw per row, row by row.
+    const std::size_t peak_count = buf.peak_rows.size();
     auto& draws = buf.draws;
-    draws.assign(buf.peak_rows.size(), 0.0);
-    if (peak_sigma != 0.0) rng.normals(draws.data(), draws.size());
-    for (std::size_t j = 0; j < draws.size(); ++j) {
+    draws.resize(peak_count);
+    if (peak_sigma != 0.0) {
+      rng.normals(draws.data(), peak_count);
+    } else {
+      std::fill(draws.begin(), draws.end(), 0.0);
+    }
+    measured.resize(peak_count);
+    guesses.resize(peak_count);
+    for (std::size_t j = 0; j < peak_count; ++j) {
       const int row = buf.peak_rows[j];
       const RowPeak& peak = peaks[row];
-      measured.emplace_back(peak.u + peak_sigma * draws[j], row + 0.5);
-      guesses.push_back(peak.tan_alpha);
+      measured[j] = Eigen::Vector2d(peak.u + peak_sigma * draws[j], row + 0.5);
+      guesses[j] = peak.tan_alpha;
     }
     clock.lap(stages.ms[ScanStages::kNoise]);
     reconstructed.resize(measured.size());
