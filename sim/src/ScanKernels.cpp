@@ -261,7 +261,7 @@ namespace {
 
 PIPESCAN_VECTOR_CLONES
 void solvePaths(const Port& port, const double center[3], const double* __restrict points,
-                std::size_t n, double* __restrict paths, std::uint8_t* __restrict ok) {
+                std::size_t n, double* __restrict paths, double* __restrict ok) {
   // f(s) = d_air tan(asin(s/na)) + tau tan(asin(s/ng)) + d_w tan(asin(s/nw)) - r rises
   // monotonically on [0, s_max): safeguarded Newton, kept inside a bracket. All points take
   // their rounds together; the few left after the common ones finish on their own.
@@ -309,34 +309,61 @@ void solvePaths(const Port& port, const double center[3], const double* __restri
     path[3] = px + side * rx;
     path[4] = py + side * ry;
     path[5] = pz + side * rz;
-    ok[i] = hi_of[i] > 0.0;
+    ok[i] = hi_of[i] > 0.0 ? 1.0 : 0.0;
   }
+}
+
+// Flags and codes computed as doubles, as bytes. (A loop of its own: in the loops that compute
+// them among doubles, byte stores make the compiler's vectors follow the bytes, and at 64 lanes
+// it gave up on the AVX-512 clone.)
+PIPESCAN_VECTOR_CLONES
+void toBytes(const double* __restrict codes, std::size_t n, std::uint8_t* __restrict out) {
+  for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::uint8_t>(codes[i]);
+}
+
+// Scratch for a kernel's flags as doubles, kept per thread.
+double* codeScratch(std::size_t n) {
+  thread_local std::vector<double> codes;
+  codes.resize(n);
+  return codes.data();
 }
 
 }  // namespace
 
 void pathsToCenter(const Port& port, const double center[3], const double* points, std::size_t n,
                    double* paths, std::uint8_t* ok) {
-  solvePaths(port, center, points, n, paths, ok);
+  double* codes = codeScratch(n);
+  solvePaths(port, center, points, n, paths, codes);
+  toBytes(codes, n, ok);
 }
 
 namespace {
 
-// The pixel of each path's air direction, where it is on the image.
+// The pixel of each path's air direction, where it is on the image. Three loops: in one, the
+// compiler found no vectors for the group of path loads (with the flags, or with the copies).
 PIPESCAN_VECTOR_CLONES
-void pixelLanes(Image image, const double* __restrict paths, const std::uint8_t* __restrict path_ok,
+void pixelLanes(Image image, const double* __restrict paths, const double* __restrict path_ok,
                 std::size_t n, double* __restrict pixels, double* __restrict outer_points,
-                std::uint8_t* __restrict ok) {
+                double* __restrict ok) {
+  // (The image's numbers copied, so that the loops read nothing their stores could change.)
+  const double cx = image.cx, cy = image.cy, fx = image.fx, fy = image.fy;
+  const double width = image.width, height = image.height;
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = paths[6 * i], dy = paths[6 * i + 1], dz = paths[6 * i + 2];
-    const double u = image.cx + image.fx * dx / dz, v = image.cy + image.fy * dy / dz;
-    pixels[2 * i] = u;
-    pixels[2 * i + 1] = v;
+    pixels[2 * i] = cx + fx * dx / dz;
+    pixels[2 * i + 1] = cy + fy * dy / dz;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const double u = pixels[2 * i], v = pixels[2 * i + 1];
+    ok[i] = (path_ok[i] != 0.0) & (paths[6 * i + 2] > 1e-9) & !(u < 0) & !(v < 0) & !(u >= width) &
+                    !(v >= height)
+                ? 1.0
+                : 0.0;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
     outer_points[3 * i] = paths[6 * i + 3];
     outer_points[3 * i + 1] = paths[6 * i + 4];
     outer_points[3 * i + 2] = paths[6 * i + 5];
-    ok[i] = (path_ok[i] != 0) & (dz > 1e-9) & !(u < 0) & !(v < 0) & !(u >= image.width) &
-            !(v >= image.height);
   }
 }
 
@@ -344,13 +371,14 @@ void pixelLanes(Image image, const double* __restrict paths, const std::uint8_t*
 
 void project(const Port& port, const Image& image, const double* points, std::size_t n,
              double* pixels, double* outer_points, std::uint8_t* ok) {
-  thread_local std::vector<double> paths;
-  thread_local std::vector<std::uint8_t> path_ok;
+  thread_local std::vector<double> paths, path_ok;
   paths.resize(6 * n);
   path_ok.resize(n);
   const double center[3] = {0.0, 0.0, 0.0};
   solvePaths(port, center, points, n, paths.data(), path_ok.data());
-  pixelLanes(image, paths.data(), path_ok.data(), n, pixels, outer_points, ok);
+  double* codes = codeScratch(n);
+  pixelLanes(image, paths.data(), path_ok.data(), n, pixels, outer_points, codes);
+  toBytes(codes, n, ok);
 }
 
 namespace {
@@ -615,7 +643,7 @@ std::size_t countActive(const double* active, std::size_t n) {
 // the distance, not a triangulated point), beyond the fan, or not converged.
 PIPESCAN_VECTOR_CLONES
 void midpointLanes(Rays cam, Rays laser, const double* ok, const double* f1, const double* a1,
-                   double max_tan, std::size_t n, double* points, std::uint8_t* status) {
+                   double max_tan, std::size_t n, double* points, double* status) {
 #pragma GCC ivdep
   for (std::size_t i = 0; i < n; ++i) {
     const double aox = cam.ox[i], aoy = cam.oy[i], aoz = cam.oz[i];
@@ -634,7 +662,7 @@ void midpointLanes(Rays cam, Rays laser, const double* ok, const double* f1, con
     const bool found = (ok[i] != 0.0) & (std::abs(f1[i]) < 1e-6) & (std::abs(a1[i]) <= max_tan) &
                        (denom > 1e-15) & !(s <= 0.0) & !(t <= 0.0);
     const bool has_camera = (adx != 0.0) | (ady != 0.0) | (adz != 0.0);
-    status[i] = found ? kPoint : has_camera ? kNoPoint : kNoCameraRay;
+    status[i] = found ? kPoint : has_camera ? kNoPoint : kNoCameraRay;  // as doubles
   }
 }
 
@@ -676,7 +704,9 @@ void reconstructExact(const Port& camera_port, const Port& laser_port, const Ima
       evaluate(w.a1, w.f1, w.laser, i, i + 1);
       secant(i, i + 1);
     }
-  midpointLanes(w.camera, w.laser, w.ok, w.f1, w.a1, sheet.max_tan, n, points, status);
+  double* codes = codeScratch(n);
+  midpointLanes(w.camera, w.laser, w.ok, w.f1, w.a1, sheet.max_tan, n, points, codes);
+  toBytes(codes, n, status);
 }
 
 namespace {
