@@ -57,11 +57,10 @@ struct LineBuffers {
   std::vector<float> occ_length;
   std::vector<int> occ_ray;  // the fan ray of each visibility ray (those are packed densely)
   embree::BatchHits hits;
-  // Of each fan ray: its hit, the hit's brightness (NaN: no hit), and where the camera sees it
-  // (valid: lit, bright enough, and seen: then pixel and key are set).
+  // Of each fan ray: its hit and the hit's brightness (NaN: no hit).
   std::vector<Eigen::Vector3d> world, world_scanner;
   std::vector<double> intensity;
-  std::vector<std::uint8_t> valid;
+  // Of each visibility ray (a spot bright enough and on the image): its pixel and surfaceKey.
   std::vector<Eigen::Vector2d> pixel;
   std::vector<std::uint64_t> key;
   std::vector<RowPeak> peaks;                           // by image row
@@ -96,7 +95,6 @@ struct LineBuffers {
     lit.resize(n);
     occ_ray.resize(n);
     intensity.resize(n);
-    valid.resize(n);
     pixel.resize(n);
     key.resize(n);
     peaks.resize(static_cast<std::size_t>(rows));
@@ -252,7 +250,6 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     auto &origin = buf.origin, &direction = buf.direction;
     auto &occ_origin = buf.occ_origin, &occ_direction = buf.occ_direction;
     auto& occ_length = buf.occ_length;
-    auto& valid = buf.valid;
 
     ScanStages stages;
     StageClock clock(config.time_stages);
@@ -287,7 +284,6 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     // cost more than the copies.)
     std::size_t lit_count = 0;
     for (int i = 0; i < fan; ++i) {
-      valid[i] = 0;
       if (!(buf.intensity[i] >= p.detection_threshold)) continue;  // also a degenerate normal
       lit_scanner[lit_count] = buf.world_scanner[i];
       buf.lit_world[lit_count] = buf.world[i];
@@ -316,9 +312,8 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     for (std::size_t j = 0; j < lit.size(); ++j) {
       if (!buf.seen[j]) continue;
       const int i = lit[j];
-      valid[i] = 1;
-      buf.pixel[i] = buf.pixels[j];
-      buf.key[i] = key_of[buf.hits.top[i]];
+      buf.pixel[occ_count] = buf.pixels[j];
+      buf.key[occ_count] = key_of[buf.hits.top[i]];
       occ_origin[occ_count] = buf.lit_world[j].cast<float>();
       occ_direction[occ_count] = buf.to_port[j].cast<float>();
       occ_length[occ_count] = static_cast<float>(buf.to_port_length[j]) - kOcclusionEpsM;
@@ -328,8 +323,6 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     embree::occludedBatch(impl.top, occ_origin.data(), occ_direction.data(), occ_length.data(),
                           occ_count, kOcclusionEpsM, buf.blocked.get());
     clock.lap(stages.ms[ScanStages::kOcclusionEmbree]);
-    for (std::size_t m = 0; m < occ_count; ++m)
-      if (buf.blocked[m]) valid[occ_ray[m]] = 0;  // the triangulation shadow
 
     // 3. Peak detection: per image row the strongest stripe sample, interpolated between the
     // two fan rays that bracket the row centre on one continuous surface (§4.6).
@@ -339,9 +332,14 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     const Eigen::Vector3d* world = buf.world.data();
     const double* intensity = buf.intensity.data();
     int row_lo = rows, row_hi = -1;  // of the rows given a peak
-    for (int i = 0; i + 1 < fan; ++i) {
-      if (!(valid[i] & valid[i + 1]) || buf.key[i] != buf.key[i + 1]) continue;
-      const Eigen::Vector2d &pa = pixel[i], &pb = pixel[i + 1];
+    // Pairs of neighbouring fan rays, both seen by the camera: neighbours among the visibility
+    // rays, both unblocked (a blocked one lies in the triangulation shadow).
+    const bool* blocked = buf.blocked.get();
+    for (std::size_t m = 0; m + 1 < occ_count; ++m) {
+      const int i = occ_ray[m];
+      if (occ_ray[m + 1] != i + 1 || blocked[m] || blocked[m + 1] || buf.key[m] != buf.key[m + 1])
+        continue;
+      const Eigen::Vector2d &pa = pixel[m], &pb = pixel[m + 1];
       const double dv = pb.y() - pa.y();
       if (std::abs(dv) > kMaxRowGapPx || std::abs(dv) < 1e-12 ||
           (world[i + 1] - world[i]).norm() > kMaxPointGapM)
@@ -361,7 +359,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
         peak.u = pa.x() + w * (pb.x() - pa.x());
         peak.intensity = row_intensity;
         peak.world = world[i] + w * (world[i + 1] - world[i]);
-        peak.key = buf.key[i];
+        peak.key = buf.key[m];
         peak.tan_alpha = fan_tan_[i] + w * (fan_tan_[i + 1] - fan_tan_[i]);
       }
     }
