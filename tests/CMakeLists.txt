@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(pipescan_tests
   cli/CliTest.cpp
   core/AtomicFileTest.cpp
+  core/ImageTest.cpp
   core/LabelledCloudTest.cpp
   core/RandomTest.cpp
   models/BuiltinTest.cpp

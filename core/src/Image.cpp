@@ -56,13 +56,22 @@ void Image::drawLine(double x0, double y0, double x1, double y1, Rgb c, int thic
 }
 
 void Image::drawText(int x, int y, const std::string& text, Rgb c, int scale) {
-  // stb_easy_font emits quads (4 vertices of 16 bytes: x, y, z floats and a colour).
-  std::vector<char> buffer(text.size() * 300 + 64);
-  const int quads = stb_easy_font_print(0.0f, 0.0f, const_cast<char*>(text.c_str()), nullptr,
-                                        buffer.data(), static_cast<int>(buffer.size()));
+  // stb_easy_font emits quads (4 vertices of 16 bytes: x, y, z floats and a colour) and
+  // silently drops those that do not fit the buffer. Its 270 bytes a character are an average:
+  // an 8 or a 0 takes more, and a number's last digits lost strokes. So the buffer grows until
+  // a quad more would still have fitted (then none was dropped).
+  constexpr int kQuadBytes = 64;
+  std::vector<char> buffer(text.size() * 270 + kQuadBytes);
+  int quads = 0;
+  while (true) {
+    quads = stb_easy_font_print(0.0f, 0.0f, const_cast<char*>(text.c_str()), nullptr, buffer.data(),
+                                static_cast<int>(buffer.size()));
+    if ((quads + 1) * kQuadBytes <= static_cast<int>(buffer.size())) break;
+    buffer.resize(2 * buffer.size());
+  }
   for (int q = 0; q < quads; ++q) {
-    const float* v0 = reinterpret_cast<const float*>(buffer.data() + q * 64);
-    const float* v2 = reinterpret_cast<const float*>(buffer.data() + q * 64 + 32);
+    const float* v0 = reinterpret_cast<const float*>(buffer.data() + q * kQuadBytes);
+    const float* v2 = reinterpret_cast<const float*>(buffer.data() + q * kQuadBytes + 32);
     const int qx = static_cast<int>(v0[0]), qy = static_cast<int>(v0[1]);
     const int qw = static_cast<int>(v2[0]) - qx, qh = static_cast<int>(v2[1]) - qy;
     fillRect(x + qx * scale, y + qy * scale, qw * scale, qh * scale, c);
