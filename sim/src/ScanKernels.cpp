@@ -384,10 +384,11 @@ void project(const Port& port, const Image& image, const double* points, std::si
 namespace {
 
 constexpr double kToleranceM = 1e-9;  // between the rays: far below float output
-// A secant root this close (in tangent squared) to the two traced rays lies on their linear
-// interpolation to within half this product times the rays' curvature (at most about 1.5 per
-// unit tangent squared): below 0.75 nm at 10 m, inside the search's own 1 nm, so no third ray is
-// traced.
+// A root this close (in tangent squared) to the traced rays lies on their linear interpolation
+// (a secant root between two rays: the product of its distances to them; a Newton root on the
+// start ray's tangent line: the step squared) to within half this span times the rays'
+// curvature (at most about 1.5 per unit tangent squared): below 0.75 nm at 10 m, inside the
+// search's own 1 nm, so no further ray is traced.
 constexpr double kInterpolationSpan = 1e-10;
 constexpr int kMaxSecantRounds = 30;
 
@@ -397,7 +398,8 @@ struct Rays {
   double *ox, *oy, *oz, *dx, *dy, *dz;
 };
 
-// The secant search of each pixel, as arrays carved from one buffer: one entry per pixel.
+// The search of each pixel (a Newton step, then secant steps), as arrays carved from one
+// buffer: one entry per pixel.
 struct Search {
   std::vector<double> buffer;
   double *a0, *f0, *df0, *a1, *f1, *ok, *active, *cand_f, *traced;
