@@ -40,19 +40,19 @@ ScanBenchmarkResult benchmarkScan(const RayScene& scene, const Scanner& scanner,
   r.laser_rays = rays.laser_origin.size();
   r.occlusion_rays = rays.occlusion_origin.size();
 
-  std::vector<double> scan_ms, bare_ms;
-  for (int i = 0; i < repeats; ++i) {
-    const auto t0 = Clock::now();
-    const Scan s = scanner.scan(scene, pose, Eigen::Isometry3d::Identity(), 0.0, config);
-    scan_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-  }
   // The same rays, line by line as the scanner casts them.
   const RayScene::Impl& impl = scene.impl();
   const std::size_t lines = static_cast<std::size_t>(scanner.profile().lines);
   const std::size_t fan = r.laser_rays / lines;
   const std::size_t occ_per_line = (r.occlusion_rays + lines - 1) / lines;
+  // Scans and bare casts take turns, so that a drift of the machine's speed (a virtual
+  // machine's neighbours, the clock) weighs on both medians alike.
+  std::vector<double> scan_ms, bare_ms;
   for (int i = 0; i < repeats; ++i) {
-    const auto t0 = Clock::now();
+    auto t0 = Clock::now();
+    const Scan s = scanner.scan(scene, pose, Eigen::Isometry3d::Identity(), 0.0, config);
+    scan_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    t0 = Clock::now();
     core::parallelFor(lines, [&](std::size_t k) {
       embree::setFlushDenormals();
       embree::BatchHits hits;
