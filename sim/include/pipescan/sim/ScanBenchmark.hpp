@@ -17,8 +17,9 @@ struct ScanBenchmarkResult {
 };
 
 /// Times `repeats` scans of `scene` from `T_world_scanner` (noise on, exact reconstruction),
-/// then casts the same laser and occlusion rays with bare 16-wide Embree calls, parallel over
-/// lines like the scanner: no refraction, projection or peak logic. Then `repeats` more scans
+/// each followed by a cast of the same laser and occlusion rays with bare 16-wide Embree calls,
+/// parallel over lines like the scanner: no refraction, projection or peak logic (taking
+/// turns, a drift of the machine's speed weighs on both medians alike). Then `repeats` more scans
 /// timed stage by stage (apart, so that the clock reads do not weigh on scan_ms).
 ScanBenchmarkResult benchmarkScan(const RayScene& scene, const Scanner& scanner,
                                   const Eigen::Isometry3d& T_world_scanner, int repeats);
