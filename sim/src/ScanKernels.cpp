@@ -833,6 +833,28 @@ void fanReturns(const float* origins, const float* directions, const FanHits& hi
 }
 
 PIPESCAN_VECTOR_CLONES
+void peakSpans(const double* __restrict pixels, const double* __restrict points, std::size_t n,
+               int rows, double max_row_gap_px, double max_point_gap_m, double* __restrict span_ok,
+               double* __restrict row_begin, double* __restrict row_end) {
+  const double last_row = rows;
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const double va = pixels[2 * k + 1], vb = pixels[2 * k + 3];
+    const double dv = vb - va;
+    const double dx = points[3 * k + 3] - points[3 * k], dy = points[3 * k + 4] - points[3 * k + 1],
+                 dz = points[3 * k + 5] - points[3 * k + 2];
+    const double gap = std::sqrt(dx * dx + dy * dy + dz * dz);
+    span_ok[k] =
+        !(std::abs(dv) > max_row_gap_px) & !(std::abs(dv) < 1e-12) & !(gap > max_point_gap_m) ? 1.0
+                                                                                              : 0.0;
+    // row + 0.5 < v_hi is row < v_hi - 0.5 exactly (v is at least 0 on the image).
+    const double lo = std::ceil((va < vb ? va : vb) - 0.5),
+                 hi = std::ceil((va < vb ? vb : va) - 0.5);
+    row_begin[k] = lo < 0.0 ? 0.0 : lo;
+    row_end[k] = hi > last_row ? last_row : hi;
+  }
+}
+
+PIPESCAN_VECTOR_CLONES
 void visibilityRays(const double* __restrict spots, const double* __restrict outer_points,
                     std::size_t n, const double R[9], const double t[3],
                     double* __restrict directions, double* __restrict lengths) {

@@ -52,6 +52,15 @@ void fanReturns(const float* origins, const float* directions, const FanHits& hi
 void visibilityRays(const double* spots, const double* outer_points, std::size_t n,
                     const double R[9], const double t[3], double* directions, double* lengths);
 
+/// Where the stripe between neighbouring samples k and k + 1 of n (k < n - 1) crosses image row
+/// centres, given each sample's pixel (u v) and surface point (x y z): span_ok[k] = 1 where the
+/// two are close enough to be one continuous stripe (|dv| within [1e-12, max_row_gap_px], the
+/// points within max_point_gap_m), and the rows from row_begin[k] to before row_end[k] (within
+/// [0, rows)) whose centres row + 0.5 lie in [min v, max v).
+void peakSpans(const double* pixels, const double* points, std::size_t n, int rows,
+               double max_row_gap_px, double max_point_gap_m, double* span_ok, double* row_begin,
+               double* row_end);
+
 /// e^x for n values, within 2 ulp of the correctly rounded result, by the same elementwise
 /// operations on every processor (so the same bits), and vectorised.
 void exponential(const double* x, std::size_t n, double* out);

@@ -60,16 +60,19 @@ struct LineBuffers {
   // Of each fan ray: its hit and the hit's brightness (NaN: no hit).
   std::vector<Eigen::Vector3d> world, world_scanner;
   std::vector<double> intensity;
-  // Of each visibility ray (a spot bright enough and on the image): its pixel and surfaceKey.
-  std::vector<Eigen::Vector2d> pixel;
-  std::vector<std::uint64_t> key;
   std::vector<RowPeak> peaks;                           // by image row
   std::vector<std::uint8_t> has_peak;                   // by image row
   std::vector<int> lit;                                 // fan rays bright enough to detect
   std::vector<Eigen::Vector3d> lit_scanner, lit_world;  // their spots, scanner and world frame
-  std::vector<Eigen::Vector2d> pixels;                  // their projections into the image
-  std::vector<Eigen::Vector3d> port_points;             // where their camera paths leave the water
-  std::vector<Eigen::Vector3d> to_port;  // unit, from the spot to there (world frame)
+  std::vector<double> lit_intensity;                    // their brightness
+  // Of each lit spot: seen by the camera and not in the triangulation shadow, and then its
+  // surfaceKey; of it and the next, the rows between (peakSpans).
+  std::vector<std::uint8_t> usable;
+  std::vector<std::uint64_t> lit_key;
+  std::vector<double> span_ok, row_begin, row_end;
+  std::vector<Eigen::Vector2d> pixels;       // their projections into the image
+  std::vector<Eigen::Vector3d> port_points;  // where their camera paths leave the water
+  std::vector<Eigen::Vector3d> to_port;      // unit, from the spot to there (world frame)
   std::vector<double> to_port_length;
   std::vector<std::uint8_t> seen;         // projected onto the image
   std::vector<double> draws;              // the peak noise's standard normals, by row
@@ -95,8 +98,9 @@ struct LineBuffers {
     lit.resize(n);
     occ_ray.resize(n);
     intensity.resize(n);
-    pixel.resize(n);
-    key.resize(n);
+    for (auto* v : {&lit_intensity, &span_ok, &row_begin, &row_end}) v->resize(n);
+    usable.resize(n);
+    lit_key.resize(n);
     peaks.resize(static_cast<std::size_t>(rows));
     if (has_peak.size() != static_cast<std::size_t>(rows)) {
       has_peak.assign(static_cast<std::size_t>(rows), 0);
@@ -287,6 +291,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       if (!(buf.intensity[i] >= p.detection_threshold)) continue;  // also a degenerate normal
       lit_scanner[lit_count] = buf.world_scanner[i];
       buf.lit_world[lit_count] = buf.world[i];
+      buf.lit_intensity[lit_count] = buf.intensity[i];
       lit[lit_count++] = i;
     }
     lit.resize(lit_count);
@@ -312,8 +317,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     for (std::size_t j = 0; j < lit.size(); ++j) {
       if (!buf.seen[j]) continue;
       const int i = lit[j];
-      buf.pixel[occ_count] = buf.pixels[j];
-      buf.key[occ_count] = key_of[buf.hits.top[i]];
+      buf.lit_key[j] = key_of[buf.hits.top[i]];
       occ_origin[occ_count] = buf.lit_world[j].cast<float>();
       occ_direction[occ_count] = buf.to_port[j].cast<float>();
       occ_length[occ_count] = static_cast<float>(buf.to_port_length[j]) - kOcclusionEpsM;
@@ -328,27 +332,33 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     // two fan rays that bracket the row centre on one continuous surface (§4.6).
     auto& peaks = buf.peaks;
     auto& has_peak = buf.has_peak;
-    const Eigen::Vector2d* pixel = buf.pixel.data();
-    const Eigen::Vector3d* world = buf.world.data();
-    const double* intensity = buf.intensity.data();
-    int row_lo = rows, row_hi = -1;  // of the rows given a peak
-    // Pairs of neighbouring fan rays, both seen by the camera: neighbours among the visibility
-    // rays, both unblocked (a blocked one lies in the triangulation shadow).
+    // The spots that make the stripe: seen, and not in the triangulation shadow.
     const bool* blocked = buf.blocked.get();
-    for (std::size_t m = 0; m + 1 < occ_count; ++m) {
-      const int i = occ_ray[m];
-      if (occ_ray[m + 1] != i + 1 || blocked[m] || blocked[m + 1] || buf.key[m] != buf.key[m + 1])
+    for (std::size_t j = 0, m = 0; j < lit.size(); ++j) {
+      buf.usable[j] = 0;
+      if (buf.seen[j]) buf.usable[j] = !blocked[m++];  // the visibility rays are the seen spots
+    }
+    const Eigen::Vector2d* pixel = buf.pixels.data();
+    const Eigen::Vector3d* world = buf.lit_world.data();
+    const double* intensity = buf.lit_intensity.data();
+    int row_lo = rows, row_hi = -1;  // of the rows given a peak
+    // Pairs of neighbouring fan rays, both usable, on one surface, with no depth edge between
+    // (peakSpans, vectorised over the lit spots).
+    if (lit.size() > 1)
+      kernels::peakSpans(pixel->data(), world->data(), lit.size(), rows, kMaxRowGapPx,
+                         kMaxPointGapM, buf.span_ok.data(), buf.row_begin.data(),
+                         buf.row_end.data());
+    for (std::size_t j = 0; j + 1 < lit.size(); ++j) {
+      const int i = lit[j];
+      if (!buf.usable[j] || !buf.usable[j + 1] || lit[j + 1] != i + 1 ||
+          buf.lit_key[j] != buf.lit_key[j + 1] || buf.span_ok[j] == 0.0)
         continue;
-      const Eigen::Vector2d &pa = pixel[m], &pb = pixel[m + 1];
+      const Eigen::Vector2d &pa = pixel[j], &pb = pixel[j + 1];
       const double dv = pb.y() - pa.y();
-      if (std::abs(dv) > kMaxRowGapPx || std::abs(dv) < 1e-12 ||
-          (world[i + 1] - world[i]).norm() > kMaxPointGapM)
-        continue;
-      const double v_lo = std::min(pa.y(), pb.y()), v_hi = std::max(pa.y(), pb.y());
-      for (int row = static_cast<int>(std::ceil(v_lo - 0.5)); row + 0.5 < v_hi; ++row) {
-        if (row < 0 || row >= rows) continue;
+      const int row_end = static_cast<int>(buf.row_end[j]);
+      for (int row = static_cast<int>(buf.row_begin[j]); row < row_end; ++row) {
         const double w = (row + 0.5 - pa.y()) / dv;
-        const double row_intensity = intensity[i] + w * (intensity[i + 1] - intensity[i]);
+        const double row_intensity = intensity[j] + w * (intensity[j + 1] - intensity[j]);
         RowPeak& peak = peaks[row];
         if (has_peak[row] && peak.intensity >= row_intensity) continue;
         if (!has_peak[row]) {
@@ -358,8 +368,8 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
         }
         peak.u = pa.x() + w * (pb.x() - pa.x());
         peak.intensity = row_intensity;
-        peak.world = world[i] + w * (world[i + 1] - world[i]);
-        peak.key = buf.key[m];
+        peak.world = world[j] + w * (world[j + 1] - world[j]);
+        peak.key = buf.lit_key[j];
         peak.tan_alpha = fan_tan_[i] + w * (fan_tan_[i + 1] - fan_tan_[i]);
       }
     }

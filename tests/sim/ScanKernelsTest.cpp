@@ -165,10 +165,51 @@ TEST(ScanKernels, EveryCloneGivesTheBaselineBits) {
     }
   }
 
+  // Peak spans over the random pixels and points (most neighbours far apart, a few close).
+  std::vector<double> span(n), lo(n), hi(n), span_b(n), lo_b(n), hi_b(n);
+  kernels::peakSpans(in.pixels.data(), in.points.data(), n, in.profile.height_px, 4.0, 2.0,
+                     span.data(), lo.data(), hi.data());
+  kernels::baseline::peakSpans(in.pixels.data(), in.points.data(), n, in.profile.height_px, 4.0,
+                               2.0, span_b.data(), lo_b.data(), hi_b.data());
+  EXPECT_TRUE(sameBits(span, span_b));
+  EXPECT_TRUE(sameBits(lo, lo_b));
+  EXPECT_TRUE(sameBits(hi, hi_b));
+
   std::vector<double> e(n), e_b(n);
   kernels::exponential(in.x.data(), n, e.data());
   kernels::baseline::exponential(in.x.data(), n, e_b.data());
   EXPECT_TRUE(sameBits(e, e_b));
+}
+
+// The rows whose centres (row + 0.5) lie between two neighbouring samples, v_lo included and
+// v_hi not, clipped to the image; and where the stripe between them is continuous.
+TEST(ScanKernels, PeakSpansAreTheRowCentresBetweenNeighbours) {
+  const int rows = 100;
+  // Six pairs of samples, their pixels (u v, u v); their points close together or 4 cm apart.
+  const std::vector<double> pixels = {5,  10.2, 6,  12.7,   // rows 10 to 12
+                                      6,  11.5, 7,  10.2,   // falling; v_hi on a centre: row 10
+                                      7,  10.2, 8,  10.2,   // no height: no rows, not continuous
+                                      8,  -0.7, 9,  2.9,    // below the image: rows 0 to 2
+                                      9,  98.4, 10, 101.0,  // past it: rows 98, 99
+                                      10, 90,   11, 95};    // 5 rows apart: a depth edge
+  std::vector<double> span(2), lo(2), hi(2);
+  const double near[6] = {0, 0, 3, 0.001, 0.002, 3}, far[6] = {0, 0, 3, 0.04, 0, 3};
+  struct Case {
+    int pair;
+    bool close;
+    double ok, begin, end;
+  };
+  const Case cases[] = {{0, true, 1, 10, 13}, {1, true, 1, 10, 11},  {2, true, 0, 10, 10},
+                        {3, true, 1, 0, 3},   {4, true, 1, 98, 100}, {5, true, 0, 90, 95},
+                        {0, false, 0, 10, 13}};
+  for (const Case& c : cases) {
+    const double* p = &pixels[4 * c.pair];
+    kernels::peakSpans(p, c.close ? near : far, 2, rows, 4.0, 0.03, span.data(), lo.data(),
+                       hi.data());
+    EXPECT_EQ(span[0], c.ok) << c.pair << " " << c.close;
+    EXPECT_EQ(lo[0], c.begin) << c.pair;
+    EXPECT_EQ(hi[0], c.end) << c.pair;
+  }
 }
 
 // scanner-model.md §4.5 by hand: albedo times the incidence cosine, two-way attenuation and
