@@ -55,7 +55,6 @@ struct RowPeak {
 struct LineBuffers {
   std::vector<Eigen::Vector3f> origin, direction, occ_origin, occ_direction;
   std::vector<float> occ_length;
-  std::vector<int> occ_ray;  // the fan ray of each visibility ray (those are packed densely)
   embree::BatchHits hits;
   // Of each fan ray: its hit and the hit's brightness (NaN: no hit).
   std::vector<Eigen::Vector3d> world, world_scanner;
@@ -65,16 +64,16 @@ struct LineBuffers {
   std::vector<int> lit;                                 // fan rays bright enough to detect
   std::vector<Eigen::Vector3d> lit_scanner, lit_world;  // their spots, scanner and world frame
   std::vector<double> lit_intensity;                    // their brightness
-  // Of each lit spot: seen by the camera and not in the triangulation shadow, and then its
-  // surfaceKey; of it and the next, the rows between (peakSpans).
+  std::vector<Eigen::Vector2d> pixels;                  // their projections into the image
+  std::vector<Eigen::Vector3d> port_points;             // where their camera paths leave the water
+  std::vector<Eigen::Vector3d> to_port;  // unit, from the spot to there (world frame)
+  std::vector<double> to_port_length;
+  std::vector<std::uint8_t> seen;  // projected onto the image (then a visibility ray, in order)
+  // Of each lit spot: seen and not in the triangulation shadow, and then its surfaceKey; of it
+  // and the next, the rows between (peakSpans).
   std::vector<std::uint8_t> usable;
   std::vector<std::uint64_t> lit_key;
   std::vector<double> span_ok, row_begin, row_end;
-  std::vector<Eigen::Vector2d> pixels;       // their projections into the image
-  std::vector<Eigen::Vector3d> port_points;  // where their camera paths leave the water
-  std::vector<Eigen::Vector3d> to_port;      // unit, from the spot to there (world frame)
-  std::vector<double> to_port_length;
-  std::vector<std::uint8_t> seen;         // projected onto the image
   std::vector<double> draws;              // the peak noise's standard normals, by row
   std::vector<Eigen::Vector2d> measured;  // noisy peak pixels, by row
   std::vector<double> guesses;            // their fan tangents, to start the search
@@ -96,7 +95,6 @@ struct LineBuffers {
     occ_length.resize(n);
     for (auto* v : {&world, &world_scanner, &lit_scanner, &lit_world}) v->resize(n);
     lit.resize(n);
-    occ_ray.resize(n);
     intensity.resize(n);
     for (auto* v : {&lit_intensity, &span_ok, &row_begin, &row_end}) v->resize(n);
     usable.resize(n);
@@ -304,7 +302,6 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     clock.lap(stages.ms[ScanStages::kProjection]);
     // Visibility rays only for the spots the camera would see, packed densely: Embree's
     // packets then carry no empty lanes.
-    auto& occ_ray = buf.occ_ray;
     buf.to_port.resize(lit.size());
     buf.to_port_length.resize(lit.size());
     if (!lit.empty()) {
@@ -316,12 +313,11 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     std::size_t occ_count = 0;
     for (std::size_t j = 0; j < lit.size(); ++j) {
       if (!buf.seen[j]) continue;
-      const int i = lit[j];
-      buf.lit_key[j] = key_of[buf.hits.top[i]];
+      buf.lit_key[j] = key_of[buf.hits.top[lit[j]]];
       occ_origin[occ_count] = buf.lit_world[j].cast<float>();
       occ_direction[occ_count] = buf.to_port[j].cast<float>();
       occ_length[occ_count] = static_cast<float>(buf.to_port_length[j]) - kOcclusionEpsM;
-      occ_ray[occ_count++] = i;
+      ++occ_count;
     }
     clock.lap(stages.ms[ScanStages::kVisibility]);
     embree::occludedBatch(impl.top, occ_origin.data(), occ_direction.data(), occ_length.data(),
