@@ -2,6 +2,7 @@ configure_file(src/Version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/Version.cpp @ONLY)
 pipescan_add_library(core
   SOURCES
     src/AtomicFile.cpp
+    src/Connectivity.cpp
     src/Error.cpp
     src/Image.cpp
     src/LabelledCloud.cpp
@@ -11,6 +12,7 @@ pipescan_add_library(core
     src/Paths.cpp
     src/PoseJson.cpp
     src/Rpy.cpp
+    src/ScanSidecar.cpp
     src/Progress.cpp
     src/Random.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/Version.cpp

@@ -15,6 +15,12 @@ pipescan_add_library(recognition
     src/Descriptors.cpp
     src/Preprocess.cpp
     src/ViewDatabase.cpp
+    src/scan/Pipes.cpp
+    src/scan/Planes.cpp
+    src/scan/RecognizeJob.cpp
+    src/scan/ScanPipeline.cpp
+    src/scan/Segmentation.cpp
+    src/scoring/ScanEvaluation.cpp
   PUBLIC_DEPS pipescan::core Eigen3::Eigen
   PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json ${PCL_features_SO} ${PCL_filters_SO}
     ${PCL_search_SO} ${PCL_kdtree_SO} ${PCL_sample_consensus_SO} ${PCL_segmentation_SO}

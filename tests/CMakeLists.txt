@@ -12,6 +12,7 @@ add_executable(pipescan_tests
   models/PrimitivesTest.cpp
   recognition/ChiSquareTest.cpp
   recognition/RecognitionTest.cpp
+  recognition/ScanPipelineTest.cpp
   sim/MissionTest.cpp
   sim/ScanKernelsBaseline.cpp
   sim/ScanKernelsTest.cpp

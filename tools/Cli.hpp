@@ -49,6 +49,7 @@ void registerScanCommand(CLI::App& app);
 void registerMissionCommand(CLI::App& app);
 void registerViewsCommand(CLI::App& app);
 void registerConfusionCommand(CLI::App& app);
+void registerRecognizeCommand(CLI::App& app);
 void registerBenchCommand(CLI::App& app);
 
 }  // namespace pipescan::tools

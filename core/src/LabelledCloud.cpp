@@ -1,6 +1,7 @@
 #include "pipescan/core/LabelledCloud.hpp"
 
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
@@ -76,6 +77,12 @@ void writePly(const LabelledCloud& cloud, const std::filesystem::path& path) {
 
 LabelledCloud readPcd(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw InputError("file not found", path.string());
+  // PCL's reader prints its own lines for what InputError says below in one.
+  static const bool quiet = [] {
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    return true;
+  }();
+  (void)quiet;
   pcl::PCLPointCloud2 c;
   pcl::PCDReader reader;
   // PCL 1.13's read() crashes on a file without a valid header: check the header first.

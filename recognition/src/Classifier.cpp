@@ -1,6 +1,7 @@
 #include "pipescan/recognition/Classifier.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <map>
 
@@ -13,6 +14,22 @@ Classification classify(const Descriptors& query, const ViewDatabase& db, Descri
                         const ClassifyConfig& config) {
   PIPESCAN_CHECK(!db.views.empty());
   PIPESCAN_CHECK(config.k >= 1);
+  // An empty, NaN or all-zero query would still rank the classes (class 1 at distance inf):
+  // refuse it instead.
+  if (query.empty())
+    throw core::InputError(core::str("the query has no ", descriptorTitle(type), " descriptor"));
+  for (const auto& h : query) {
+    bool any = false;
+    for (float v : h) {
+      if (!std::isfinite(v) || v < 0)
+        throw core::InputError(core::str("a query ", descriptorTitle(type),
+                                         " descriptor has a bin that is negative or not finite"));
+      any = any || v > 0;
+    }
+    if (!any)
+      throw core::InputError(
+          core::str("a query ", descriptorTitle(type), " descriptor is all zero"));
+  }
   for (const auto& h : query)
     if (h.size() != descriptorBins(type))
       throw core::InputError(core::str("a query descriptor has ", h.size(), " bins but ",

@@ -57,11 +57,21 @@ std::vector<std::vector<double>> ConfusionMatrix::percent() const {
   return out;
 }
 
-double ConfusionMatrix::meanDiagonal() const {
-  const auto p = percent();
+double meanRecallPercent(const std::vector<std::vector<int>>& counts) {
   double sum = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) sum += p[i][i];
-  return p.empty() ? 0.0 : sum / static_cast<double>(p.size());
+  int present = 0;
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    long total = 0;
+    for (int c : counts[i]) total += c;
+    if (total == 0) continue;  // a class never observed has no recall
+    ++present;
+    sum += 100.0 * counts[i][i] / static_cast<double>(total);
+  }
+  return present ? sum / present : 0.0;
+}
+
+double ConfusionMatrix::meanDiagonal() const {
+  return meanRecallPercent(counts);
 }
 
 std::vector<std::vector<double>> ConfusionMatrix::observationModel() const {

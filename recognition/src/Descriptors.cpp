@@ -7,6 +7,7 @@
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
+#include "PclConsole.hpp"
 #include "pipescan/core/Error.hpp"
 
 namespace pipescan::recognition {
@@ -90,12 +91,7 @@ Descriptors describe(const PreparedCloud& cloud, DescriptorType type,
   PIPESCAN_CHECK_EQ(cloud.points.size(), cloud.normals.size());
   PIPESCAN_CHECK_EQ(cloud.points.size(), cloud.curvature.size());
   checkPoints(cloud.points, source);
-  // PCL's estimators warn on stdout/stderr for ordinary cases (a view with no smooth region).
-  static const bool quiet = [] {
-    pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
-    return true;
-  }();
-  (void)quiet;
+  quietPcl();
   Descriptors out;
   if (type == DescriptorType::kEsf) {
     out.push_back(describeEsf(cloud.points));

@@ -116,6 +116,7 @@ json objectsInView(const Scan& scan, const std::vector<ObjectTruth>& truth) {
               {"T_scanner_object", poseJson(T_scanner_world * o.T_world_object)},
               {"T_world_object", poseJson(o.T_world_object)},
               {"connected_pipes", o.connected_pipes},
+              {"pipe_instances", o.pipe_instances},
               {"collinear", o.collinear},
               {"group", connectivityName(o.group)}};
     out.push_back(j);

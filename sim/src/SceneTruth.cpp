@@ -4,20 +4,6 @@
 
 namespace pipescan::sim {
 
-const char* connectivityName(Connectivity c) {
-  switch (c) {
-    case Connectivity::kThreePipes:
-      return "3 pipes (2 collinear + 1 orthogonal)";
-    case Connectivity::kTwoOrthogonal:
-      return "2 orthogonal pipes";
-    case Connectivity::kTwoCollinear:
-      return "2 collinear pipes";
-    case Connectivity::kOneOrNone:
-      return "1 or no pipe";
-  }
-  return "?";
-}
-
 std::vector<ObjectTruth> objectTruth(const Scene& scene) {
   std::vector<ObjectTruth> truth;
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
@@ -30,18 +16,15 @@ std::vector<ObjectTruth> objectTruth(const Scene& scene) {
     std::vector<Eigen::Vector3d> axes;
     for (const auto& p : scene.pipes)
       for (const PortRef& r : {p.from, p.to})
-        if (r.object == static_cast<int>(i)) axes.push_back(o.portAxis(r.port));
+        if (r.object == static_cast<int>(i)) {
+          axes.push_back(o.portAxis(r.port));
+          t.pipe_instances.push_back(p.instance);
+        }
     t.connected_pipes = static_cast<int>(axes.size());
     for (std::size_t a = 0; a < axes.size(); ++a)
       for (std::size_t b = a + 1; b < axes.size(); ++b)
         t.collinear = t.collinear || std::abs(axes[a].dot(axes[b])) > 0.999;
-    // Algorithm 5, lines 6-9.
-    if (t.connected_pipes >= 3)
-      t.group = Connectivity::kThreePipes;
-    else if (t.connected_pipes == 2)
-      t.group = t.collinear ? Connectivity::kTwoCollinear : Connectivity::kTwoOrthogonal;
-    else
-      t.group = Connectivity::kOneOrNone;
+    t.group = core::connectivityGroup(t.connected_pipes, t.collinear);
     truth.push_back(t);
   }
   return truth;

@@ -23,7 +23,7 @@ TEST(Cli, HelpListsSubcommandsAndExitsZero) {
 TEST(Cli, EverySubcommandHasHelp) {
   for (const char* sub : {"models", "models generate", "models check", "scene", "scene check",
                           "scene random", "scene export", "scene render", "scan", "mission",
-                          "bench", "bench scan", "bench mission", "bench recognition"}) {
+                          "recognize", "bench", "bench scan", "bench mission", "bench recognition"}) {
     const auto r = runPipescan(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << ": " << r.out;

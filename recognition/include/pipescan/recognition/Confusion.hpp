@@ -28,6 +28,10 @@ struct ConfusionConfig {
   int k = 1;                                 ///< nearest views that vote
 };
 
+/// Mean of the per-class recalls (rows: true class, square), percent, over the rows with
+/// observations; 0 when there are none.
+double meanRecallPercent(const std::vector<std::vector<int>>& counts);
+
 /// The database's preprocessing and descriptor settings carried to `resolution_m`.
 ConfusionConfig confusionDefaults(const ViewDatabase& db, double resolution_m);
 
@@ -42,7 +46,9 @@ struct ConfusionMatrix {
   int redrawn = 0;  ///< test views that could not be described and were drawn again
 
   std::vector<std::vector<double>> percent() const;  ///< each row sums to 100
-  double meanDiagonal() const;                       ///< mean recall, percent
+  /// Mean recall, percent, over the classes present (rows with observations); a class never
+  /// observed is left out rather than counted as 0 %.
+  double meanDiagonal() const;
   /// P(Z = j | X = i) for the Bayesian filter (§3.2): row-normalised counts with one added to
   /// every cell, so that no observation is impossible.
   std::vector<std::vector<double>> observationModel() const;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "pipescan/core/Connectivity.hpp"
 #include "pipescan/models/Catalog.hpp"
 #include "pipescan/models/Model.hpp"
 
@@ -109,14 +110,9 @@ Scene loadScene(const std::filesystem::path& file, const std::filesystem::path& 
 Scene parseScene(const std::string& yaml_text, const std::filesystem::path& file,
                  ModelLibrary& library);
 
-/// The connectivity groups of the paper's Table 4 / Algorithm 5.
-enum class Connectivity {
-  kThreePipes,     ///< 3 pipes: 2 collinear + 1 orthogonal (R-Tee, 3-Way)
-  kTwoOrthogonal,  ///< 2 orthogonal pipes (Elbow, or a tee seen with 2)
-  kTwoCollinear,   ///< 2 collinear pipes (all but Elbow and R-Socket)
-  kOneOrNone,      ///< 1 or 0 pipes: any class
-};
-const char* connectivityName(Connectivity c);
+/// The connectivity groups of the paper's Table 4 / Algorithm 5 (shared with recognition).
+using core::Connectivity;
+using core::connectivityName;
 
 /// Ground truth of one object: what Algorithm 5 should find.
 struct ObjectTruth {
@@ -125,7 +121,8 @@ struct ObjectTruth {
   std::string id;
   Eigen::Isometry3d T_world_object = Eigen::Isometry3d::Identity();
   int connected_pipes = 0;
-  bool collinear = false;  ///< the connected pipes (two or more) include a collinear pair
+  std::vector<int> pipe_instances;  ///< instance ids of the connected pipes
+  bool collinear = false;           ///< the connected pipes (two or more) include a collinear pair
   Connectivity group = Connectivity::kOneOrNone;
 };
 

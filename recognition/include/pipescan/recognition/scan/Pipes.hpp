@@ -1,0 +1,69 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstddef>
+#include <vector>
+
+#include "pipescan/recognition/Preprocess.hpp"
+
+namespace pipescan::recognition {
+
+/// Pipe detection (§2.3, Algorithm 1): cylinders of the known radius found by RANSAC with
+/// normals, split into runs along their axis, and duplicated detections of one pipe merged.
+struct PipeConfig {
+  double voxel_m = 0.012;            ///< voxel grid of the copy RANSAC runs on
+  double normal_radius_m = 0.024;    ///< normals of that copy (2 voxels: about 12 neighbours)
+  double radius_m = 0.032;           ///< the pipes' known radius (64 mm PVC, §2.3)
+  double radius_tolerance_m = 0.01;  ///< RANSAC samples radii within this of radius_m ...
+  /// ... and a refined fit further than this from it is no pipe (a fitting's socket or body
+  /// seen from one side fits a cylinder of about the pipe's radius with a shifted axis).
+  double fit_tolerance_m = 0.004;
+  /// RANSAC inlier test: distance to the surface plus normal_weight x the normal's angle (rad).
+  double distance_threshold_m = 0.012;
+  double normal_weight = 0.05;
+  /// A scan point belongs to a detected pipe when, along the run, its distance from the axis
+  /// is within these of the known radius (the voxel copy only proposes the model): less than
+  /// half the sockets' 6.5 mm step outside, less than the R-Socket spigot's 7 mm step inside.
+  double point_band_inner_m = 0.005;
+  double point_band_outer_m = 0.0035;
+  int min_inliers = 60;            ///< voxel points a run needs to be a pipe
+  double min_length_m = 0.08;      ///< shorter runs are fittings' sockets and bodies, not pipes
+  double run_gap_m = 0.05;         ///< inliers further apart along the axis are separate runs
+  int max_pipes = 40;              ///< RANSAC rounds per scan at most
+  int max_iterations = 200;        ///< RANSAC iterations per round (samples drawn near each other)
+  double sample_distance_m = 0.1;  ///< RANSAC's two samples at most this far apart
+  // Algorithm 1's Colinear() and Overlapped().
+  double merge_angle_rad = 0.1;  ///< axes within this angle are parallel
+  double merge_offset_m =
+      0.02;  ///< ... and collinear when each axis passes this close to the other
+  double merge_overlap_m = 0.03;  ///< runs overlap, or leave a gap below this, along the axis
+};
+
+struct Pipe {
+  Eigen::Vector3f point = Eigen::Vector3f::Zero();       ///< on the axis
+  Eigen::Vector3f direction = Eigen::Vector3f::UnitX();  ///< unit, from ends[0] to ends[1]
+  float radius = 0;                                      ///< fitted, m
+  std::array<Eigen::Vector3f, 2> ends;                   ///< extremities, on the axis
+  std::vector<std::size_t> inliers;                      ///< scan point indices, ascending
+
+  float length() const { return (ends[1] - ends[0]).norm(); }
+};
+
+struct PipeResult {
+  std::vector<Pipe> detections;  ///< Algorithm 1, line 4: every run found, before merging
+  std::vector<Pipe> pipes;       ///< line 10: after merging, no duplicates
+};
+
+/// Finds the pipes among `points[candidates]` (the scan without its planes).
+PipeResult detectPipes(const Points& points, const std::vector<std::size_t>& candidates,
+                       const PipeConfig& config = {});
+
+/// Algorithm 1, lines 5-10: merges the collinear, overlapping detections of one pipe.
+std::vector<Pipe> mergePipes(std::vector<Pipe> detections, const Points& points,
+                             const PipeConfig& config = {});
+
+/// Distance from p to the infinite axis of `pipe`.
+float axisDistance(const Pipe& pipe, const Eigen::Vector3f& p);
+
+}  // namespace pipescan::recognition

@@ -1,0 +1,54 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pipescan/recognition/Classifier.hpp"
+#include "pipescan/recognition/ViewDatabase.hpp"
+#include "pipescan/recognition/scan/Pipes.hpp"
+#include "pipescan/recognition/scan/Planes.hpp"
+#include "pipescan/recognition/scan/Segmentation.hpp"
+
+namespace pipescan::recognition {
+
+/// The scan pipeline of Figure 1 (§2.2 to §2.5): planes, pipes, semantic segmentation, then
+/// every crop described and classified against a view database.
+struct PipelineConfig {
+  PlaneConfig planes;
+  PipeConfig pipes;
+  SegmentationConfig segmentation;
+  std::vector<DescriptorType> descriptors = {DescriptorType::kCvfh, DescriptorType::kOurCvfh};
+  ClassifyConfig classify;
+};
+
+/// One candidate and what recognition made of it.
+struct RecognisedObject {
+  ObjectCandidate candidate;
+  std::size_t prepared_points = 0;  ///< after the database's preprocessing
+  /// Per descriptor of the config, in its order; empty when the crop could not be described.
+  std::vector<std::optional<Classification>> classes;
+  std::string not_described;  ///< why, when it was not
+};
+
+/// Seconds per stage (for `pipescan bench pipeline`; never written into data files).
+struct PipelineTimes {
+  double planes_s = 0, pipes_s = 0, segmentation_s = 0, preprocess_s = 0, describe_s = 0,
+         classify_s = 0;
+};
+
+struct ScanRecognition {
+  PlaneResult planes;
+  PipeResult pipes;
+  std::vector<RecognisedObject> objects;
+  PipelineTimes times;
+};
+
+/// Runs the whole pipeline on one scan's points (sensor frame, sensor at the origin). Crops are
+/// preprocessed and described with the database's own settings (a crop described otherwise
+/// would be compared with views it does not resemble). `source` names the scan in errors.
+ScanRecognition recognizeScan(const Points& points, const ViewDatabase& db,
+                              const PipelineConfig& config = {},
+                              const std::string& source = "scan");
+
+}  // namespace pipescan::recognition

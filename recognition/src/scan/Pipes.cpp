@@ -1,0 +1,261 @@
+#include "pipescan/recognition/scan/Pipes.hpp"
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/features/normal_3d.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "pipescan/core/Error.hpp"
+
+namespace pipescan::recognition {
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using Normals = pcl::PointCloud<pcl::Normal>;
+
+struct Axis {
+  Eigen::Vector3f point;
+  Eigen::Vector3f direction;  // unit
+  float radius;
+};
+
+// One run of a RANSAC cylinder's inliers: its axis and extent along it.
+struct Run {
+  Axis axis;
+  float t0, t1;
+};
+
+// The voxel copy with normals, NaN normals dropped (they would poison RANSAC's normal test).
+void voxelCopy(const Points& points, const std::vector<std::size_t>& candidates,
+               const PipeConfig& config, Cloud::Ptr& cloud, Normals::Ptr& normals) {
+  auto full = std::make_shared<Cloud>();
+  full->reserve(candidates.size());
+  for (std::size_t i : candidates)
+    full->push_back(pcl::PointXYZ(points[i].x(), points[i].y(), points[i].z()));
+  auto voxels = std::make_shared<Cloud>();
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  grid.setInputCloud(full);
+  const auto leaf = static_cast<float>(config.voxel_m);
+  grid.setLeafSize(leaf, leaf, leaf);
+  grid.filter(*voxels);
+  Normals estimated;
+  if (!voxels->empty()) {
+    pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+    ne.setInputCloud(voxels);
+    ne.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+    ne.setRadiusSearch(config.normal_radius_m);
+    ne.setViewPoint(0.0f, 0.0f, 0.0f);
+    ne.compute(estimated);
+  }
+  cloud = std::make_shared<Cloud>();
+  normals = std::make_shared<Normals>();
+  for (std::size_t i = 0; i < voxels->size(); ++i) {
+    const pcl::Normal& n = estimated[i];
+    if (!std::isfinite(n.normal_x) || !std::isfinite(n.normal_y) || !std::isfinite(n.normal_z))
+      continue;
+    cloud->push_back((*voxels)[i]);
+    normals->push_back(n);
+  }
+}
+
+// Algorithm 1, line 4 (DetectPipes): RANSAC rounds on the voxel copy; each round's inliers are
+// split into connected runs along the axis (gaps longer than run_gap_m separate two pipes on
+// one line, e.g. both sides of a valve).
+std::vector<Run> ransacRuns(Cloud::Ptr cloud, Normals::Ptr normals, const PipeConfig& config) {
+  std::vector<Run> runs;
+  pcl::SACSegmentationFromNormals<pcl::PointXYZ, pcl::Normal> sac;
+  sac.setModelType(pcl::SACMODEL_CYLINDER);
+  sac.setMethodType(pcl::SAC_RANSAC);
+  sac.setNormalDistanceWeight(config.normal_weight);
+  sac.setDistanceThreshold(config.distance_threshold_m);
+  sac.setMaxIterations(config.max_iterations);
+  sac.setRadiusLimits(config.radius_m - config.radius_tolerance_m,
+                      config.radius_m + config.radius_tolerance_m);
+  sac.setOptimizeCoefficients(true);
+  const std::size_t min_inliers = static_cast<std::size_t>(std::max(config.min_inliers, 3));
+  for (int round = 0; round < config.max_pipes && cloud->size() >= min_inliers; ++round) {
+    // A cylinder's second sample drawn near its first: two points of one pipe, not of two
+    // surfaces across the scan (most random pairs would give radii outside the limits).
+    auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+    tree->setInputCloud(cloud);
+    sac.setSamplesMaxDist(config.sample_distance_m, tree);
+    sac.setInputCloud(cloud);
+    sac.setInputNormals(normals);
+    pcl::PointIndices inliers;
+    pcl::ModelCoefficients model;
+    sac.segment(inliers, model);
+    if (model.values.size() != 7 || inliers.indices.size() < min_inliers) break;
+    Axis axis{{model.values[0], model.values[1], model.values[2]},
+              {model.values[3], model.values[4], model.values[5]},
+              std::abs(model.values[6])};  // the refined radius may come out negative
+    const float norm = axis.direction.norm();
+    const bool usable = axis.point.allFinite() && axis.direction.allFinite() && norm > 0 &&
+                        std::abs(axis.radius - config.radius_m) <= config.fit_tolerance_m;
+    if (usable) {
+      axis.direction /= norm;
+      std::vector<float> t;
+      t.reserve(inliers.indices.size());
+      for (int i : inliers.indices)
+        t.push_back(axis.direction.dot((*cloud)[i].getVector3fMap() - axis.point));
+      std::sort(t.begin(), t.end());
+      std::size_t begin = 0;
+      for (std::size_t k = 1; k <= t.size(); ++k) {
+        if (k < t.size() && t[k] - t[k - 1] <= config.run_gap_m) continue;
+        const std::size_t count = k - begin;
+        if (count * 2 >= min_inliers && t[k - 1] - t[begin] >= config.min_length_m)
+          runs.push_back({axis, t[begin], t[k - 1]});
+        begin = k;
+      }
+    }
+    // The round's inliers leave the copy whether or not they made a pipe, so that the next
+    // round looks elsewhere.
+    std::vector<char> taken(cloud->size(), 0);
+    for (int i : inliers.indices) taken[i] = 1;
+    auto next_cloud = std::make_shared<Cloud>();
+    auto next_normals = std::make_shared<Normals>();
+    for (std::size_t i = 0; i < cloud->size(); ++i)
+      if (!taken[i]) {
+        next_cloud->push_back((*cloud)[i]);
+        next_normals->push_back((*normals)[i]);
+      }
+    cloud = next_cloud;
+    normals = next_normals;
+  }
+  return runs;
+}
+
+// The pipe's extremities: its inliers projected on the axis, minimum and maximum (§2.3).
+void setExtent(Pipe& pipe, const Points& points) {
+  float t0 = std::numeric_limits<float>::infinity(), t1 = -t0;
+  for (std::size_t i : pipe.inliers) {
+    const float t = pipe.direction.dot(points[i] - pipe.point);
+    t0 = std::min(t0, t);
+    t1 = std::max(t1, t);
+  }
+  const Eigen::Vector3f origin = pipe.point;
+  pipe.ends = {origin + t0 * pipe.direction, origin + t1 * pipe.direction};
+  pipe.point = origin + 0.5f * (t0 + t1) * pipe.direction;
+}
+
+float along(const Pipe& pipe, const Eigen::Vector3f& p) {
+  return pipe.direction.dot(p - pipe.point);
+}
+
+// Algorithm 1, line 6: Colinear(Pj, Pk) and Overlapped(Pj, Pk).
+bool duplicates(const Pipe& a, const Pipe& b, const PipeConfig& config) {
+  if (std::abs(a.direction.dot(b.direction)) < std::cos(config.merge_angle_rad)) return false;
+  if (axisDistance(a, b.point) > config.merge_offset_m ||
+      axisDistance(b, a.point) > config.merge_offset_m)
+    return false;
+  const float a0 = along(a, a.ends[0]), a1 = along(a, a.ends[1]);
+  const float b0 = std::min(along(a, b.ends[0]), along(a, b.ends[1]));
+  const float b1 = std::max(along(a, b.ends[0]), along(a, b.ends[1]));
+  const float gap = std::max(b0 - a1, a0 - b1);  // negative when they overlap
+  return gap < config.merge_overlap_m;
+}
+
+}  // namespace
+
+float axisDistance(const Pipe& pipe, const Eigen::Vector3f& p) {
+  const Eigen::Vector3f d = p - pipe.point;
+  return (d - pipe.direction.dot(d) * pipe.direction).norm();
+}
+
+std::vector<Pipe> mergePipes(std::vector<Pipe> detections, const Points& points,
+                             const PipeConfig& config) {
+  std::vector<Pipe> out;
+  std::vector<char> used(detections.size(), 0);
+  for (std::size_t i = 0; i < detections.size(); ++i) {  // line 5
+    if (used[i]) continue;
+    // Line 6: the duplicates of P_i, grown until no further detection is collinear and
+    // overlapping with one of them.
+    std::vector<std::size_t> group = {i};
+    used[i] = 1;
+    for (std::size_t g = 0; g < group.size(); ++g)
+      for (std::size_t j = 0; j < detections.size(); ++j)
+        if (!used[j] && duplicates(detections[group[g]], detections[j], config)) {
+          used[j] = 1;
+          group.push_back(j);
+        }
+    // Line 7 (MergePipes): the axis of the best supported detection, the union of the inliers,
+    // the extent of the union along that axis.
+    const std::size_t best = *std::max_element(group.begin(), group.end(), [&](auto a, auto b) {
+      return detections[a].inliers.size() < detections[b].inliers.size();
+    });
+    Pipe merged = detections[best];
+    for (std::size_t g : group)
+      if (g != best)
+        merged.inliers.insert(merged.inliers.end(), detections[g].inliers.begin(),
+                              detections[g].inliers.end());
+    std::sort(merged.inliers.begin(), merged.inliers.end());
+    merged.inliers.erase(std::unique(merged.inliers.begin(), merged.inliers.end()),
+                         merged.inliers.end());
+    setExtent(merged, points);
+    out.push_back(std::move(merged));  // line 8; line 9 is `used`
+  }
+  return out;
+}
+
+PipeResult detectPipes(const Points& points, const std::vector<std::size_t>& candidates,
+                       const PipeConfig& config) {
+  PIPESCAN_CHECK_GT(config.voxel_m, 0.0);
+  PIPESCAN_CHECK_GT(config.normal_radius_m, 0.0);
+  PIPESCAN_CHECK_GT(config.radius_m, config.radius_tolerance_m);
+  PipeResult out;
+  Cloud::Ptr cloud;
+  Normals::Ptr normals;
+  voxelCopy(points, candidates, config, cloud, normals);
+  const std::vector<Run> runs = ransacRuns(cloud, normals, config);
+
+  // Every candidate point goes to the run whose surface it lies nearest, within the band and
+  // the run's extent (half a gap beyond each end).
+  // The band is asymmetric about the known radius: the fittings' sockets are 6.5 mm proud of
+  // the pipe (38.5 against 32 mm), the R-Socket's spigot 7 mm inside it.
+  const auto inner = static_cast<float>(config.point_band_inner_m);
+  const auto outer = static_cast<float>(config.point_band_outer_m);
+  const auto radius = static_cast<float>(config.radius_m);
+  const float reach = 0.0f;
+  std::vector<int> owner(candidates.size(), -1);
+  std::vector<float> residual(candidates.size(), std::numeric_limits<float>::infinity());
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const Axis& a = runs[r].axis;
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      const Eigen::Vector3f d = points[candidates[k]] - a.point;
+      const float t = a.direction.dot(d);
+      if (t < runs[r].t0 - reach || t > runs[r].t1 + reach) continue;
+      const float signed_e = (d - t * a.direction).norm() - radius;
+      if (signed_e < -inner || signed_e > outer) continue;
+      const float e = std::abs(signed_e);
+      if (e < residual[k]) {
+        residual[k] = e;
+        owner[k] = static_cast<int>(r);
+      }
+    }
+  }
+  std::vector<Pipe> pipes(runs.size());
+  for (std::size_t k = 0; k < candidates.size(); ++k)
+    if (owner[k] >= 0) pipes[owner[k]].inliers.push_back(candidates[k]);
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    Pipe& p = pipes[r];
+    if (p.inliers.size() < static_cast<std::size_t>(config.min_inliers)) continue;
+    p.point = runs[r].axis.point;
+    p.direction = runs[r].axis.direction;
+    p.radius = runs[r].axis.radius;
+    setExtent(p, points);
+    if (p.length() < config.min_length_m) continue;
+    out.detections.push_back(std::move(p));
+  }
+  out.pipes = mergePipes(out.detections, points, config);
+  return out;
+}
+
+}  // namespace pipescan::recognition

@@ -1,0 +1,68 @@
+#include "pipescan/recognition/scan/ScanPipeline.hpp"
+
+#include <chrono>
+
+#include "../PclConsole.hpp"
+#include "pipescan/core/Error.hpp"
+
+namespace pipescan::recognition {
+namespace {
+
+class Stopwatch {
+ public:
+  double lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+    return s;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+}  // namespace
+
+ScanRecognition recognizeScan(const Points& points, const ViewDatabase& db,
+                              const PipelineConfig& config, const std::string& source) {
+  checkPoints(points, source);
+  quietPcl();
+  ScanRecognition out;
+  Stopwatch clock;
+  out.planes = segmentPlanes(points, config.planes);  // §2.2
+  out.times.planes_s = clock.lap();
+  out.pipes = detectPipes(points, out.planes.remaining, config.pipes);  // §2.3
+  out.times.pipes_s = clock.lap();
+  const auto candidates =
+      segmentObjects(points, out.planes.remaining, out.pipes.pipes, config.segmentation);  // §2.4
+  out.times.segmentation_s = clock.lap();
+  for (const ObjectCandidate& c : candidates) {  // §2.5
+    RecognisedObject r;
+    r.candidate = c;
+    Points crop;
+    crop.reserve(c.crop.size());
+    for (std::size_t i : c.crop) crop.push_back(points[i]);
+    try {
+      if (crop.empty()) throw core::InputError("the crop has no points");
+      const PreparedCloud prepared = preprocess(crop, db.config.preprocess);
+      out.times.preprocess_s += clock.lap();
+      r.prepared_points = prepared.points.size();
+      std::vector<Descriptors> described;
+      for (DescriptorType t : config.descriptors)
+        described.push_back(describe(prepared, t, db.config.descriptors));
+      out.times.describe_s += clock.lap();
+      for (std::size_t k = 0; k < described.size(); ++k)
+        r.classes.push_back(classify(described[k], db, config.descriptors[k], config.classify));
+      out.times.classify_s += clock.lap();
+    } catch (const core::InputError& e) {
+      // A crop too small to describe is an answer about this candidate, not a failed scan.
+      r.classes.clear();
+      r.not_described = e.reason();
+      clock.lap();
+    }
+    out.objects.push_back(std::move(r));
+  }
+  return out;
+}
+
+}  // namespace pipescan::recognition

@@ -1,0 +1,314 @@
+// The scan pipeline of §2.2 to §2.4 on synthetic clouds with known answers, and the
+// `recognize` command on a simulated scan and on bad inputs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "../TestUtil.hpp"
+#include "pipescan/core/Error.hpp"
+#include "pipescan/core/LabelledCloud.hpp"
+#include "pipescan/recognition/Classifier.hpp"
+#include "pipescan/recognition/Confusion.hpp"
+#include "pipescan/recognition/scan/Pipes.hpp"
+#include "pipescan/recognition/scan/Planes.hpp"
+#include "pipescan/recognition/scan/Segmentation.hpp"
+
+namespace pipescan::test {
+namespace {
+
+using recognition::Pipe;
+using recognition::Points;
+namespace fs = std::filesystem;
+
+// The half of a cylinder (radius r, axis from a to b) that faces the sensor at the origin,
+// sampled every `step` m, with Gaussian noise sigma per axis.
+void addCylinder(Points& out, const Eigen::Vector3f& a, const Eigen::Vector3f& b, float r,
+                 float step, float sigma, std::mt19937& rng) {
+  std::normal_distribution<float> noise(0.0f, sigma);
+  const Eigen::Vector3f axis = (b - a).normalized();
+  const Eigen::Vector3f to_sensor = -(0.5f * (a + b));
+  const Eigen::Vector3f u = (to_sensor - to_sensor.dot(axis) * axis).normalized();
+  const Eigen::Vector3f v = axis.cross(u);
+  const float length = (b - a).norm();
+  for (float t = 0; t <= length; t += step)
+    for (float phi = -1.4f; phi <= 1.4f; phi += step / r) {
+      const Eigen::Vector3f p = a + t * axis + r * (std::cos(phi) * u + std::sin(phi) * v);
+      out.emplace_back(p.x() + noise(rng), p.y() + noise(rng), p.z() + noise(rng));
+    }
+}
+
+Pipe pipeBetween(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  Pipe p;
+  p.direction = (b - a).normalized();
+  p.point = 0.5f * (a + b);
+  p.radius = 0.032f;
+  p.ends = {a, b};
+  return p;
+}
+
+TEST(Planes, NoisyFloorIsFoundAndRemovedWithoutThePipeAboveIt) {
+  std::mt19937 rng(3);
+  std::normal_distribution<float> noise(0.0f, 0.003f);
+  Points points;
+  // A floor 3 m ahead, tilted 0.2 rad, 3 x 3 m every 1 cm.
+  const Eigen::Vector3f n = Eigen::Vector3f(0, std::sin(0.2f), -std::cos(0.2f));
+  for (float x = -1.5f; x <= 1.5f; x += 0.01f)
+    for (float y = -1.5f; y <= 1.5f; y += 0.01f) {
+      const float z = 3.0f + y * std::tan(0.2f);
+      points.emplace_back(x, y, z + noise(rng));
+    }
+  const std::size_t floor_points = points.size();
+  // A pipe 0.3 m in front of the floor.
+  addCylinder(points, {-0.5f, 0, 2.6f}, {0.5f, 0, 2.6f}, 0.032f, 0.004f, 0.001f, rng);
+  const auto result = recognition::segmentPlanes(points);
+  ASSERT_EQ(result.planes.size(), 1u);
+  const Eigen::Vector4f c = result.planes[0].coefficients;
+  // 3 mm noise over 90k points: the normal within 0.01 rad, the offset within 1 cm.
+  EXPECT_GT(std::abs(c.head<3>().dot(n)), std::cos(0.01f)) << c.transpose();
+  EXPECT_NEAR(std::abs(c[3]), 3.0f * std::cos(0.2f), 0.01f) << c.transpose();
+  std::size_t floor_removed = 0, pipe_removed = 0;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    (i < floor_points ? floor_removed : pipe_removed) += result.plane_of[i] >= 0;
+  EXPECT_GT(floor_removed, 0.99 * floor_points);
+  EXPECT_EQ(pipe_removed, 0u);
+  EXPECT_EQ(result.remaining.size(), points.size() - floor_removed - pipe_removed);
+}
+
+TEST(Pipes, NoisyCylinderGivesItsAxisRadiusAndEnds) {
+  std::mt19937 rng(5);
+  Points points;
+  const Eigen::Vector3f a(-0.4f, 0.1f, 2.8f), b(0.3f, -0.2f, 3.1f);
+  addCylinder(points, a, b, 0.032f, 0.004f, 0.001f, rng);
+  std::vector<std::size_t> all(points.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  const auto result = recognition::detectPipes(points, all);
+  ASSERT_EQ(result.pipes.size(), 1u);
+  const Pipe& p = result.pipes[0];
+  // Half a cylinder with 1 mm noise: RANSAC's refined radius within 3 mm, the axis within
+  // 2 degrees and 5 mm, the extremities within 2 cm (the band's reach along the axis).
+  EXPECT_NEAR(p.radius, 0.032f, 0.003f);
+  EXPECT_GT(std::abs(p.direction.dot((b - a).normalized())), std::cos(0.035f));
+  EXPECT_LT(recognition::axisDistance(p, a), 0.005f);
+  EXPECT_LT(recognition::axisDistance(p, b), 0.005f);
+  const float e0 = std::min((p.ends[0] - a).norm(), (p.ends[1] - a).norm());
+  const float e1 = std::min((p.ends[0] - b).norm(), (p.ends[1] - b).norm());
+  EXPECT_LT(e0, 0.02f);
+  EXPECT_LT(e1, 0.02f);
+  EXPECT_GT(p.inliers.size(), 0.95 * points.size());
+}
+
+TEST(Pipes, OverlappingCollinearRunsMergeAndParallelPipesStayApart) {
+  const Points none;
+  // Two detections of one pipe (Figure 4): collinear within 5 mm, overlapping by 5 cm.
+  Pipe a = pipeBetween({0, 0, 3}, {0.5f, 0, 3});
+  Pipe b = pipeBetween({0.45f, 0.004f, 3}, {0.9f, 0.004f, 3});
+  // A parallel pipe 20 cm away, and a collinear one 20 cm beyond b's end (a valve between).
+  Pipe c = pipeBetween({0, 0.2f, 3}, {0.9f, 0.2f, 3});
+  Pipe d = pipeBetween({1.1f, 0, 3}, {1.5f, 0, 3});
+  Points points;
+  for (Pipe* p : {&a, &b, &c, &d})
+    for (int k = 0; k <= 10; ++k) {
+      p->inliers.push_back(points.size());
+      points.push_back(p->ends[0] + 0.1f * k * (p->ends[1] - p->ends[0]));
+    }
+  const auto merged = recognition::mergePipes({a, b, c, d}, points);
+  ASSERT_EQ(merged.size(), 3u);
+  EXPECT_EQ(merged[0].inliers.size(), a.inliers.size() + b.inliers.size());
+  EXPECT_NEAR(merged[0].length(), 0.9f, 1e-3f);
+  EXPECT_EQ(merged[1].inliers, c.inliers);
+  EXPECT_EQ(merged[2].inliers, d.inliers);
+}
+
+// Object points: a 6 x 6 x 6 cm block of points at `at`, every 5 mm.
+void addBlock(Points& points, std::vector<std::size_t>& indices, const Eigen::Vector3f& at) {
+  for (float x = -0.03f; x <= 0.03f; x += 0.005f)
+    for (float y = -0.03f; y <= 0.03f; y += 0.005f)
+      for (float z = -0.03f; z <= 0.03f; z += 0.005f) {
+        indices.push_back(points.size());
+        points.push_back(at + Eigen::Vector3f(x, y, z));
+      }
+}
+
+TEST(Segmentation, TeeGivesOneCandidateWithThreePipesTwoCollinear) {
+  const Eigen::Vector3f o(0.1f, -0.2f, 3.0f);
+  // A tee's run along x (ports 9 cm out, pipes seen from 1 cm beyond), its branch along y.
+  const std::vector<Pipe> pipes = {
+      pipeBetween(o + Eigen::Vector3f(-0.6f, 0, 0), o + Eigen::Vector3f(-0.1f, 0, 0)),
+      pipeBetween(o + Eigen::Vector3f(0.1f, 0.003f, 0), o + Eigen::Vector3f(0.5f, 0.003f, 0)),
+      pipeBetween(o + Eigen::Vector3f(0, 0.08f, 0.002f), o + Eigen::Vector3f(0, 0.5f, 0.002f))};
+  Points points;
+  std::vector<std::size_t> remaining;
+  addBlock(points, remaining, o);
+  const auto objects = recognition::segmentObjects(points, remaining, pipes);
+  ASSERT_EQ(objects.size(), 1u);
+  const auto& c = objects[0];
+  EXPECT_TRUE(c.at_intersection);
+  EXPECT_EQ(c.pipes, (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(c.collinear_pairs, 1);
+  EXPECT_EQ(c.orthogonal_pairs, 2);
+  EXPECT_EQ(c.group, core::Connectivity::kThreePipes);
+  // The three pairwise intersections lie within 3 mm of o (the axes' offsets).
+  EXPECT_LT((c.position - o).norm(), 0.005f) << c.position.transpose();
+  EXPECT_EQ(c.crop.size(), remaining.size());
+}
+
+TEST(Segmentation, ElbowGivesTwoOrthogonalPipes) {
+  const Eigen::Vector3f o(-0.3f, 0.1f, 2.5f);
+  const std::vector<Pipe> pipes = {
+      pipeBetween(o + Eigen::Vector3f(0.09f, 0, 0), o + Eigen::Vector3f(0.6f, 0, 0)),
+      pipeBetween(o + Eigen::Vector3f(0, 0, 0.09f), o + Eigen::Vector3f(0, 0, 0.4f))};
+  Points points;
+  std::vector<std::size_t> remaining;
+  addBlock(points, remaining, o);
+  const auto objects = recognition::segmentObjects(points, remaining, pipes);
+  ASSERT_EQ(objects.size(), 1u);
+  EXPECT_EQ(objects[0].group, core::Connectivity::kTwoOrthogonal);
+  EXPECT_EQ(objects[0].orthogonal_pairs, 1);
+  EXPECT_LT((objects[0].position - o).norm(), 1e-3f);
+  // Two pipes that cross far from both their ends are not connected (lines 10-13).
+  const auto far = recognition::connected(pipeBetween({-1, 0, 3}, {-0.5f, 0, 3}),
+                                          pipeBetween({0, 0.5f, 3}, {0, 1, 3}));
+  EXPECT_FALSE(far.has_value());
+}
+
+TEST(Segmentation, ObjectAtAFreePipeEndAndNoneAtAnEmptyOne) {
+  // A pipe along x ending at x = 0; a socket-sized block of points 6 cm beyond its end.
+  const std::vector<Pipe> pipes = {pipeBetween({-0.5f, 0, 3}, {0, 0, 3}),
+                                   pipeBetween({0, 0.5f, 3}, {0, 1.0f, 3})};  // ends in nothing
+  Points points;
+  std::vector<std::size_t> remaining;
+  addBlock(points, remaining, {0.06f, 0, 3});
+  const auto objects = recognition::segmentObjects(points, remaining, pipes);
+  ASSERT_EQ(objects.size(), 1u);
+  const auto& c = objects[0];
+  EXPECT_FALSE(c.at_intersection);
+  EXPECT_EQ(c.pipes, std::vector<int>{0});
+  EXPECT_EQ(c.group, core::Connectivity::kOneOrNone);
+  // On the pipe's axis, as far out as the points' mean (6 cm).
+  EXPECT_LT((c.position - Eigen::Vector3f(0.06f, 0, 3)).norm(), 0.005f) << c.position.transpose();
+}
+
+TEST(Classify, RefusesEmptyNanAndAllZeroQueries) {
+  recognition::ViewDatabase db;
+  db.config.classes = {{1, "A", "a"}};
+  recognition::DatabaseView v;
+  v.class_id = 1;
+  v.descriptors[0] = {recognition::Histogram(308, 1.0f)};
+  db.views.push_back(v);
+  using recognition::DescriptorType;
+  EXPECT_THROW(recognition::classify({}, db, DescriptorType::kCvfh), core::InputError);
+  EXPECT_THROW(
+      recognition::classify({recognition::Histogram(308, 0.0f)}, db, DescriptorType::kCvfh),
+      core::InputError);
+  recognition::Histogram nan(308, 1.0f);
+  nan[7] = std::nanf("");
+  EXPECT_THROW(recognition::classify({nan}, db, DescriptorType::kCvfh), core::InputError);
+  EXPECT_EQ(recognition::classify({recognition::Histogram(308, 1.0f)}, db, DescriptorType::kCvfh)
+                .class_id,
+            1);
+}
+
+TEST(Confusion, MeanRecallLeavesOutClassesNeverObserved) {
+  // Class 1: 3 of 4 right; class 2 never observed; class 3: 1 of 2 right.
+  const std::vector<std::vector<int>> counts = {{3, 1, 0}, {0, 0, 0}, {1, 0, 1}};
+  EXPECT_DOUBLE_EQ(recognition::meanRecallPercent(counts), (75.0 + 50.0) / 2);
+  EXPECT_DOUBLE_EQ(recognition::meanRecallPercent({{0, 0}, {0, 0}}), 0.0);
+}
+
+// The command end to end on a scan of the test structure, against a level-0 database.
+class RecognizeCommand : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    const auto scene = (sourceDir() / "scenes/test-structure.yaml").string();
+    const auto mission = (sourceDir() / "scenes/test-mission.yaml").string();
+    ASSERT_EQ(
+        runPipescan("mission " + scene + " --trajectory " + mission +
+                    " --scans 2 --seed 2 --quiet --out " + (dir_->path() / "mission").string())
+            .exit_code,
+        0);
+    ASSERT_EQ(
+        runPipescan("views --level 0 --quiet --out " + (dir_->path() / "db").string()).exit_code,
+        0);
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static TempDir* dir_;
+};
+TempDir* RecognizeCommand::dir_ = nullptr;
+
+TEST_F(RecognizeCommand, MissionScansOfTheTestStructureFindTheirPipesAndObjects) {
+  const fs::path out = dir_->path() / "out";
+  const std::string args = "recognize " + (dir_->path() / "mission").string() + " --db " +
+                           (dir_->path() / "db").string() + " --png --out ";
+  const auto r = runPipescan(args + out.string() + " --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto scan = nlohmann::json::parse(readText(out / "scan-0000.json"));
+  const auto summary = nlohmann::json::parse(readText(out / "evaluation.json"));
+  EXPECT_TRUE(fs::is_regular_file(out / "scan-0001.png"));
+  EXPECT_EQ(summary.at("scans").get<int>(), 2);
+  // The first scans of the default mission see most of the structure from 3 to 4 m: the floor
+  // goes, and most pipes and objects are found near their origins (over the whole mission:
+  // pipe recall 0.84, object recall 0.94, median error 16 mm; margins for two scans).
+  EXPECT_GE(summary.at("plane_points_removed").get<double>(), 0.98);
+  EXPECT_LT(summary.at("object_points_lost_to_planes").get<double>(), 0.02);
+  EXPECT_GE(summary.at("pipe_recall").get<double>(), 0.75);
+  EXPECT_GE(summary.at("object_recall").get<double>(), 0.75);
+  EXPECT_LE(summary.at("median_localisation_error_m").get<double>(), 0.04);
+  EXPECT_GE(scan.at("objects").size(), 5u);
+  for (const auto& o : scan.at("objects"))
+    if (!o.contains("not_described")) {
+      EXPECT_TRUE(o.at("recognition").contains("cvfh"));
+      EXPECT_EQ(o.at("recognition").at("cvfh").at("ranking").size(), 6u);
+    }
+  // One thread gives the same bytes; a rerun after removing one scan's result (as a kill
+  // before its JSON was renamed would leave it) redoes that scan only, to the same bytes.
+  const fs::path one = dir_->path() / "out-1";
+  ASSERT_EQ(runPipescan(args + one.string() + " --threads 1").exit_code, 0);
+  for (const char* f : {"scan-0000.json", "scan-0001.json", "evaluation.json", "evaluation.md"})
+    EXPECT_EQ(readText(one / f), readText(out / f)) << f;
+  const std::string before = readText(out / "scan-0001.json");
+  fs::remove(out / "scan-0001.json");
+  const auto again = runPipescan(args + out.string());
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.out.find("1 from an earlier run"), std::string::npos) << again.out;
+  EXPECT_EQ(readText(out / "scan-0001.json"), before);
+}
+
+TEST_F(RecognizeCommand, BadInputsExitTwoNamingTheFileAndWriteNothing) {
+  const fs::path bad = dir_->path() / "bad";
+  fs::create_directories(bad);
+  {  // a PCD without x y z
+    std::ofstream f(bad / "noxyz.pcd");
+    f << "# .PCD v0.7\nVERSION 0.7\nFIELDS intensity\nSIZE 4\nTYPE F\nCOUNT 1\nWIDTH 1\nHEIGHT 1\n"
+         "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n0.5\n";
+  }
+  {  // a valid PCD of no points
+    std::ofstream f(bad / "empty.pcd");
+    f << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 0\n"
+         "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n";
+  }
+  core::LabelledCloud nan(3);
+  nan[1].x = std::nanf("");
+  core::writePcd(nan, bad / "nan.pcd");
+  const std::string db = " --db " + (dir_->path() / "db").string();
+  for (const char* name : {"noxyz.pcd", "empty.pcd", "nan.pcd"}) {
+    const fs::path out = dir_->path() / (std::string("out-") + name);
+    const auto r =
+        runPipescan("recognize " + (bad / name).string() + db + " --out " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << name << ": " << r.err;
+    EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out / (fs::path(name).stem().string() + ".json"))) << name;
+  }
+  // Not a database.
+  const auto r = runPipescan("recognize " + (dir_->path() / "mission").string() + " --db " +
+                             bad.string() + " --out " + (dir_->path() / "out-nodb").string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(bad.string()), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_->path() / "out-nodb"));
+}
+
+}  // namespace
+}  // namespace pipescan::test

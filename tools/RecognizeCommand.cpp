@@ -1,0 +1,84 @@
+#include <cstdio>
+#include <filesystem>
+
+#include "Cli.hpp"
+#include "pipescan/core/Error.hpp"
+#include "pipescan/core/ScanSidecar.hpp"
+#include "pipescan/recognition/scan/RecognizeJob.hpp"
+
+namespace pipescan::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RecognizeArgs {
+  CommonOptions common;
+  fs::path input;
+  fs::path db;
+  fs::path out;
+  std::string descriptor = "all";
+  bool png = false;
+};
+
+std::vector<recognition::ScanInput> scanInputs(const fs::path& input) {
+  std::error_code ec;
+  if (fs::is_directory(input, ec)) {
+    std::vector<recognition::ScanInput> scans;
+    for (const auto& m : core::readMissionScans(input))
+      scans.push_back({m.stem, m.cloud, m.sidecar});
+    if (scans.empty())
+      throw core::InputError("the mission lists no scans", (input / "manifest.json").string());
+    return scans;
+  }
+  if (!fs::is_regular_file(input, ec))
+    throw core::InputError("is neither a PCD file nor a mission folder", input.string());
+  return {{input.stem().string(), input, core::sidecarOf(input)}};
+}
+
+void runRecognizeCommand(const RecognizeArgs& a) {
+  core::ThreadLimit limit(a.common.threads);
+  recognition::RecognizeJob job;
+  job.scans = scanInputs(a.input);
+  job.out = a.out;
+  job.png = a.png;
+  if (a.descriptor == "all")
+    job.pipeline.descriptors = {recognition::DescriptorType::kCvfh,
+                                recognition::DescriptorType::kOurCvfh};
+  else
+    job.pipeline.descriptors = {*recognition::parseDescriptor(a.descriptor)};
+  for (const auto& s : job.scans)
+    if (fs::absolute(s.cloud).parent_path() == fs::absolute(a.out))
+      throw core::InputError("--out must not be the folder of the scans it reads", a.out.string());
+  const recognition::ViewDatabase db = recognition::loadDatabase(a.db);
+  auto progress = makeProgress(a.common, "recognize", job.scans.size());
+  const auto result = recognition::runRecognize(db, job, *progress);
+  progress->finish();
+  if (a.common.quiet) return;
+  std::printf("wrote %s: %zu scans (%d from an earlier run)\n", a.out.string().c_str(),
+              job.scans.size(), result.reused);
+  if (result.summary.scans > 0)
+    std::printf("%s", recognition::evaluationTable(result.summary).c_str());
+}
+
+}  // namespace
+
+void registerRecognizeCommand(CLI::App& app) {
+  auto a = std::make_shared<RecognizeArgs>();
+  auto* cmd = app.add_subcommand(
+      "recognize",
+      "Run the scan pipeline (planes, pipes, semantic segmentation, recognition of every crop) on "
+      "a scan or a mission, scored against the labels when the scans carry them");
+  cmd->add_option("input", a->input, "A PCD (x y z in the sensor frame) or a mission folder")
+      ->required();
+  cmd->add_option("--db", a->db, "View database folder (pipescan views)")->required();
+  cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")->required();
+  cmd->add_option("--descriptor", a->descriptor, "cvfh, ourcvfh or all")
+      ->check(CLI::IsMember({"cvfh", "ourcvfh", "all"}))
+      ->capture_default_str();
+  cmd->add_flag("--png", a->png, "Also a picture per scan like the paper's Figure 6");
+  addThreadsOption(cmd, a->common);
+  addQuietOption(cmd, a->common);
+  cmd->callback([a] { runRecognizeCommand(*a); });
+}
+
+}  // namespace pipescan::tools
