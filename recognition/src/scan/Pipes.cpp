@@ -1,8 +1,6 @@
 #include "pipescan/recognition/scan/Pipes.hpp"
 
 #include <pcl/ModelCoefficients.h>
-#include <pcl/features/normal_3d.h>
-#include <pcl/filters/voxel_grid.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
@@ -14,13 +12,14 @@
 #include <limits>
 #include <numeric>
 
+#include "../PclCloud.hpp"
 #include "pipescan/core/Error.hpp"
 
 namespace pipescan::recognition {
 namespace {
 
-using Cloud = pcl::PointCloud<pcl::PointXYZ>;
-using Normals = pcl::PointCloud<pcl::Normal>;
+using pclcloud::Cloud;
+using pclcloud::Normals;
 
 struct Axis {
   Eigen::Vector3f point;
@@ -37,33 +36,17 @@ struct Run {
 // The voxel copy with normals, NaN normals dropped (they would poison RANSAC's normal test).
 void voxelCopy(const Points& points, const std::vector<std::size_t>& candidates,
                const PipeConfig& config, Cloud::Ptr& cloud, Normals::Ptr& normals) {
-  auto full = std::make_shared<Cloud>();
-  full->reserve(candidates.size());
-  for (std::size_t i : candidates)
-    full->push_back(pcl::PointXYZ(points[i].x(), points[i].y(), points[i].z()));
-  auto voxels = std::make_shared<Cloud>();
-  pcl::VoxelGrid<pcl::PointXYZ> grid;
-  grid.setInputCloud(full);
-  const auto leaf = static_cast<float>(config.voxel_m);
-  grid.setLeafSize(leaf, leaf, leaf);
-  grid.filter(*voxels);
-  Normals estimated;
-  if (!voxels->empty()) {
-    pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
-    ne.setInputCloud(voxels);
-    ne.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
-    ne.setRadiusSearch(config.normal_radius_m);
-    ne.setViewPoint(0.0f, 0.0f, 0.0f);
-    ne.compute(estimated);
-  }
+  Points chosen;
+  chosen.reserve(candidates.size());
+  for (std::size_t i : candidates) chosen.push_back(points[i]);
+  const auto voxels = pclcloud::voxelGrid(pclcloud::toPcl(chosen), config.voxel_m);
+  const Normals estimated = pclcloud::normalsOf(voxels, config.normal_radius_m);
   cloud = std::make_shared<Cloud>();
   normals = std::make_shared<Normals>();
   for (std::size_t i = 0; i < voxels->size(); ++i) {
-    const pcl::Normal& n = estimated[i];
-    if (!std::isfinite(n.normal_x) || !std::isfinite(n.normal_y) || !std::isfinite(n.normal_z))
-      continue;
+    if (!pclcloud::finiteNormal(estimated[i])) continue;
     cloud->push_back((*voxels)[i]);
-    normals->push_back(n);
+    normals->push_back(estimated[i]);
   }
 }
 
@@ -118,17 +101,7 @@ std::vector<Run> ransacRuns(Cloud::Ptr cloud, Normals::Ptr normals, const PipeCo
     }
     // The round's inliers leave the copy whether or not they made a pipe, so that the next
     // round looks elsewhere.
-    std::vector<char> taken(cloud->size(), 0);
-    for (int i : inliers.indices) taken[i] = 1;
-    auto next_cloud = std::make_shared<Cloud>();
-    auto next_normals = std::make_shared<Normals>();
-    for (std::size_t i = 0; i < cloud->size(); ++i)
-      if (!taken[i]) {
-        next_cloud->push_back((*cloud)[i]);
-        next_normals->push_back((*normals)[i]);
-      }
-    cloud = next_cloud;
-    normals = next_normals;
+    pclcloud::removeIndices(cloud, normals, inliers.indices);
   }
   return runs;
 }

@@ -1,8 +1,6 @@
 #include "pipescan/recognition/scan/Planes.hpp"
 
 #include <pcl/ModelCoefficients.h>
-#include <pcl/features/normal_3d.h>
-#include <pcl/filters/voxel_grid.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
@@ -11,19 +9,14 @@
 
 #include <cmath>
 
+#include "../PclCloud.hpp"
 #include "pipescan/core/Error.hpp"
 
 namespace pipescan::recognition {
 namespace {
 
-using Cloud = pcl::PointCloud<pcl::PointXYZ>;
-
-Cloud::Ptr toPcl(const Points& points) {
-  auto cloud = std::make_shared<Cloud>();
-  cloud->reserve(points.size());
-  for (const auto& p : points) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-  return cloud;
-}
+using pclcloud::Cloud;
+using pclcloud::Normals;
 
 }  // namespace
 
@@ -34,28 +27,14 @@ PlaneResult segmentPlanes(const Points& points, const PlaneConfig& config) {
   out.plane_of.assign(points.size(), -1);
   if (points.empty()) return out;
 
-  const auto cloud = toPcl(points);
-  auto voxels = std::make_shared<Cloud>();
-  pcl::VoxelGrid<pcl::PointXYZ> grid;
-  grid.setInputCloud(cloud);
-  const auto leaf = static_cast<float>(config.voxel_m);
-  grid.setLeafSize(leaf, leaf, leaf);
-  grid.filter(*voxels);
+  const auto voxels = pclcloud::voxelGrid(pclcloud::toPcl(points), config.voxel_m);
   const std::size_t total = voxels->size();
-  pcl::PointCloud<pcl::Normal> normals;
-  if (!voxels->empty()) {
-    pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
-    ne.setInputCloud(voxels);
-    ne.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
-    ne.setRadiusSearch(config.normal_radius_m);
-    ne.compute(normals);
-  }
+  const Normals normals = pclcloud::normalsOf(voxels, config.normal_radius_m);
   // Points without a normal (isolated) cannot vote for a plane.
   auto rest = std::make_shared<Cloud>();
-  auto rest_normals = std::make_shared<pcl::PointCloud<pcl::Normal>>();
+  auto rest_normals = std::make_shared<Normals>();
   for (std::size_t i = 0; i < voxels->size(); ++i)
-    if (std::isfinite(normals[i].normal_x) && std::isfinite(normals[i].normal_y) &&
-        std::isfinite(normals[i].normal_z)) {
+    if (pclcloud::finiteNormal(normals[i])) {
       rest->push_back((*voxels)[i]);
       rest_normals->push_back(normals[i]);
     }
@@ -88,21 +67,9 @@ PlaneResult segmentPlanes(const Points& points, const PlaneConfig& config) {
     if (c[3] < 0) c = -c;  // normal toward the sensor at the origin
     out.planes.push_back({c, 0});
     auto support = std::make_shared<Cloud>();
-    std::vector<char> taken(rest->size(), 0);
-    for (int i : inliers.indices) {
-      support->push_back((*rest)[i]);
-      taken[i] = 1;
-    }
+    for (int i : inliers.indices) support->push_back((*rest)[i]);
     supports.push_back(support);
-    auto next = std::make_shared<Cloud>();
-    auto next_normals = std::make_shared<pcl::PointCloud<pcl::Normal>>();
-    for (std::size_t i = 0; i < rest->size(); ++i)
-      if (!taken[i]) {
-        next->push_back((*rest)[i]);
-        next_normals->push_back((*rest_normals)[i]);
-      }
-    rest = next;
-    rest_normals = next_normals;
+    pclcloud::removeIndices(rest, rest_normals, inliers.indices);
   }
 
   // Full-resolution removal: within the band of a plane and near that plane's voxel inliers.

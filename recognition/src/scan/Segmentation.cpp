@@ -10,6 +10,7 @@
 #include <limits>
 #include <set>
 
+#include "../PclCloud.hpp"
 #include "pipescan/core/Error.hpp"
 
 namespace pipescan::recognition {
@@ -271,9 +272,9 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
   for (std::size_t k = 0; k < out.size(); ++k) {
     const auto& mine = owned[k];
     if (mine.empty()) continue;
-    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    for (std::size_t i : mine)
-      cloud->push_back(pcl::PointXYZ(points[i].x(), points[i].y(), points[i].z()));
+    Points crop_points;
+    for (std::size_t i : mine) crop_points.push_back(points[i]);
+    const auto cloud = pclcloud::toPcl(crop_points);
     auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
     tree->setInputCloud(cloud);
     pcl::EuclideanClusterExtraction<pcl::PointXYZ> ece;

@@ -1,0 +1,69 @@
+#pragma once
+
+// The few PCL steps several stages share (kept out of the public headers: PCL stays at the edge).
+
+#include <pcl/features/normal_3d.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+
+#include <vector>
+
+#include "pipescan/recognition/Preprocess.hpp"
+
+namespace pipescan::recognition::pclcloud {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using Normals = pcl::PointCloud<pcl::Normal>;
+
+inline Cloud::Ptr toPcl(const Points& points) {
+  auto cloud = std::make_shared<Cloud>();
+  cloud->reserve(points.size());
+  for (const auto& p : points) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  return cloud;
+}
+
+inline Cloud::Ptr voxelGrid(const Cloud::Ptr& cloud, double leaf_m) {
+  auto out = std::make_shared<Cloud>();
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  grid.setInputCloud(cloud);
+  const auto leaf = static_cast<float>(leaf_m);
+  grid.setLeafSize(leaf, leaf, leaf);
+  grid.filter(*out);
+  return out;
+}
+
+/// Normals within `radius_m`, turned toward the sensor at the origin (NaN where too few
+/// neighbours).
+inline Normals normalsOf(const Cloud::Ptr& cloud, double radius_m) {
+  Normals normals;
+  if (cloud->empty()) return normals;
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+  ne.setInputCloud(cloud);
+  ne.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+  ne.setRadiusSearch(radius_m);
+  ne.setViewPoint(0.0f, 0.0f, 0.0f);
+  ne.compute(normals);
+  return normals;
+}
+
+inline bool finiteNormal(const pcl::Normal& n) {
+  return std::isfinite(n.normal_x) && std::isfinite(n.normal_y) && std::isfinite(n.normal_z);
+}
+
+/// The points (and their normals) a RANSAC round did not take: the next round looks elsewhere.
+inline void removeIndices(Cloud::Ptr& cloud, Normals::Ptr& normals, const std::vector<int>& taken) {
+  std::vector<char> is_taken(cloud->size(), 0);
+  for (int i : taken) is_taken[i] = 1;
+  auto next_cloud = std::make_shared<Cloud>();
+  auto next_normals = std::make_shared<Normals>();
+  for (std::size_t i = 0; i < cloud->size(); ++i)
+    if (!is_taken[i]) {
+      next_cloud->push_back((*cloud)[i]);
+      next_normals->push_back((*normals)[i]);
+    }
+  cloud = next_cloud;
+  normals = next_normals;
+}
+
+}  // namespace pipescan::recognition::pclcloud
