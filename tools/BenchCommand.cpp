@@ -8,8 +8,12 @@
 #include "Cli.hpp"
 #include "SimViewRenderer.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/LabelledCloud.hpp"
+#include "pipescan/core/Parallel.hpp"
 #include "pipescan/core/Paths.hpp"
+#include "pipescan/core/ScanSidecar.hpp"
 #include "pipescan/recognition/Confusion.hpp"
+#include "pipescan/recognition/scan/ScanPipeline.hpp"
 #include "pipescan/sim/Mission.hpp"
 #include "pipescan/sim/ScanBenchmark.hpp"
 
@@ -70,6 +74,79 @@ void runBenchRecognition(const BenchArgs& a) {
   std::printf("  %-34s %10.2f s\n", "confusion, 6 x 100 views, 2 descr.", confusion_s);
   std::printf("  %-34s %10.1f %%\n", "CVFH mean recall", m[0].meanDiagonal());
   std::printf("  %-34s %10.1f %%\n", "OUR-CVFH mean recall", m[1].meanDiagonal());
+}
+
+// Issue 15's speed targets: one scan of the default mission through planes, pipes,
+// segmentation and both descriptors, stage by stage, and the scans in parallel.
+void runBenchPipeline(const BenchArgs& a) {
+  core::ThreadLimit limit(a.common.threads);
+  const sim::Scene scene = sim::loadScene(a.scene, a.models);
+  sim::MissionSpec mission = sim::loadMission(a.trajectory);
+  const auto dir =
+      std::filesystem::temp_directory_path() / core::str("pipescan-bench-pipeline-", ::getpid());
+  std::filesystem::remove_all(dir);
+  sim::MissionConfig options;
+  options.max_scans = a.repeats;
+  sim::runMission(scene, mission, sim::ScannerProfile{}, dir / "mission", options);
+  const sim::ObjectViewRenderer sim(a.models, sim::ViewMode::kIdeal);
+  const SimViewRenderer renderer(sim);
+  recognition::DatabaseConfig config;
+  config.classes = catalogClasses(sim);
+  const auto db = recognition::buildDatabase(renderer, config, dir / "views");
+  std::vector<recognition::Points> scans;
+  std::size_t points = 0;
+  for (const auto& m : core::readMissionScans(dir / "mission")) {
+    scans.push_back(recognition::cloudPoints(core::readPcd(m.cloud)));
+    points += scans.back().size();
+  }
+  std::filesystem::remove_all(dir);
+  // One scan at a time (the latency of one scan), then all at once (the throughput).
+  std::vector<double> total, planes, pipes, segmentation, describe;
+  for (const auto& p : scans) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto r = recognition::recognizeScan(p, db);
+    total.push_back(secondsSince(start));
+    planes.push_back(r.times.planes_s);
+    pipes.push_back(r.times.pipes_s);
+    segmentation.push_back(r.times.segmentation_s);
+    describe.push_back(r.times.preprocess_s + r.times.describe_s + r.times.classify_s);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  core::parallelFor(scans.size(),
+                    [&](std::size_t i) { (void)recognition::recognizeScan(scans[i], db); });
+  const double parallel_s = secondsSince(start);
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  const int threads = a.common.threads == 0 ? core::hardwareThreads() : a.common.threads;
+  const double per_scan_parallel = parallel_s / static_cast<double>(scans.size());
+  if (a.json) {
+    std::printf("%s\n", nlohmann::json{{"scans", scans.size()},
+                                       {"points_per_scan", points / scans.size()},
+                                       {"scan_s", median(total)},
+                                       {"stages_s",
+                                        {{"planes", median(planes)},
+                                         {"pipes", median(pipes)},
+                                         {"segmentation", median(segmentation)},
+                                         {"describe_and_classify", median(describe)}}},
+                                       {"parallel_s_per_scan", per_scan_parallel},
+                                       {"mission_100_s", 100 * per_scan_parallel},
+                                       {"threads", threads}}
+                            .dump()
+                            .c_str());
+    return;
+  }
+  std::printf("scan pipeline on the first %zu scans of %s (%zu points a scan), %d threads\n",
+              scans.size(), a.trajectory.string().c_str(), points / scans.size(), threads);
+  std::printf("  %-40s %8.3f s   (target < 0.5 s)\n", "one scan, median", median(total));
+  std::printf("  %-40s %8.3f s\n", "  planes (§2.2)", median(planes));
+  std::printf("  %-40s %8.3f s\n", "  pipes (§2.3, Algorithm 1)", median(pipes));
+  std::printf("  %-40s %8.3f s\n", "  segmentation (§2.4, Algorithm 2)", median(segmentation));
+  std::printf("  %-40s %8.3f s\n", "  crops: preprocess, CVFH, OUR-CVFH, match", median(describe));
+  std::printf("  %-40s %8.3f s\n", "a scan, scans in parallel", per_scan_parallel);
+  std::printf("  %-40s %8.1f s   (target < 60 s)\n", "100 scans at that rate",
+              100 * per_scan_parallel);
 }
 
 void runBenchMission(const BenchArgs& a) {
@@ -191,6 +268,19 @@ void registerBenchCommand(CLI::App& app) {
   mission->add_option("--models", m->models, "Model catalog folder")->capture_default_str();
   addThreadsOption(mission, m->common);
   mission->callback([m] { runBenchMission(*m); });
+
+  auto pl = std::make_shared<BenchArgs>();
+  pl->repeats = 10;
+  auto* pipeline = bench->add_subcommand(
+      "pipeline",
+      "Time the scan pipeline (planes, pipes, segmentation, CVFH + OUR-CVFH) on mission scans");
+  pipeline->add_option("--scans", pl->repeats, "Scans of the default mission timed")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  pipeline->add_flag("--json", pl->json, "One JSON object: scan_s, stages_s, mission_100_s");
+  pipeline->add_option("--models", pl->models, "Model catalog folder")->capture_default_str();
+  addThreadsOption(pipeline, pl->common);
+  pipeline->callback([pl] { runBenchPipeline(*pl); });
 
   auto r = std::make_shared<BenchArgs>();
   auto* recognition = bench->add_subcommand(

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numeric>
 
 #include "../PclCloud.hpp"
@@ -53,8 +54,8 @@ void voxelCopy(const Points& points, const std::vector<std::size_t>& candidates,
 // Algorithm 1, line 4 (DetectPipes): RANSAC rounds on the voxel copy; each round's inliers are
 // split into connected runs along the axis (gaps longer than run_gap_m separate two pipes on
 // one line, e.g. both sides of a valve).
-std::vector<Run> ransacRuns(Cloud::Ptr cloud, Normals::Ptr normals, const PipeConfig& config) {
-  std::vector<Run> runs;
+void ransacRunsIn(Cloud::Ptr cloud, Normals::Ptr normals, const PipeConfig& config,
+                  std::vector<Run>& runs) {
   pcl::SACSegmentationFromNormals<pcl::PointXYZ, pcl::Normal> sac;
   sac.setModelType(pcl::SACMODEL_CYLINDER);
   sac.setMethodType(pcl::SAC_RANSAC);
@@ -64,7 +65,7 @@ std::vector<Run> ransacRuns(Cloud::Ptr cloud, Normals::Ptr normals, const PipeCo
   sac.setRadiusLimits(config.radius_m - config.radius_tolerance_m,
                       config.radius_m + config.radius_tolerance_m);
   sac.setOptimizeCoefficients(true);
-  const std::size_t min_inliers = static_cast<std::size_t>(std::max(config.min_inliers, 3));
+  const std::size_t min_inliers = static_cast<std::size_t>(std::max(config.chunk_min_inliers, 3));
   for (int round = 0; round < config.max_pipes && cloud->size() >= min_inliers; ++round) {
     // A cylinder's second sample drawn near its first: two points of one pipe, not of two
     // surfaces across the scan (most random pairs would give radii outside the limits).
@@ -94,14 +95,43 @@ std::vector<Run> ransacRuns(Cloud::Ptr cloud, Normals::Ptr normals, const PipeCo
       for (std::size_t k = 1; k <= t.size(); ++k) {
         if (k < t.size() && t[k] - t[k - 1] <= config.run_gap_m) continue;
         const std::size_t count = k - begin;
-        if (count * 2 >= min_inliers && t[k - 1] - t[begin] >= config.min_length_m)
-          runs.push_back({axis, t[begin], t[k - 1]});
+        // A run cut by the chunk's edge is short: lengths are judged after merging.
+        if (count * 2 >= min_inliers) runs.push_back({axis, t[begin], t[k - 1]});
         begin = k;
       }
     }
     // The round's inliers leave the copy whether or not they made a pipe, so that the next
     // round looks elsewhere.
     pclcloud::removeIndices(cloud, normals, inliers.indices);
+  }
+}
+
+// RANSAC chunk by chunk (cubes of chunk_m): in a chunk a pipe holds a large share of the
+// points, so RANSAC's adaptive count ends after tens of iterations instead of running to its
+// limit over the whole scan, and a short pipe is not outvoted by long ones. A pipe crossing
+// chunks gives one run per chunk, which Algorithm 1 merges.
+std::vector<Run> ransacRuns(const Cloud::Ptr& cloud, const Normals::Ptr& normals,
+                            const PipeConfig& config) {
+  std::vector<Run> runs;
+  if (cloud->empty()) return runs;
+  Eigen::Vector3f lo = (*cloud)[0].getVector3fMap();
+  for (const auto& p : *cloud) lo = lo.cwiseMin(p.getVector3fMap());
+  const auto size = static_cast<float>(config.chunk_m);
+  std::map<std::array<int, 3>, std::vector<std::size_t>> chunks;  // ordered: same bytes
+  for (std::size_t i = 0; i < cloud->size(); ++i) {
+    const Eigen::Vector3f c = ((*cloud)[i].getVector3fMap() - lo) / size;
+    chunks[{static_cast<int>(c.x()), static_cast<int>(c.y()), static_cast<int>(c.z())}].push_back(
+        i);
+  }
+  for (const auto& [key, members] : chunks) {
+    if (members.size() < static_cast<std::size_t>(config.chunk_min_inliers)) continue;
+    auto part = std::make_shared<Cloud>();
+    auto part_normals = std::make_shared<Normals>();
+    for (std::size_t i : members) {
+      part->push_back((*cloud)[i]);
+      part_normals->push_back((*normals)[i]);
+    }
+    ransacRunsIn(part, part_normals, config, runs);
   }
   return runs;
 }
@@ -219,15 +249,18 @@ PipeResult detectPipes(const Points& points, const std::vector<std::size_t>& can
     if (owner[k] >= 0) pipes[owner[k]].inliers.push_back(candidates[k]);
   for (std::size_t r = 0; r < runs.size(); ++r) {
     Pipe& p = pipes[r];
-    if (p.inliers.size() < static_cast<std::size_t>(config.min_inliers)) continue;
+    if (p.inliers.empty()) continue;
     p.point = runs[r].axis.point;
     p.direction = runs[r].axis.direction;
     p.radius = runs[r].axis.radius;
     setExtent(p, points);
-    if (p.length() < config.min_length_m) continue;
     out.detections.push_back(std::move(p));
   }
-  out.pipes = mergePipes(out.detections, points, config);
+  // A pipe is judged whole: after merging, long enough and with enough points.
+  for (Pipe& p : mergePipes(out.detections, points, config))
+    if (p.length() >= config.min_length_m &&
+        p.inliers.size() >= static_cast<std::size_t>(config.min_points))
+      out.pipes.push_back(std::move(p));
   return out;
 }
 

@@ -25,25 +25,27 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PlaneConfig, voxel_m, distance_threshold_m, m
                                    support_radius_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PipeConfig, voxel_m, normal_radius_m, radius_m,
                                    radius_tolerance_m, fit_tolerance_m, distance_threshold_m,
-                                   normal_weight, point_band_inner_m, point_band_outer_m,
-                                   min_inliers, min_length_m, run_gap_m, max_pipes, max_iterations,
-                                   sample_distance_m, merge_angle_rad, merge_offset_m,
-                                   merge_overlap_m)
+                                   normal_weight, point_band_inner_m, point_band_outer_m, chunk_m,
+                                   chunk_min_inliers, min_points, min_length_m, run_gap_m,
+                                   max_pipes, max_iterations, sample_distance_m, merge_angle_rad,
+                                   merge_offset_m, merge_overlap_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(SegmentationConfig, line_distance_m, end_distance_m,
                                    parallel_angle_rad, orthogonal_angle_rad, cluster_distance_m,
-                                   end_search_m, min_object_points, crop_radius_m,
-                                   cluster_tolerance_m, reach_m, socket_search_m, socket_step_m)
+                                   end_search_m, min_object_points, min_separation_m, crop_radius_m,
+                                   cluster_tolerance_m, cluster_voxel_m, reach_m, socket_search_m,
+                                   socket_step_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(EvaluationConfig, min_pipe_points, min_object_points,
                                    min_connected_pipe_points, match_distance_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ObjectMatch, candidate, instance, class_id, expected, error_m,
                                    purity, completeness, lost_to_pipes, true_group, found_group,
                                    predicted)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PipeMatch, label, instance, length_m, radius_m, points)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ScanEvaluation, labelled, plane_surface_points,
                                    plane_surface_removed, object_points, object_points_removed,
                                    true_pipes, true_pipes_found, true_pipes_single_before,
                                    true_pipes_single_after, detections_before, detections_after,
-                                   detections_after_correct, expected_objects, expected_found,
-                                   candidates, false_candidates, matches)
+                                   detections_after_correct, pipes, expected_objects,
+                                   expected_found, candidates, false_candidates, matches)
 
 namespace {
 

@@ -172,7 +172,7 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
       }
       if (joined) continue;
       double sum = 0;
-      int count = 0;
+      int count = 0, claimed = 0;
       for (std::size_t i : free_points) {
         const Eigen::Vector3f d = points[i] - e;
         const float t = out.dot(d);
@@ -180,10 +180,21 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
         if ((d - t * out).squaredNorm() > radius2) continue;
         sum += t;
         ++count;
+        claimed += std::any_of(locations.begin(), locations.end(), [&](const Location& l) {
+          return (points[i] - l.position()).squaredNorm() < radius2;
+        });
       }
-      if (count < config.min_object_points) continue;
+      // Mostly the crop of an object found already: the end of a short pipe beside it.
+      if (count < config.min_object_points || 2 * claimed > count) continue;
       const float t = std::clamp(static_cast<float>(sum / count), 0.0f,
                                  static_cast<float>(config.end_search_m));
+      // The points beyond this end are an object found already (the end of a short pipe next
+      // to it, or of a fitting's part taken for a pipe): no second candidate.
+      const Eigen::Vector3f at = e + t * out;
+      if (std::any_of(locations.begin(), locations.end(), [&](const Location& l) {
+            return (l.position() - at).norm() < config.min_separation_m;
+          }))
+        continue;
       Location l;
       l.sum = e + t * out;
       l.count = 1;
@@ -275,26 +286,35 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
     Points crop_points;
     for (std::size_t i : mine) crop_points.push_back(points[i]);
     const auto cloud = pclcloud::toPcl(crop_points);
+    // The surfaces are found on a voxel copy (a radius search among the scan's dense points
+    // returns hundreds of neighbours; among 1 cm voxels a few tens), and each point takes the
+    // surface of its nearest voxel.
+    const auto voxels = pclcloud::voxelGrid(cloud, config.cluster_voxel_m);
     auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
-    tree->setInputCloud(cloud);
+    tree->setInputCloud(voxels);
     pcl::EuclideanClusterExtraction<pcl::PointXYZ> ece;
     ece.setClusterTolerance(config.cluster_tolerance_m);
     ece.setMinClusterSize(1);
     ece.setMaxClusterSize(std::numeric_limits<int>::max());
     ece.setSearchMethod(tree);
-    ece.setInputCloud(cloud);
+    ece.setInputCloud(voxels);
     std::vector<pcl::PointIndices> clusters;
     ece.extract(clusters);
-    for (const auto& cluster : clusters) {
-      bool reaches = false;
-      for (int i : cluster.indices)
-        if ((points[mine[i]] - out[k].position).squaredNorm() < reach2) {
-          reaches = true;
-          break;
-        }
-      if (!reaches) continue;
-      for (int i : cluster.indices) out[k].crop.push_back(mine[i]);
+    std::vector<int> cluster_of(voxels->size(), -1);
+    for (std::size_t c = 0; c < clusters.size(); ++c)
+      for (int i : clusters[c].indices) cluster_of[i] = static_cast<int>(c);
+    std::vector<int> point_cluster(mine.size(), -1);
+    std::vector<char> reaches(clusters.size(), 0);
+    std::vector<int> nearest(1);
+    std::vector<float> distance2(1);
+    for (std::size_t i = 0; i < mine.size(); ++i) {
+      if (tree->nearestKSearch((*cloud)[i], 1, nearest, distance2) < 1) continue;
+      point_cluster[i] = cluster_of[nearest[0]];
+      if (point_cluster[i] >= 0 && (points[mine[i]] - out[k].position).squaredNorm() < reach2)
+        reaches[point_cluster[i]] = 1;
     }
+    for (std::size_t i = 0; i < mine.size(); ++i)
+      if (point_cluster[i] >= 0 && reaches[point_cluster[i]]) out[k].crop.push_back(mine[i]);
     std::sort(out[k].crop.begin(), out[k].crop.end());
     out[k].crop.erase(std::unique(out[k].crop.begin(), out[k].crop.end()), out[k].crop.end());
   }

@@ -112,6 +112,10 @@ ScanEvaluation evaluateScan(const core::LabelledCloud& cloud,
   e.detections_before = static_cast<int>(result.pipes.detections.size());
   e.detections_after = static_cast<int>(result.pipes.pipes.size());
   e.detections_after_correct = after.correct;
+  for (const Pipe& p : result.pipes.pipes) {
+    const auto [label, instance] = majority(cloud, p.inliers);
+    e.pipes.push_back({label, instance, p.length(), p.radius, p.inliers.size()});
+  }
 
   // The true objects: origin from the sidecar, else the centroid of their points.
   struct TrueObject {

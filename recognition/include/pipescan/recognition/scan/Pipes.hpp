@@ -27,16 +27,17 @@ struct PipeConfig {
   /// half the sockets' 6.5 mm step outside, less than the R-Socket spigot's 7 mm step inside.
   double point_band_inner_m = 0.005;
   double point_band_outer_m = 0.0035;
-  int min_inliers = 60;            ///< voxel points a run needs to be a pipe
-  double min_length_m = 0.08;      ///< shorter runs are fittings' sockets and bodies, not pipes
+  double chunk_m = 0.4;        ///< RANSAC runs in cubes of this size (see ransacRuns)
+  int chunk_min_inliers = 40;  ///< voxel points a RANSAC round needs in a chunk
+  int min_points = 300;        ///< scan points a merged pipe needs
+  double min_length_m = 0.12;      ///< shorter pipes are fittings' sockets and bodies
   double run_gap_m = 0.05;         ///< inliers further apart along the axis are separate runs
-  int max_pipes = 40;              ///< RANSAC rounds per scan at most
+  int max_pipes = 40;              ///< RANSAC rounds per chunk at most
   int max_iterations = 200;        ///< RANSAC iterations per round (samples drawn near each other)
   double sample_distance_m = 0.1;  ///< RANSAC's two samples at most this far apart
-  // Algorithm 1's Colinear() and Overlapped().
-  double merge_angle_rad = 0.1;  ///< axes within this angle are parallel
-  double merge_offset_m =
-      0.02;  ///< ... and collinear when each axis passes this close to the other
+  // Algorithm 1's Colinear() and Overlapped(); chunk pieces of one pipe fit a little apart.
+  double merge_angle_rad = 0.15;  ///< axes within this angle are parallel ...
+  double merge_offset_m = 0.03;   ///< ... and collinear when each passes this close to the other
   double merge_overlap_m = 0.03;  ///< runs overlap, or leave a gap below this, along the axis
 };
 

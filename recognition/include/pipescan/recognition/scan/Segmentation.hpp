@@ -20,14 +20,18 @@ struct SegmentationConfig {
   double end_distance_m = 0.22;
   double parallel_angle_rad = 0.15;    ///< axes within this angle are parallel (collinear pipes)
   double orthogonal_angle_rad = 0.35;  ///< axes within this of 90 degrees are orthogonal
-  double cluster_distance_m = 0.12;    ///< line 16: intersections closer than this are one object
+  double cluster_distance_m = 0.2;     ///< line 16: intersections closer than this are one object
   /// Line 17: an object at a free pipe end is sought among the points up to this far beyond it.
   double end_search_m = 0.25;
   int min_object_points = 60;  ///< a free end with fewer points beyond it holds no object
+  /// Objects' origins are further apart than this (the shortest pipe and two ports): a free
+  /// end's object nearer an object found already is that object.
+  double min_separation_m = 0.2;
   double crop_radius_m = 0.2;  ///< CropObject: the largest object's half diagonal (butterfly valve)
   /// Crop: points within this of each other are one surface; the crop keeps the surfaces that
   /// reach the object's location.
   double cluster_tolerance_m = 0.025;
+  double cluster_voxel_m = 0.01;  ///< ... found on a voxel copy of this leaf
   double reach_m = 0.12;  ///< a surface belongs to the object when it comes this close to it
   /// Sockets: a joined pipe's inliers up to this deep from its end may be the fitting's ...
   double socket_search_m = 0.08;

@@ -36,6 +36,15 @@ struct ObjectMatch {
   std::vector<int> predicted;  ///< per descriptor of the pipeline: class id, 0 if not described
 };
 
+/// What a detected pipe (after merging) is: the label and instance most of its inliers carry.
+struct PipeMatch {
+  unsigned label = 0;
+  unsigned instance = 0;
+  double length_m = 0;
+  double radius_m = 0;
+  std::size_t points = 0;
+};
+
 struct ScanEvaluation {
   bool labelled = false;  ///< false: the cloud has no labels, nothing below is set
   // Planes (§2.2).
@@ -45,6 +54,7 @@ struct ScanEvaluation {
   int true_pipes = 0, true_pipes_found = 0;
   int true_pipes_single_before = 0, true_pipes_single_after = 0;  ///< found exactly once
   int detections_before = 0, detections_after = 0, detections_after_correct = 0;
+  std::vector<PipeMatch> pipes;  ///< per detected pipe after merging
   // Objects (§2.4).
   int expected_objects = 0, expected_found = 0;
   int candidates = 0, false_candidates = 0;
