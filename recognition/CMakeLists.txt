@@ -7,14 +7,14 @@ endforeach()
 find_library(LZ4_SO lz4 REQUIRED)
 pipescan_add_library(recognition
   SOURCES
-    src/EsfDescriptor.cpp  # first: the longest to compile (PCL templates built here)
-    src/ChiSquare.cpp
-    src/Classifier.cpp
-    src/Confusion.cpp
-    src/ConfusionOutput.cpp
-    src/Descriptors.cpp
-    src/Preprocess.cpp
-    src/ViewDatabase.cpp
+    src/database/EsfDescriptor.cpp  # first: the longest to compile (PCL templates built here)
+    src/database/ChiSquare.cpp
+    src/database/Classifier.cpp
+    src/confusion/Confusion.cpp
+    src/confusion/ConfusionOutput.cpp
+    src/database/Descriptors.cpp
+    src/database/Preprocess.cpp
+    src/database/ViewDatabase.cpp
     src/scan/Pipes.cpp
     src/scan/Planes.cpp
     src/scan/RecognizeJob.cpp

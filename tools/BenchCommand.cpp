@@ -12,7 +12,7 @@
 #include "pipescan/core/Parallel.hpp"
 #include "pipescan/core/Paths.hpp"
 #include "pipescan/core/ScanSidecar.hpp"
-#include "pipescan/recognition/Confusion.hpp"
+#include "pipescan/recognition/confusion/Confusion.hpp"
 #include "pipescan/recognition/scan/ScanPipeline.hpp"
 #include "pipescan/sim/Mission.hpp"
 #include "pipescan/sim/ScanBenchmark.hpp"

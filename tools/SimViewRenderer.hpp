@@ -3,7 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "pipescan/recognition/ViewDatabase.hpp"
+#include "pipescan/recognition/database/ViewDatabase.hpp"
 #include "pipescan/sim/ObjectViews.hpp"
 
 namespace pipescan::tools {

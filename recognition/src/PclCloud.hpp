@@ -9,7 +9,7 @@
 
 #include <vector>
 
-#include "pipescan/recognition/Preprocess.hpp"
+#include "pipescan/recognition/database/Preprocess.hpp"
 
 namespace pipescan::recognition::pclcloud {
 

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "pipescan/core/Random.hpp"
-#include "pipescan/recognition/ChiSquare.hpp"
+#include "pipescan/recognition/database/ChiSquare.hpp"
 
 namespace pipescan::test {
 namespace {

@@ -8,9 +8,9 @@
 #include "../TestUtil.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Parallel.hpp"
-#include "pipescan/recognition/Classifier.hpp"
-#include "pipescan/recognition/Confusion.hpp"
-#include "pipescan/recognition/ViewDatabase.hpp"
+#include "pipescan/recognition/database/Classifier.hpp"
+#include "pipescan/recognition/confusion/Confusion.hpp"
+#include "pipescan/recognition/database/ViewDatabase.hpp"
 #include "pipescan/sim/ObjectViews.hpp"
 
 namespace pipescan::test {

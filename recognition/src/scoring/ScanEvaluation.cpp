@@ -6,7 +6,7 @@
 #include <set>
 
 #include "pipescan/core/Labels.hpp"
-#include "pipescan/recognition/Confusion.hpp"
+#include "pipescan/recognition/confusion/Confusion.hpp"
 
 namespace pipescan::recognition {
 namespace {

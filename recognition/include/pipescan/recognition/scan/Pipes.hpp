@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "pipescan/recognition/Preprocess.hpp"
+#include "pipescan/recognition/database/Preprocess.hpp"
 
 namespace pipescan::recognition {
 

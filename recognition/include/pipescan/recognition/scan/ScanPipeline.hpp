@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "pipescan/recognition/Classifier.hpp"
-#include "pipescan/recognition/ViewDatabase.hpp"
+#include "pipescan/recognition/database/Classifier.hpp"
+#include "pipescan/recognition/database/ViewDatabase.hpp"
 #include "pipescan/recognition/scan/Pipes.hpp"
 #include "pipescan/recognition/scan/Planes.hpp"
 #include "pipescan/recognition/scan/Segmentation.hpp"

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "pipescan/core/Connectivity.hpp"
-#include "pipescan/recognition/Preprocess.hpp"
+#include "pipescan/recognition/database/Preprocess.hpp"
 #include "pipescan/recognition/scan/Pipes.hpp"
 
 namespace pipescan::recognition {

@@ -1,4 +1,4 @@
-#include "pipescan/recognition/Classifier.hpp"
+#include "pipescan/recognition/database/Classifier.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <map>
 
 #include "pipescan/core/Error.hpp"
-#include "pipescan/recognition/ChiSquare.hpp"
+#include "pipescan/recognition/database/ChiSquare.hpp"
 
 namespace pipescan::recognition {
 

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "pipescan/core/Progress.hpp"
-#include "pipescan/recognition/Descriptors.hpp"
-#include "pipescan/recognition/Preprocess.hpp"
+#include "pipescan/recognition/database/Descriptors.hpp"
+#include "pipescan/recognition/database/Preprocess.hpp"
 
 namespace pipescan::recognition {
 

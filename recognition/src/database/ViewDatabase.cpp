@@ -1,4 +1,4 @@
-#include "pipescan/recognition/ViewDatabase.hpp"
+#include "pipescan/recognition/database/ViewDatabase.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -7,8 +7,8 @@
 
 #include "pipescan/core/Image.hpp"
 #include "pipescan/core/Progress.hpp"
-#include "pipescan/recognition/Classifier.hpp"
-#include "pipescan/recognition/ViewDatabase.hpp"
+#include "pipescan/recognition/database/Classifier.hpp"
+#include "pipescan/recognition/database/ViewDatabase.hpp"
 
 namespace pipescan::recognition {
 

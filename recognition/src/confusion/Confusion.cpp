@@ -1,4 +1,4 @@
-#include "pipescan/recognition/Confusion.hpp"
+#include "pipescan/recognition/confusion/Confusion.hpp"
 
 #include <cmath>
 

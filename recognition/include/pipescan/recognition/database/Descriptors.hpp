@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "pipescan/recognition/Preprocess.hpp"
+#include "pipescan/recognition/database/Preprocess.hpp"
 
 namespace pipescan::recognition {
 

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "pipescan/core/Random.hpp"
-#include "pipescan/recognition/Descriptors.hpp"
+#include "pipescan/recognition/database/Descriptors.hpp"
 
 namespace pipescan::recognition::esf_detail {
 

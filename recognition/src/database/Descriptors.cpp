@@ -1,4 +1,4 @@
-#include "pipescan/recognition/Descriptors.hpp"
+#include "pipescan/recognition/database/Descriptors.hpp"
 
 #include <pcl/console/print.h>
 #include <pcl/features/cvfh.h>
@@ -7,7 +7,7 @@
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
-#include "PclConsole.hpp"
+#include "../PclConsole.hpp"
 #include "pipescan/core/Error.hpp"
 
 namespace pipescan::recognition {

@@ -1,4 +1,4 @@
-#include "pipescan/recognition/Preprocess.hpp"
+#include "pipescan/recognition/database/Preprocess.hpp"
 
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/statistical_outlier_removal.h>

@@ -3,7 +3,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "pipescan/recognition/ViewDatabase.hpp"
+#include "pipescan/recognition/database/ViewDatabase.hpp"
 
 namespace pipescan::recognition {
 

@@ -5,7 +5,7 @@
 
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
-#include "pipescan/recognition/Confusion.hpp"
+#include "pipescan/recognition/confusion/Confusion.hpp"
 
 namespace pipescan::recognition {
 namespace {

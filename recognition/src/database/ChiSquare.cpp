@@ -1,4 +1,4 @@
-#include "pipescan/recognition/ChiSquare.hpp"
+#include "pipescan/recognition/database/ChiSquare.hpp"
 
 #include <limits>
 
