@@ -20,6 +20,7 @@ pipescan_add_library(recognition
     src/scan/RecognizeJob.cpp
     src/scan/ScanPipeline.cpp
     src/scan/Segmentation.cpp
+    src/scan/ViewCrop.cpp
     src/scoring/ScanEvaluation.cpp
   PUBLIC_DEPS pipescan::core Eigen3::Eigen
   PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json ${PCL_features_SO} ${PCL_filters_SO}

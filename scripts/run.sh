@@ -7,7 +7,7 @@ bash scripts/build.sh release
 pipescan=build/release/tools/pipescan
 scene=scenes/test-structure.yaml
 # Fresh outputs: a folder left by an older version would be refused as another job's.
-rm -rf out/mission out/views out/confusion out/recognize
+rm -rf out/mission out/views out/views-crops out/confusion out/recognize
 mkdir -p out
 "$pipescan" models generate --out out/models
 "$pipescan" scene check "$scene"
@@ -18,7 +18,8 @@ mkdir -p out
 "$pipescan" mission "$scene" --trajectory scenes/test-mission.yaml --seed 1 --out out/mission
 "$pipescan" views --out out/views --seed 1
 "$pipescan" confusion --db out/views --out out/confusion --seed 1
-"$pipescan" recognize out/mission --db out/views --out out/recognize --png
+"$pipescan" views --crops --out out/views-crops --seed 1
+"$pipescan" recognize out/mission --db out/views-crops --out out/recognize --png
 "$pipescan" bench scan
 "$pipescan" bench mission --repeats 1
 "$pipescan" bench recognition
@@ -27,4 +28,5 @@ echo "main job done: out/models/ (CAD, catalog, previews), out/test-structure.{p
 echo "out/scan.{pcd,json,png} (a scan from 3 m), out/scan-yaw.* (1 deg/s yaw, coloured by error),"
 echo "out/mission/ (100 scans around the structure, navigation.csv, manifest.json, pictures),"
 echo "out/views/ (view database), out/confusion/ (confusion matrices and P(Z|X) per descriptor),"
-echo "out/recognize/ (the scan pipeline on every mission scan: per-scan JSON and pictures, evaluation.md)"
+echo "out/views-crops/ (the database cut like crops), out/recognize/ (the scan pipeline on every"
+echo "mission scan against it: per-scan JSON and pictures, evaluation.md)"

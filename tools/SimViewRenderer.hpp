@@ -21,6 +21,7 @@ class SimViewRenderer final : public recognition::ViewRenderer {
   std::string description() const override {
     return nlohmann::json{{"renderer", "pipescan scanner simulator"},
                           {"mode", sim::viewModeName(sim_.mode())},
+                          {"pipe_stub_m", sim_.pipeStub()},
                           {"profile", sim::profileJson(sim_.profile())}}
         .dump();
   }

@@ -1,6 +1,7 @@
 #include "pipescan/sim/ObjectViews.hpp"
 
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/Labels.hpp"
 #include "pipescan/sim/RayScene.hpp"
 #include "pipescan/sim/Scanner.hpp"
 
@@ -35,6 +36,7 @@ struct ObjectViewRenderer::Impl {
     Eigen::Vector3d centre_world;
   };
   ViewMode mode;
+  double pipe_stub_m = 0.0;
   ScannerProfile profile;
   std::uint64_t seed;
   std::vector<models::CatalogEntry> catalog;
@@ -49,9 +51,13 @@ struct ObjectViewRenderer::Impl {
 };
 
 ObjectViewRenderer::ObjectViewRenderer(const std::filesystem::path& models_dir, ViewMode mode,
-                                       const ScannerProfile& profile, std::uint64_t seed)
+                                       const ScannerProfile& profile, std::uint64_t seed,
+                                       double pipe_stub_m)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
+  if (!(pipe_stub_m >= 0.0 && pipe_stub_m <= 2.0))
+    throw core::InputError(core::str("pipe stub ", pipe_stub_m, " m is not in 0 to 2 m"));
+  m.pipe_stub_m = pipe_stub_m;
   m.mode = mode;
   m.profile = mode == ViewMode::kIdeal ? idealProfile(profile) : profile;
   m.seed = seed;
@@ -78,6 +84,16 @@ ObjectViewRenderer::ObjectViewRenderer(const std::filesystem::path& models_dir, 
     const models::Bounds b = models::bounds(o.model->mesh);
     lone.centre_world = o.T_world_object * (0.5 * (b.min + b.max));
     s.objects.push_back(o);
+    if (pipe_stub_m > 0)
+      for (std::size_t k = 0; k < o.model->ports.size(); ++k) {
+        ScenePipe pipe;
+        pipe.name = core::str("stub-", k);
+        pipe.instance = 2 + static_cast<int>(k);
+        pipe.start_m = o.portPosition(k);
+        pipe.end_m = pipe.start_m + pipe_stub_m * o.portAxis(k);
+        pipe.from = {0, static_cast<int>(k)};
+        s.pipes.push_back(pipe);
+      }
     lone.rays = std::make_unique<RayScene>(s);
     m.objects.push_back(std::move(lone));
   }
@@ -102,7 +118,8 @@ ObjectView ObjectViewRenderer::render(int class_id, const Eigen::Vector3d& direc
   const Scan scan = m.scanner->scan(*lone.rays, still, Eigen::Isometry3d::Identity(), 0.0, config);
   ObjectView view;
   for (const auto& q : scan.points)
-    if (q.instance == 1) view.cloud.push_back(q);
+    if (q.instance == 1 || (m.pipe_stub_m > 0 && q.label == core::kLabelPipe))
+      view.cloud.push_back(q);
   view.T_sensor_object = T_world_scanner.inverse() * lone.scene->objects.front().T_world_object;
   return view;
 }
@@ -112,6 +129,9 @@ const std::vector<models::CatalogEntry>& ObjectViewRenderer::catalog() const {
 }
 ViewMode ObjectViewRenderer::mode() const {
   return impl_->mode;
+}
+double ObjectViewRenderer::pipeStub() const {
+  return impl_->pipe_stub_m;
 }
 const ScannerProfile& ObjectViewRenderer::profile() const {
   return impl_->profile;

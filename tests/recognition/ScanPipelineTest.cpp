@@ -6,15 +6,19 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <set>
 
 #include "../TestUtil.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/LabelledCloud.hpp"
+#include "pipescan/core/Labels.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
 #include "pipescan/recognition/database/Classifier.hpp"
 #include "pipescan/recognition/scan/Pipes.hpp"
 #include "pipescan/recognition/scan/Planes.hpp"
 #include "pipescan/recognition/scan/Segmentation.hpp"
+#include "pipescan/recognition/scan/ViewCrop.hpp"
+#include "pipescan/sim/ObjectViews.hpp"
 
 namespace pipescan::test {
 namespace {
@@ -189,6 +193,36 @@ TEST(Segmentation, ObjectAtAFreePipeEndAndNoneAtAnEmptyOne) {
   EXPECT_EQ(c.group, core::Connectivity::kOneOrNone);
   // On the pipe's axis, as far out as the points' mean (6 cm).
   EXPECT_LT((c.position - Eigen::Vector3f(0.06f, 0, 3)).norm(), 0.005f) << c.position.transpose();
+}
+
+TEST(ViewCrop, ViewWithPipeStubsIsCutToTheObject) {
+  // An R-Tee with 0.4 m stubs at its three ports, seen from 2.75 m: the crop keeps most of the
+  // tee and leaves the stubs' points out.
+  const sim::ObjectViewRenderer with_stubs(sourceDir() / "models", sim::ViewMode::kIdeal, {}, 1,
+                                           0.4);
+  const auto view = with_stubs.render(3, Eigen::Vector3d(0.3, -0.5, 0.8).normalized(), 2.75, 0);
+  std::set<std::array<float, 3>> pipe_points, object_points;
+  for (const auto& q : view.cloud)
+    (q.label == core::kLabelPipe ? pipe_points : object_points).insert({q.x, q.y, q.z});
+  ASSERT_GT(pipe_points.size(), 1000u);
+  ASSERT_GT(object_points.size(), 1000u);
+  const auto crop = recognition::cropLikeScan(recognition::cloudPoints(view.cloud),
+                                              view.T_sensor_object.translation().cast<float>());
+  std::size_t from_pipes = 0, from_object = 0;
+  for (const auto& p : crop) {
+    from_pipes += pipe_points.count({p.x(), p.y(), p.z()});
+    from_object += object_points.count({p.x(), p.y(), p.z()});
+  }
+  // Measured: 834 of the tee's 1424 points (its sockets' far sides stay with the pipes, as in
+  // missions: completeness 0.78 there) and none of the stubs'; the bounds catch a crop that
+  // misses the object or keeps a stub.
+  EXPECT_GT(from_object, 0.5 * object_points.size()) << from_object << " of " << object_points.size();
+  EXPECT_LT(from_pipes, 0.1 * crop.size()) << from_pipes << " of " << crop.size();
+  EXPECT_EQ(from_pipes + from_object, crop.size());
+  // The same view without stubs is the object alone.
+  const sim::ObjectViewRenderer lone(sourceDir() / "models", sim::ViewMode::kIdeal);
+  for (const auto& q : lone.render(3, Eigen::Vector3d(0.3, -0.5, 0.8).normalized(), 2.75, 0).cloud)
+    EXPECT_EQ(q.label, 3u);
 }
 
 TEST(Classify, RefusesEmptyNanAndAllZeroQueries) {

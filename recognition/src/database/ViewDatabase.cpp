@@ -13,6 +13,7 @@
 #include "pipescan/core/PoseJson.hpp"
 #include "pipescan/core/Random.hpp"
 #include "pipescan/core/Version.hpp"
+#include "pipescan/recognition/scan/ViewCrop.hpp"
 
 namespace pipescan::recognition {
 
@@ -34,11 +35,9 @@ json configJson(const DatabaseConfig& c) {
   json classes = json::array();
   for (const auto& k : c.classes)
     classes.push_back({{"id", k.id}, {"name", k.name}, {"slug", k.slug}});
-  return {{"classes", classes},
-          {"level", c.level},
-          {"distance_m", c.distance_m},
-          {"preprocess", c.preprocess},
-          {"descriptors", c.descriptors}};
+  return {{"classes", classes},         {"level", c.level},
+          {"distance_m", c.distance_m}, {"crop_views", c.crop_views},
+          {"preprocess", c.preprocess}, {"descriptors", c.descriptors}};
 }
 
 std::string viewStem(const ObjectClass& k, int index) {
@@ -207,8 +206,13 @@ ViewDatabase buildDatabase(const ViewRenderer& renderer, const DatabaseConfig& c
     v.distance_m = config.distance_m;
     v.T_sensor_object = rendered.T_sensor_object;
     v.cloud = "views/" + stem + ".pcd";
+    Points points = rendered.points;
+    if (config.crop_views)
+      points = cropLikeScan(points, rendered.T_sensor_object.translation().cast<float>());
     try {
-      const PreparedCloud prepared = preprocess(rendered.points, config.preprocess, stem);
+      if (points.empty())
+        throw core::InputError("the scan pipeline found no object in the view", stem);
+      const PreparedCloud prepared = preprocess(points, config.preprocess, stem);
       v.points = prepared.points.size();
       v.descriptors = describeAll(prepared, config.descriptors, stem);
     } catch (const core::InputError& e) {
@@ -219,8 +223,8 @@ ViewDatabase buildDatabase(const ViewRenderer& renderer, const DatabaseConfig& c
       return;
     }
     core::LabelledCloud cloud;
-    cloud.reserve(rendered.points.size());
-    for (const auto& p : rendered.points) {
+    cloud.reserve(points.size());
+    for (const auto& p : points) {
       core::LabelledPoint q;
       q.x = p.x();
       q.y = p.y();
@@ -279,6 +283,7 @@ ViewDatabase loadDatabase(const fs::path& dir) {
                                    k.at("slug").get<std::string>()});
     db.config.level = config.at("level").get<int>();
     db.config.distance_m = config.at("distance_m").get<double>();
+    db.config.crop_views = config.value("crop_views", false);
     db.config.preprocess = config.at("preprocess").get<PreprocessConfig>();
     db.config.descriptors = config.at("descriptors").get<DescriptorConfig>();
     db.renderer = manifest.at("inputs").at("renderer").get<std::string>();

@@ -14,6 +14,7 @@
 #include <numeric>
 
 #include "../PclCloud.hpp"
+#include "../PclConsole.hpp"
 #include "pipescan/core/Error.hpp"
 
 namespace pipescan::recognition {
@@ -210,6 +211,7 @@ std::vector<Pipe> mergePipes(std::vector<Pipe> detections, const Points& points,
 
 PipeResult detectPipes(const Points& points, const std::vector<std::size_t>& candidates,
                        const PipeConfig& config) {
+  quietPcl();  // RANSAC prints a line for each degenerate sample
   PIPESCAN_CHECK_GT(config.voxel_m, 0.0);
   PIPESCAN_CHECK_GT(config.normal_radius_m, 0.0);
   PIPESCAN_CHECK_GT(config.radius_m, config.radius_tolerance_m);

@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "../PclCloud.hpp"
+#include "../PclConsole.hpp"
 #include "pipescan/core/Error.hpp"
 
 namespace pipescan::recognition {
@@ -21,6 +22,7 @@ using pclcloud::Normals;
 }  // namespace
 
 PlaneResult segmentPlanes(const Points& points, const PlaneConfig& config) {
+  quietPcl();  // RANSAC prints a line for each degenerate sample
   PIPESCAN_CHECK_GT(config.voxel_m, 0.0);
   PIPESCAN_CHECK_GT(config.distance_threshold_m, 0.0);
   PlaneResult out;

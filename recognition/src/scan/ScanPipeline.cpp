@@ -2,7 +2,6 @@
 
 #include <chrono>
 
-#include "../PclConsole.hpp"
 #include "pipescan/core/Error.hpp"
 
 namespace pipescan::recognition {
@@ -26,7 +25,6 @@ class Stopwatch {
 ScanRecognition recognizeScan(const Points& points, const ViewDatabase& db,
                               const PipelineConfig& config, const std::string& source) {
   checkPoints(points, source);
-  quietPcl();
   ScanRecognition out;
   Stopwatch clock;
   out.planes = segmentPlanes(points, config.planes);  // §2.2

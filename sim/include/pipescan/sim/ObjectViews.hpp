@@ -21,7 +21,7 @@ const char* viewModeName(ViewMode mode);
 
 /// A view of one object in the scanner frame (the sensor at the origin, z its optical axis).
 struct ObjectView {
-  core::LabelledCloud cloud;  ///< the object's points only
+  core::LabelledCloud cloud;  ///< the object's points (and its pipe stubs' when it has them)
   Eigen::Isometry3d T_sensor_object = Eigen::Isometry3d::Identity();
 };
 
@@ -30,8 +30,11 @@ struct ObjectView {
 /// Thread-safe: views may be rendered from several threads at once.
 class ObjectViewRenderer {
  public:
+  /// `pipe_stub_m` > 0: a pipe of that length leaves each port (to a free end), as in a
+  /// structure, and the views hold its points too (a database cut like a mission's crops).
   ObjectViewRenderer(const std::filesystem::path& models_dir, ViewMode mode,
-                     const ScannerProfile& profile = {}, std::uint64_t seed = 1);
+                     const ScannerProfile& profile = {}, std::uint64_t seed = 1,
+                     double pipe_stub_m = 0.0);
   ~ObjectViewRenderer();
 
   /// The view of `class_id` from `direction` (unit, object frame: from the object's centre
@@ -41,6 +44,7 @@ class ObjectViewRenderer {
 
   const std::vector<models::CatalogEntry>& catalog() const;
   ViewMode mode() const;
+  double pipeStub() const;  ///< 0: the object alone
   /// The profile the views are made with (ideal mode: ports of index 1, no thresholds).
   const ScannerProfile& profile() const;
 

@@ -45,6 +45,9 @@ struct DatabaseConfig {
   std::vector<ObjectClass> classes;  ///< what the database holds, in id order
   int level = 1;                     ///< sphere subdivision: 42 views per object at level 1
   double distance_m = 2.75;          ///< sensor to object centre (middle of 2 to 3.5 m)
+  /// Views rendered with pipe stubs at the ports and cut by the scan pipeline like a
+  /// mission's crops (scan/ViewCrop.hpp); false: the object alone, as the paper's database.
+  bool crop_views = false;
   PreprocessConfig preprocess;       ///< how stored descriptors were computed
   DescriptorConfig descriptors;
 };

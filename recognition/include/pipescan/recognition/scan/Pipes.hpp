@@ -27,9 +27,9 @@ struct PipeConfig {
   /// half the sockets' 6.5 mm step outside, less than the R-Socket spigot's 7 mm step inside.
   double point_band_inner_m = 0.005;
   double point_band_outer_m = 0.0035;
-  double chunk_m = 0.4;        ///< RANSAC runs in cubes of this size (see ransacRuns)
-  int chunk_min_inliers = 40;  ///< voxel points a RANSAC round needs in a chunk
-  int min_points = 300;        ///< scan points a merged pipe needs
+  double chunk_m = 0.4;            ///< RANSAC runs in cubes of this size (see ransacRuns)
+  int chunk_min_inliers = 40;      ///< voxel points a RANSAC round needs in a chunk
+  int min_points = 300;            ///< scan points a merged pipe needs
   double min_length_m = 0.12;      ///< shorter pipes are fittings' sockets and bodies
   double run_gap_m = 0.05;         ///< inliers further apart along the axis are separate runs
   int max_pipes = 40;              ///< RANSAC rounds per chunk at most
