@@ -24,12 +24,10 @@ find_package(assimp REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io features filters search kdtree sample_consensus segmentation)
-# core reads and writes PCD/PLY through PCL's io library; linking it by file keeps PCL's CMake
-# config (VTK, MPI) out of what consumers of pipescan::core and pipescan::sim must find.
-find_library(PCL_IO_SO pcl_io REQUIRED)
-find_library(PCL_COMMON_SO pcl_common REQUIRED)
+# core reads and writes PCD/PLY through PCL's io library; linking PCL by file keeps its CMake
+# config (VTK, MPI) out of what consumers of pipescan must find.
+include(cmake/PipescanSystemLibraries.cmake)
 find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
-find_library(STB_LIBRARY stb REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(models)

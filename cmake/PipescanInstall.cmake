@@ -6,6 +6,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/pipescanConfigVersi
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pipescanConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/pipescanConfigVersion.cmake
+  ${CMAKE_CURRENT_LIST_DIR}/PipescanSystemLibraries.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pipescan)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pipescan/models
   FILES_MATCHING PATTERN "*.glb" PATTERN "catalog.json" PATTERN "src" EXCLUDE PATTERN "include" EXCLUDE)

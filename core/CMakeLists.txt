@@ -17,7 +17,7 @@ pipescan_add_library(core
     src/Random.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/Version.cpp
   PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE_DEPS TBB::tbb ${STB_LIBRARY} ${PCL_IO_SO} ${PCL_COMMON_SO})
+  PRIVATE_DEPS TBB::tbb pipescan::sys_stb pipescan::sys_pcl_io pipescan::sys_pcl_common)
 target_include_directories(pipescan_core SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 set_source_files_properties(src/Paths.cpp PROPERTIES COMPILE_DEFINITIONS
   "PIPESCAN_SOURCE_DATA_DIR=\"${PROJECT_SOURCE_DIR}\";PIPESCAN_INSTALL_DATA_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/pipescan\"")

@@ -1,10 +1,6 @@
 # recognition runs on real scans: it never links the simulator (tests/Architecture.cmake).
-# PCL's libraries are linked by file (as core does) so consumers need not find PCL's config.
-foreach(component features filters search kdtree sample_consensus segmentation)
-  find_library(PCL_${component}_SO pcl_${component} REQUIRED)
-endforeach()
-# EsfDescriptor.cpp compiles PCL templates itself; their FLANN search tree needs lz4.
-find_library(LZ4_SO lz4 REQUIRED)
+# PCL's libraries are linked by file (cmake/PipescanSystemLibraries.cmake), as core does;
+# EsfDescriptor.cpp compiles PCL templates itself, and their FLANN search tree needs lz4.
 pipescan_add_library(recognition
   SOURCES
     src/database/EsfDescriptor.cpp  # first: the longest to compile (PCL templates built here)
@@ -23,7 +19,8 @@ pipescan_add_library(recognition
     src/scan/ViewCrop.cpp
     src/scoring/ScanEvaluation.cpp
   PUBLIC_DEPS pipescan::core Eigen3::Eigen
-  PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json ${PCL_features_SO} ${PCL_filters_SO}
-    ${PCL_search_SO} ${PCL_kdtree_SO} ${PCL_sample_consensus_SO} ${PCL_segmentation_SO}
-    ${PCL_COMMON_SO} ${LZ4_SO})
+  PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json pipescan::sys_pcl_features
+    pipescan::sys_pcl_filters pipescan::sys_pcl_search pipescan::sys_pcl_kdtree
+    pipescan::sys_pcl_sample_consensus pipescan::sys_pcl_segmentation pipescan::sys_pcl_common
+    pipescan::sys_lz4)
 target_include_directories(pipescan_recognition SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

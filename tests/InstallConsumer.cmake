@@ -5,6 +5,14 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefi
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "install into ${prefix} failed")
 endif()
+# The installed package names system libraries by target, never by this machine's paths.
+file(GLOB targets ${prefix}/lib*/cmake/pipescan/pipescan_*Targets*.cmake)
+foreach(f IN LISTS targets)
+  file(READ ${f} text)
+  if(text MATCHES "/[^;\"]*lib(pcl_[a-z_]+|lz4|stb)\\.so")
+    message(FATAL_ERROR "${f} names a system library by absolute path: ${CMAKE_MATCH_0}")
+  endif()
+endforeach()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${CONSUMER_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
   -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)

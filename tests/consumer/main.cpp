@@ -2,6 +2,7 @@
 
 #include "pipescan/core/Version.hpp"
 #include "pipescan/models/Builtin.hpp"
+#include "pipescan/recognition/scan/Pipes.hpp"
 #include "pipescan/sim/Render.hpp"
 
 int main() {
@@ -12,5 +13,9 @@ int main() {
   const auto image = pipescan::sim::renderModelPreview(model, config);
   std::printf("pipescan %s: %s has %zu triangles, preview %zu colours\n", pipescan::core::version(),
               model.name.c_str(), model.mesh.triangles.size(), image.distinctColors());
-  return image.distinctColors() > 2 ? 0 : 1;
+  // The recognition library (PCL inside) links and runs too: a pipe's axis distance.
+  pipescan::recognition::Pipe pipe;
+  const float d = pipescan::recognition::axisDistance(pipe, Eigen::Vector3f(0, 0.5f, 0));
+  std::printf("a point 0.5 m off a pipe's axis: %.2f m\n", d);
+  return image.distinctColors() > 2 && d == 0.5f ? 0 : 1;
 }
