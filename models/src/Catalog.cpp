@@ -24,9 +24,14 @@ void writeCatalog(const std::vector<Model>& models, const std::filesystem::path&
   nlohmann::json list = nlohmann::json::array();
   for (const Model& m : models) {
     nlohmann::json entry = modelMetadata(m, false);
-    const Eigen::Vector3d size = bounds(m.mesh).size();
+    const Bounds b = bounds(m.mesh);
+    const Eigen::Vector3d size = b.size(), centre = b.center();
     entry["file"] = m.slug + ".glb";
     entry["size_m"] = {roundMicro(size.x()), roundMicro(size.y()), roundMicro(size.z())};
+    // The axis-aligned box in the model frame (the origin is where the port axes meet, not
+    // the box's centre): what a crop of the object must hold.
+    entry["bounds_center_m"] = {roundMicro(centre.x()), roundMicro(centre.y()),
+                                roundMicro(centre.z())};
     entry["triangles"] = m.mesh.triangles.size();
     list.push_back(entry);
   }
@@ -57,6 +62,8 @@ std::vector<CatalogEntry> readCatalog(const std::filesystem::path& dir) {
       e.file = m.at("file").get<std::string>();
       const auto s = m.at("size_m").get<std::vector<double>>();
       if (s.size() == 3) e.size_m = {s[0], s[1], s[2]};
+      const auto c = m.value("bounds_center_m", std::vector<double>{0, 0, 0});
+      if (c.size() == 3) e.bounds_center_m = {c[0], c[1], c[2]};
       e.triangles = m.value("triangles", std::size_t{0});
       for (const auto& p : m.at("ports")) {
         const auto pos = p.at("position_m").get<std::vector<double>>();

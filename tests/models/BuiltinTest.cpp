@@ -106,6 +106,10 @@ TEST(BuiltinCatalog, CommittedCatalogListsTheSixModels) {
   for (std::size_t i = 0; i < entries.size(); ++i) {
     EXPECT_EQ(entries[i].class_id, int(i) + 1);
     EXPECT_EQ(entries[i].slug, models::builtinModels()[i].slug);
+    // The box read back is the mesh's, to the catalog's micrometre rounding.
+    const auto b = models::bounds(models::buildBuiltin(entries[i].class_id).mesh);
+    EXPECT_LT((entries[i].bounds_center_m - b.center()).norm(), 1e-6) << entries[i].slug;
+    EXPECT_LT((entries[i].size_m - b.size()).norm(), 1e-6) << entries[i].slug;
   }
 }
 

@@ -13,8 +13,9 @@ struct CatalogEntry {
   int class_id = 0;
   std::string slug;
   std::string name;
-  std::string file;  ///< relative to the catalog's folder
-  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+  std::string file;                                           ///< relative to the catalog's folder
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();           ///< bounding box size, model frame
+  Eigen::Vector3d bounds_center_m = Eigen::Vector3d::Zero();  ///< ... and its centre
   std::size_t triangles = 0;
   std::vector<Port> ports;
 };
