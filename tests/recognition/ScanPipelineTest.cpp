@@ -104,6 +104,43 @@ TEST(Pipes, NoisyCylinderGivesItsAxisRadiusAndEnds) {
   EXPECT_GT(p.inliers.size(), 0.95 * points.size());
 }
 
+TEST(Pipes, MergedPipeIsCutWhereItsInliersStandProud) {
+  // One merged "pipe" along x: 32 mm surface on both sides, 4 cm of 38.5 mm socket in the
+  // middle among its inliers (a fitting taken for a pipe and joined by Algorithm 1).
+  Points points;
+  Pipe merged = pipeBetween({-0.5f, 0, 3}, {0.5f, 0, 3});
+  for (float x = -0.5f; x <= 0.5f; x += 0.004f)
+    for (float phi = -1.2f; phi <= 1.2f; phi += 0.1f) {
+      const float r = std::abs(x) < 0.02f ? 0.0385f : 0.032f;
+      merged.inliers.push_back(points.size());
+      points.emplace_back(x, r * std::sin(phi), 3.0f - r * std::cos(phi));
+    }
+  const auto pieces = recognition::splitAtFittings(merged, points);
+  ASSERT_EQ(pieces.size(), 2u);
+  std::size_t kept = 0;
+  for (const Pipe& p : pieces) {
+    const float x0 = std::min(p.ends[0].x(), p.ends[1].x());
+    const float x1 = std::max(p.ends[0].x(), p.ends[1].x());
+    // Each piece stops at the socket (within one 1 cm slice) and none crosses it.
+    EXPECT_TRUE(x1 < -0.01f || x0 > 0.01f) << x0 << " .. " << x1;
+    EXPECT_GT(x1 - x0, 0.46f);
+    kept += p.inliers.size();
+    for (std::size_t i : p.inliers) EXPECT_GE(std::abs(points[i].x()), 0.01f);
+  }
+  EXPECT_LT(kept, merged.inliers.size());
+  // The same pipe without the socket stays whole, every inlier kept.
+  Points plain_points;
+  Pipe plain = pipeBetween({-0.5f, 0, 3}, {0.5f, 0, 3});
+  for (const auto& p : points) {
+    const float r = std::hypot(p.y(), p.z() - 3.0f), s = 0.032f / r;
+    plain.inliers.push_back(plain_points.size());
+    plain_points.emplace_back(p.x(), p.y() * s, 3.0f + (p.z() - 3.0f) * s);
+  }
+  const auto whole = recognition::splitAtFittings(plain, plain_points);
+  ASSERT_EQ(whole.size(), 1u);
+  EXPECT_EQ(whole[0].inliers.size(), plain.inliers.size());
+}
+
 TEST(Pipes, OverlappingCollinearRunsMergeAndParallelPipesStayApart) {
   const Points none;
   // Two detections of one pipe (Figure 4): collinear within 5 mm, overlapping by 5 cm.
@@ -216,7 +253,8 @@ TEST(ViewCrop, ViewWithPipeStubsIsCutToTheObject) {
   // Measured: 834 of the tee's 1424 points (its sockets' far sides stay with the pipes, as in
   // missions: completeness 0.78 there) and none of the stubs'; the bounds catch a crop that
   // misses the object or keeps a stub.
-  EXPECT_GT(from_object, 0.5 * object_points.size()) << from_object << " of " << object_points.size();
+  EXPECT_GT(from_object, 0.5 * object_points.size())
+      << from_object << " of " << object_points.size();
   EXPECT_LT(from_pipes, 0.1 * crop.size()) << from_pipes << " of " << crop.size();
   EXPECT_EQ(from_pipes + from_object, crop.size());
   // The same view without stubs is the object alone.

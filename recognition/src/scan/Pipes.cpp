@@ -169,6 +169,67 @@ bool duplicates(const Pipe& a, const Pipe& b, const PipeConfig& config) {
 
 }  // namespace
 
+// A fitting's socket or body seen from one side fits a 32 mm cylinder with a shifted axis, and
+// Algorithm 1 then joins it to the pipes on either side: one "pipe" through a valve. Against
+// the merged pipe's axis its points stand proud (sockets 6.5 mm): the pipe is cut where
+// 1 cm slices along the axis stand proud of the pipe's own surface, and those points leave it.
+std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
+                                  const PipeConfig& config) {
+  const float slice = 0.01f;
+  const float t0 = pipe.direction.dot(pipe.ends[0] - pipe.point);
+  const auto slices = static_cast<std::size_t>((pipe.length() / slice)) + 1;
+  std::vector<std::vector<float>> residual(slices);
+  std::vector<std::size_t> slice_of(pipe.inliers.size());
+  for (std::size_t k = 0; k < pipe.inliers.size(); ++k) {
+    const Eigen::Vector3f d = points[pipe.inliers[k]] - pipe.point;
+    const float t = pipe.direction.dot(d);
+    slice_of[k] = std::min(slices - 1, static_cast<std::size_t>(std::max(0.0f, (t - t0) / slice)));
+    residual[slice_of[k]].push_back((d - t * pipe.direction).norm() -
+                                    static_cast<float>(config.radius_m));
+  }
+  std::vector<float> medians;
+  std::vector<float> median_of(slices, 0.0f);
+  for (std::size_t b = 0; b < slices; ++b) {
+    auto& r = residual[b];
+    if (r.size() < 3) continue;
+    std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
+    median_of[b] = r[r.size() / 2];
+    medians.push_back(median_of[b]);
+  }
+  if (medians.size() < 3) return {pipe};
+  std::nth_element(medians.begin(), medians.begin() + medians.size() / 2, medians.end());
+  const float own = medians[medians.size() / 2];
+  std::vector<char> proud(slices, 0);
+  for (std::size_t b = 0; b < slices; ++b)
+    proud[b] = residual[b].size() >= 3 && median_of[b] > own + config.fitting_step_m;
+  // Pieces between proud slices.
+  std::vector<int> piece_of(slices, -1);
+  int pieces = 0;
+  bool open = false;
+  for (std::size_t b = 0; b < slices; ++b) {
+    if (proud[b]) {
+      open = false;
+      continue;
+    }
+    if (!open) {
+      ++pieces;
+      open = true;
+    }
+    piece_of[b] = pieces - 1;
+  }
+  std::vector<Pipe> out(static_cast<std::size_t>(pieces), pipe);
+  for (Pipe& p : out) p.inliers.clear();
+  for (std::size_t k = 0; k < pipe.inliers.size(); ++k)
+    if (piece_of[slice_of[k]] >= 0) out[piece_of[slice_of[k]]].inliers.push_back(pipe.inliers[k]);
+  std::vector<Pipe> kept;
+  for (Pipe& p : out)
+    if (!p.inliers.empty()) {
+      setExtent(p, points);
+      kept.push_back(std::move(p));
+    }
+  return kept;
+}
+
 float axisDistance(const Pipe& pipe, const Eigen::Vector3f& p) {
   const Eigen::Vector3f d = p - pipe.point;
   return (d - pipe.direction.dot(d) * pipe.direction).norm();
@@ -258,11 +319,12 @@ PipeResult detectPipes(const Points& points, const std::vector<std::size_t>& can
     setExtent(p, points);
     out.detections.push_back(std::move(p));
   }
-  // A pipe is judged whole: after merging, long enough and with enough points.
-  for (Pipe& p : mergePipes(out.detections, points, config))
-    if (p.length() >= config.min_length_m &&
-        p.inliers.size() >= static_cast<std::size_t>(config.min_points))
-      out.pipes.push_back(std::move(p));
+  // A pipe is judged whole: after merging, cut at fittings, long enough and with enough points.
+  for (Pipe& merged : mergePipes(out.detections, points, config))
+    for (Pipe& p : splitAtFittings(merged, points, config))
+      if (p.length() >= config.min_length_m &&
+          p.inliers.size() >= static_cast<std::size_t>(config.min_points))
+        out.pipes.push_back(std::move(p));
   return out;
 }
 

@@ -39,6 +39,9 @@ struct PipeConfig {
   double merge_angle_rad = 0.15;  ///< axes within this angle are parallel ...
   double merge_offset_m = 0.03;   ///< ... and collinear when each passes this close to the other
   double merge_overlap_m = 0.03;  ///< runs overlap, or leave a gap below this, along the axis
+  /// A merged pipe is cut where its inliers stand this much proud of its own surface (half
+  /// the sockets' 6.5 mm step): a fitting joined to the pipes beside it.
+  double fitting_step_m = 0.003;
 };
 
 struct Pipe {
@@ -63,6 +66,12 @@ PipeResult detectPipes(const Points& points, const std::vector<std::size_t>& can
 /// Algorithm 1, lines 5-10: merges the collinear, overlapping detections of one pipe.
 std::vector<Pipe> mergePipes(std::vector<Pipe> detections, const Points& points,
                              const PipeConfig& config = {});
+
+/// Beyond Algorithm 1: a merged pipe cut where 1 cm slices of its inliers stand
+/// `fitting_step_m` proud of its own surface (a fitting's socket joined to the pipes beside it);
+/// the proud points leave it.
+std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
+                                  const PipeConfig& config = {});
 
 /// Distance from p to the infinite axis of `pipe`.
 float axisDistance(const Pipe& pipe, const Eigen::Vector3f& p);
