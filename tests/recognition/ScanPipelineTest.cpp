@@ -323,8 +323,8 @@ TEST_F(RecognizeCommand, MissionScansOfTheTestStructureFindTheirPipesAndObjects)
   EXPECT_EQ(summary.at("scans").get<int>(), 2);
   // The first scans of the default mission see most of the structure from 3 to 4 m: the floor
   // goes, and most pipes and objects are found near their origins (over the whole mission:
-  // pipe recall 0.85, object recall 0.93, median error 19 mm; these two scans: 0.69, 0.96 and
-  // 18 mm; the bounds leave a margin for two scans' worth of pipes).
+  // pipe recall 0.89, object recall 0.94, median error 20 mm; these two scans against this
+  // level-0 database: 0.81, 0.96 and 24 mm; the bounds leave a margin for two scans' worth).
   EXPECT_GE(summary.at("plane_points_removed").get<double>(), 0.98);
   EXPECT_LT(summary.at("object_points_lost_to_planes").get<double>(), 0.02);
   EXPECT_GE(summary.at("pipe_recall").get<double>(), 0.6);
