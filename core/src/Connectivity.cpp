@@ -16,6 +16,13 @@ const char* connectivityName(Connectivity c) {
   return "?";
 }
 
+std::optional<Connectivity> parseConnectivity(const std::string& name) {
+  for (auto c : {Connectivity::kThreePipes, Connectivity::kTwoOrthogonal,
+                 Connectivity::kTwoCollinear, Connectivity::kOneOrNone})
+    if (name == connectivityName(c)) return c;
+  return std::nullopt;
+}
+
 Connectivity connectivityGroup(int pipes, bool collinear) {
   if (pipes >= 3) return Connectivity::kThreePipes;
   if (pipes == 2) return collinear ? Connectivity::kTwoCollinear : Connectivity::kTwoOrthogonal;

@@ -21,9 +21,7 @@ json parseFile(const fs::path& file) {
 }
 
 Connectivity groupFromName(const std::string& name, const fs::path& file) {
-  for (auto c : {Connectivity::kThreePipes, Connectivity::kTwoOrthogonal,
-                 Connectivity::kTwoCollinear, Connectivity::kOneOrNone})
-    if (name == connectivityName(c)) return c;
+  if (const auto c = parseConnectivity(name)) return *c;
   throw InputError(str("objects_in_view: unknown group '", name, "'"), file.string());
 }
 

@@ -11,11 +11,15 @@
 #include "pipescan/core/Version.hpp"
 
 namespace pipescan::core {
-NLOHMANN_JSON_SERIALIZE_ENUM(Connectivity,
-                             {{Connectivity::kThreePipes, "3 pipes (2 collinear + 1 orthogonal)"},
-                              {Connectivity::kTwoOrthogonal, "2 orthogonal pipes"},
-                              {Connectivity::kTwoCollinear, "2 collinear pipes"},
-                              {Connectivity::kOneOrNone, "1 or no pipe"}})
+// Groups as the sidecars write them (connectivityName's words).
+inline void to_json(nlohmann::json& j, Connectivity c) {
+  j = connectivityName(c);
+}
+inline void from_json(const nlohmann::json& j, Connectivity& c) {
+  const auto parsed = parseConnectivity(j.get<std::string>());
+  if (!parsed) throw std::invalid_argument("unknown connectivity group " + j.dump());
+  c = *parsed;
+}
 }  // namespace pipescan::core
 
 namespace pipescan::recognition {
