@@ -6,18 +6,26 @@ pipescan_add_library(recognition
     src/database/EsfDescriptor.cpp  # first: the longest to compile (PCL templates built here)
     src/database/ChiSquare.cpp
     src/database/Classifier.cpp
+    src/closedloop/ClosedLoop.cpp
+    src/closedloop/ClosedLoopFigures.cpp
     src/confusion/Confusion.cpp
     src/confusion/ConfusionOutput.cpp
     src/database/Descriptors.cpp
     src/database/Preprocess.cpp
     src/database/ViewDatabase.cpp
+    src/estimation/ClassEstimation.cpp
+    src/estimation/ObjectEstimation.cpp
+    src/estimation/ObservationModel.cpp
     src/scan/Pipes.cpp
     src/scan/Planes.cpp
     src/scan/RecognizeJob.cpp
     src/scan/ScanPipeline.cpp
     src/scan/Segmentation.cpp
     src/scan/ViewCrop.cpp
+    src/scoring/ClosedLoopScore.cpp
     src/scoring/ScanEvaluation.cpp
+    src/tracking/Ijcbb.cpp
+    src/tracking/ObjectTracking.cpp
   PUBLIC_DEPS pipescan::core Eigen3::Eigen
   PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json pipescan::sys_pcl_features
     pipescan::sys_pcl_filters pipescan::sys_pcl_search pipescan::sys_pcl_kdtree

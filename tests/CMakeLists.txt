@@ -13,6 +13,7 @@ add_executable(pipescan_tests
   recognition/ChiSquareTest.cpp
   recognition/RecognitionTest.cpp
   recognition/ScanPipelineTest.cpp
+  recognition/ClosedLoopTest.cpp
   sim/MissionTest.cpp
   sim/ScanKernelsBaseline.cpp
   sim/ScanKernelsTest.cpp

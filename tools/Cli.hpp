@@ -50,6 +50,7 @@ void registerMissionCommand(CLI::App& app);
 void registerViewsCommand(CLI::App& app);
 void registerConfusionCommand(CLI::App& app);
 void registerRecognizeCommand(CLI::App& app);
+void registerClosedLoopCommand(CLI::App& app);
 void registerBenchCommand(CLI::App& app);
 
 }  // namespace pipescan::tools

@@ -1,6 +1,7 @@
 #pragma once
 // The simulator as the recognition library's view renderer: the one place the two meet.
 #include <nlohmann/json.hpp>
+#include <filesystem>
 #include <string>
 
 #include "pipescan/recognition/database/ViewDatabase.hpp"
@@ -40,6 +41,38 @@ inline std::vector<recognition::ObjectClass> catalogClasses(const sim::ObjectVie
   std::vector<recognition::ObjectClass> out;
   for (const auto& e : sim.catalog()) out.push_back({e.class_id, e.name, e.slug});
   return out;
+}
+
+// Pipe stubs of crop views: longer than the crop radius (20 cm), so the crop meets no free end.
+constexpr double kCropStubM = 0.4;
+
+/// What `pipescan views` builds: its options, the database's settings from them.
+struct ViewDatabaseOptions {
+  std::filesystem::path models;
+  std::string mode = "ideal";
+  int level = 1;
+  double distance_m = 2.75;
+  double resolution_m = 0.007;
+  bool crops = false;
+  std::uint64_t seed = 1;
+};
+
+/// Builds (or resumes) the view database of `options` in `out` with the scanner simulator.
+inline recognition::ViewDatabase buildViewDatabase(const ViewDatabaseOptions& o,
+                                                   const sim::ScannerProfile& profile,
+                                                   const std::filesystem::path& out,
+                                                   core::Progress& progress) {
+  const sim::ObjectViewRenderer sim(o.models, viewMode(o.mode), profile, o.seed,
+                                    o.crops ? kCropStubM : 0.0);
+  const SimViewRenderer renderer(sim);
+  recognition::DatabaseConfig config;
+  config.classes = catalogClasses(sim);
+  config.level = o.level;
+  config.distance_m = o.distance_m;
+  config.crop_views = o.crops;
+  config.preprocess = recognition::atResolution(config.preprocess, o.resolution_m);
+  config.descriptors = recognition::atResolution(config.descriptors, 0.007, o.resolution_m);
+  return recognition::buildDatabase(renderer, config, out, progress);
 }
 
 }  // namespace pipescan::tools

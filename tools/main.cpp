@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   pipescan::tools::registerViewsCommand(app);
   pipescan::tools::registerConfusionCommand(app);
   pipescan::tools::registerRecognizeCommand(app);
+  pipescan::tools::registerClosedLoopCommand(app);
   pipescan::tools::registerBenchCommand(app);
 
   // CLI11 would only say "a subcommand is required": name the word it did not know.

@@ -139,23 +139,26 @@ std::string confusionTable(const ConfusionMatrix& m) {
   return out + "\n";
 }
 
-core::Image renderConfusion(const ConfusionMatrix& m) {
-  const int n = static_cast<int>(m.classes.size());
+core::Image renderHeatmap(const std::string& title, const std::vector<std::string>& notes,
+                          const std::vector<ObjectClass>& classes,
+                          const std::vector<std::vector<double>>& percent) {
+  const int n = static_cast<int>(classes.size());
   const int cell = 72, left = 250, top = 90;
-  core::Image image(std::max(left + n * cell + 30, 680), top + n * cell + 110, {255, 255, 255});
-  const auto p = m.percent();
-  image.drawText(20, 16, core::str(descriptorTitle(m.descriptor), " confusion matrix (%)"), kInk,
-                 3);
-  image.drawText(20, 54,
-                 core::str("noise ", number(m.noise_m * 1e3, 2), " mm, resolution ",
-                           number(m.resolution_m * 1e3, 1), " mm, mean recall ",
-                           number(m.meanDiagonal(), 1), " %"),
-                 kInk, 2);
+  const int footer = 44 + 28 * static_cast<int>(notes.size() > 1 ? notes.size() - 1 : 0);
+  core::Image image(std::max(left + n * cell + 30, 680), top + n * cell + footer + 38,
+                    {255, 255, 255});
+  image.drawText(20, 16, title, kInk, 3);
+  if (!notes.empty()) image.drawText(20, 54, notes[0], kInk, 2);
   for (int r = 0; r < n; ++r) {
-    image.drawText(20, top + r * cell + cell / 2 - 6,
-                   core::str(m.classes[r].id, " ", m.classes[r].name), kInk, 2);
+    image.drawText(20, top + r * cell + cell / 2 - 6, core::str(classes[r].id, " ", classes[r].name),
+                   kInk, 2);
     for (int c = 0; c < n; ++c) {
-      const double v = p[r][c];
+      const double v = percent[r][c];
+      if (!std::isfinite(v)) {  // a class never observed: no row to show
+        image.fillRect(left + c * cell, top + r * cell, cell - 2, cell - 2, kGrid);
+        image.drawText(left + c * cell + 30, top + r * cell + cell / 2 - 8, "-", kInk, 2);
+        continue;
+      }
       image.fillRect(left + c * cell, top + r * cell, cell - 2, cell - 2, heat(v));
       const core::Rgb text = v > 55 ? core::Rgb{255, 255, 255} : kInk;
       image.drawText(left + c * cell + 18, top + r * cell + cell / 2 - 8, number(v, 0), text, 2);
@@ -163,11 +166,20 @@ core::Image renderConfusion(const ConfusionMatrix& m) {
   }
   for (int c = 0; c < n; ++c)
     image.drawText(left + c * cell + cell / 2 - 6, top + n * cell + 10,
-                   std::to_string(m.classes[c].id), kInk, 2);
+                   std::to_string(classes[c].id), kInk, 2);
   image.drawText(20, top + n * cell + 44, "rows: true class, columns: recognised class", kInk, 2);
-  image.drawText(20, top + n * cell + 72, core::str(m.views_per_class, " test views per class"),
-                 kInk, 2);
+  for (std::size_t k = 1; k < notes.size(); ++k)
+    image.drawText(20, top + n * cell + 44 + 28 * static_cast<int>(k), notes[k], kInk, 2);
   return image;
+}
+
+core::Image renderConfusion(const ConfusionMatrix& m) {
+  return renderHeatmap(core::str(descriptorTitle(m.descriptor), " confusion matrix (%)"),
+                       {core::str("noise ", number(m.noise_m * 1e3, 2), " mm, resolution ",
+                                  number(m.resolution_m * 1e3, 1), " mm, mean recall ",
+                                  number(m.meanDiagonal(), 1), " %"),
+                        core::str(m.views_per_class, " test views per class")},
+                       m.classes, m.percent());
 }
 
 core::Image renderRecallPlot(const std::vector<SweepResult>& sweep) {

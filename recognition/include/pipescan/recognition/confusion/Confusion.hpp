@@ -78,6 +78,12 @@ std::string confusionTable(const ConfusionMatrix& matrix);
 /// A heatmap of the percentages, classes by name, numbers in the cells.
 core::Image renderConfusion(const ConfusionMatrix& matrix);
 
+/// Any class-by-class percentage table as that heatmap (rows true class, columns recognised
+/// class; a NaN row is a class never observed): `notes[0]` under the title, the rest below.
+core::Image renderHeatmap(const std::string& title, const std::vector<std::string>& notes,
+                          const std::vector<ObjectClass>& classes,
+                          const std::vector<std::vector<double>>& percent);
+
 /// One setting of a sweep and the mean recall of each descriptor there.
 struct SweepResult {
   double noise_m = 0.0;

@@ -1,0 +1,80 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "pipescan/core/ScanSidecar.hpp"
+#include "pipescan/recognition/database/ViewDatabase.hpp"
+#include "pipescan/recognition/estimation/ObjectEstimation.hpp"
+#include "pipescan/recognition/scoring/ClosedLoopScore.hpp"
+#include "pipescan/recognition/tracking/ObjectTracking.hpp"
+
+namespace pipescan::recognition {
+
+/// One way of turning the descriptors' answers into classes: the observation model of each
+/// descriptor and which views count.
+struct EstimationSetup {
+  std::string name;                       ///< "paper", "crop model", ...
+  std::string description;                ///< one line for the report
+  std::vector<ObservationModel> models;   ///< per descriptor of the closed loop, in its order
+  EstimationConfig estimation;
+};
+
+/// The closed loop over a mission already through `pipescan recognize` (issue 16): tracking,
+/// Bayesian and semantic estimation, scored against the sidecars' ground truth.
+struct ClosedLoopJob {
+  std::vector<core::MissionScan> scans;   ///< the mission's scans (sidecars carry the truth)
+  std::filesystem::path recognize_dir;    ///< runRecognize's folder for those scans
+  std::vector<DescriptorType> descriptors;
+  std::vector<ObjectClass> classes;       ///< names for the report, ids 1..6
+  Association association = Association::kIjcbb;  ///< feeds the estimation
+  TrackingConfig tracking;
+  std::vector<EstimationSetup> setups;    ///< each scored; the last is the headline
+  std::filesystem::path out;              ///< metrics.json, report.md, figures
+  std::string title;                      ///< the report's first line
+  std::vector<std::string> notes;         ///< lines the report prints under the title
+};
+
+struct MethodScores {
+  ClassScores descriptor, bayesian, semantic;
+};
+
+struct ClosedLoopResult {
+  int scans = 0, observations = 0, false_detections = 0;
+  std::vector<TrackingResult> tracking;        ///< per association: IJCBB, ICNN, truth
+  std::vector<TrackingScores> tracking_scores;
+  /// [setup][descriptor]
+  std::vector<std::vector<MethodScores>> scores;
+  /// Per true object and descriptor of the headline setup: the semantic class of the track
+  /// holding most of its observations at the mission's end (0 when never observed).
+  std::vector<std::pair<int, int>> objects;    ///< (instance, true class)
+  std::vector<std::vector<int>> final_class;   ///< [descriptor][object]
+};
+
+/// Reads one scan's observations from its recognize JSON (the pipeline's candidates, with the
+/// truth from the evaluation when the scan was labelled). Throws core::InputError naming the
+/// file.
+std::vector<Observation> readObservations(const std::filesystem::path& recognition_json,
+                                          const std::vector<DescriptorType>& descriptors);
+
+/// Runs the job and writes DIR/metrics.json, DIR/report.md and the figures (Figures 12 to 14)
+/// atomically; the same bytes for the same inputs.
+ClosedLoopResult runClosedLoop(const ClosedLoopJob& job);
+
+/// The DESC confusion of crops (true x recognised, matched observations) measured by a closed
+/// loop: the observation model of the next, on another structure.
+std::array<std::array<int, 6>, 6> descriptorCounts(const ClosedLoopResult& result,
+                                                   std::size_t descriptor);
+
+/// The paper's figures the report stands beside: Table 5 (average recognition, percent) and
+/// Table 6 (accuracy, recall, precision of classes 1, 2, 3, 5, 6 and their average).
+struct PaperRow {
+  double average_percent = 0;
+  std::array<std::array<double, 3>, 6> per_class{};  ///< [class-1] accuracy, recall, precision
+  std::array<double, 3> average{};
+};
+/// method: 0 descriptor, 1 Bayesian, 2 semantic; empty rows for VFH and ESF.
+PaperRow paperRow(DescriptorType descriptor, int method);
+
+}  // namespace pipescan::recognition

@@ -1,0 +1,51 @@
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "pipescan/core/Connectivity.hpp"
+#include "pipescan/recognition/estimation/ClassEstimation.hpp"
+#include "pipescan/recognition/tracking/ObjectTracking.hpp"
+
+namespace pipescan::recognition {
+
+/// One object candidate of one scan as the closed loop sees it: what the pipeline said, and
+/// (for scoring only) what it truly is.
+struct Observation {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< scanner frame, m
+  core::Connectivity group = core::Connectivity::kOneOrNone;
+  std::size_t prepared_points = 0;  ///< crop points after the database's preprocessing
+  std::vector<int> described;       ///< per descriptor: recognised class id, 0 if not described
+  /// Per descriptor: the second-best class's distance over the best's (1: no margin).
+  std::vector<double> margin;
+  int instance = -1;  ///< truth: the object it is, -1 a false detection
+  int class_id = 0;   ///< truth: its class, 0 for a false detection
+};
+
+/// Which observations update a track's posterior. The paper (§5.4.4) asks for views that
+/// cannot be recognised to be left out; off, every described view counts (the paper's run).
+struct EstimationConfig {
+  bool reject = false;
+  std::size_t min_prepared_points = 150;  ///< fewer points than this: too little to describe
+  /// The second-best class must be this much farther than the best (chi-square distances):
+  /// below it the view could be either.
+  double min_margin = 1.05;
+  /// A Table 4 group restricts a track's classes once seen this many times (one wrong pipe
+  /// would otherwise lock an object out of its class for the rest of the mission).
+  int min_group_observations = 1;
+};
+
+/// Per observation ([scan][object]) the class each method gives it: the descriptor alone, and
+/// the track's Bayesian (Algorithm 4) and semantic (Algorithm 5) estimates once the
+/// observation has been added. 0: no estimate yet.
+struct EstimatedClasses {
+  std::vector<std::vector<int>> descriptor, bayesian, semantic;
+  std::vector<std::vector<char>> used;  ///< whether the observation updated its track
+};
+
+/// Runs the estimation of descriptor `d` over the scans in order, tracks from `tracking`.
+EstimatedClasses estimateClasses(const std::vector<std::vector<Observation>>& scans,
+                                 const TrackingResult& tracking, std::size_t d,
+                                 const ObservationModel& model, const EstimationConfig& config = {});
+
+}  // namespace pipescan::recognition

@@ -1,0 +1,53 @@
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "pipescan/recognition/estimation/ObjectEstimation.hpp"
+#include "pipescan/recognition/tracking/ObjectTracking.hpp"
+
+namespace pipescan::recognition {
+
+/// One method's classes scored over observations (issue 16, item 5): every detected object
+/// of every scan, matched to its true object; false detections count against the class they
+/// were given.
+struct ClassScores {
+  std::array<std::array<int, 6>, 6> counts{};  ///< [true-1][given-1]
+  std::array<int, 6> unrecognised{};           ///< per true class: no class given (0)
+  std::array<int, 6> false_as{};               ///< false detections given each class
+  int observations = 0;                        ///< matched observations
+  int false_detections = 0;
+  // Table 6, per class one-vs-rest over all observations (matched and false).
+  std::array<bool, 6> present{};  ///< the class has matched observations
+  std::array<double, 6> accuracy{}, recall{}, precision{};
+  /// Table 5: the mean recall over the classes present, percent; Table 6's averages.
+  double mean_recall_percent = 0, mean_accuracy = 0, mean_precision = 0;
+};
+
+/// Scores `given[scan][object]` against the observations' truth.
+ClassScores scoreClasses(const std::vector<std::vector<Observation>>& scans,
+                         const std::vector<std::vector<int>>& given);
+
+/// How well an association tracked the objects.
+struct TrackingScores {
+  /// Pairings between consecutive scans: observations of scans k-1 and k put in one track.
+  int pairings = 0, pairings_correct = 0;
+  /// Object pairs seen (and matched) in both scans k-1 and k: the pairings there are to make.
+  int pairings_possible = 0;
+  double pairing_precision = 0, pairing_recall = 0;
+  int tracks = 0;
+  /// Share of the matched observations that belong to their track's most common object.
+  double purity = 0;
+  /// Tracks per true object (1: never fragmented), mean over the objects observed.
+  double fragmentation = 0;
+  /// Median and largest position error of the scans as the method placed them, m (against
+  /// the true scanner poses, the first scan aligned).
+  double median_position_error_m = 0, max_position_error_m = 0;
+};
+
+/// `T_world_scanner_true` per scan; the map frame is aligned to the world by the first scan.
+TrackingScores scoreTracking(const std::vector<std::vector<Observation>>& scans,
+                             const TrackingResult& tracking,
+                             const std::vector<Eigen::Isometry3d>& T_world_scanner_true);
+
+}  // namespace pipescan::recognition

@@ -1,0 +1,56 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <vector>
+
+namespace pipescan::recognition {
+
+/// IJCBB (§3.1): JCBB's interpretation tree with the joint compatibility of Eq. 2 (every
+/// inter-object distance of the measurements equals the one of their paired features) instead
+/// of the Mahalanobis test, and a small-rotation check on the roto-translation.
+struct IjcbbConfig {
+  /// Eq. 2 holds when two inter-object distances differ by less than this, m. Object
+  /// locations err by about 2 cm (median; 5 cm at the 90th percentile) in a scan and a track's
+  /// mean carries part of that again: a distance difference is the sum of four such errors.
+  double distance_tolerance_m = 0.10;
+  /// JointCompatible's small-rotation check: the rotation of the hypothesis' roto-translation
+  /// away from the predicted one, rad. The AHRS keeps heading to a few degrees; the wrong
+  /// solutions of Figure 8 turn by 120 deg or more.
+  double max_rotation_rad = 0.26;
+  /// A measurement is paired only with features this close to where the prediction puts it,
+  /// m: a bound on the navigation's error (DVL jumps are about 0.3 m, drift a few cm per scan),
+  /// loose enough that the association stays navigation-less in the paper's sense.
+  double max_offset_m = 1.5;
+  /// Pairs whose measurements span less than this across their narrowest direction, m, fix
+  /// no rotation (collinear points): the prediction's rotation is kept.
+  double min_spread_m = 0.05;
+  long max_nodes = 2000000;  ///< search budget; the best hypothesis so far is kept past it
+};
+
+struct IjcbbResult {
+  std::vector<int> pairing;  ///< per measurement: its feature, or -1 (the star branch)
+  int pairs = 0;
+  /// Measurement frame to feature frame: from SVD (Eigen::umeyama, no scaling) when the pairs
+  /// fix a rotation, else the predicted rotation moved by the pairs' mean offset.
+  Eigen::Isometry3d T_features_measurements = Eigen::Isometry3d::Identity();
+  bool rotation_solved = false;
+  double rotation_rad = 0;     ///< of the transform away from the prediction
+  double translation_m = 0;    ///< ... and its translation away from the prediction
+  long nodes = 0;              ///< interpretation-tree nodes visited
+  bool budget_exhausted = false;
+};
+
+/// Pairs measurements E (one scan's object locations, its own frame) with features F (another
+/// scan's or the map's, their frame) to the largest jointly compatible hypothesis; equally
+/// large ones are told apart by the smallest motion from `T_features_measurements_predicted`
+/// (Figure 8's ambiguities, repetitive structures).
+IjcbbResult ijcbb(const std::vector<Eigen::Vector3d>& E, const std::vector<Eigen::Vector3d>& F,
+                  const Eigen::Isometry3d& T_features_measurements_predicted,
+                  const IjcbbConfig& config = {});
+
+/// ICNN (§3.1's baseline): each measurement, placed by `T_features_measurements` (dead
+/// reckoning), with the nearest unpaired feature within `gate_m`, nearest pairs first.
+std::vector<int> icnn(const std::vector<Eigen::Vector3d>& E, const std::vector<Eigen::Vector3d>& F,
+                      const Eigen::Isometry3d& T_features_measurements, double gate_m);
+
+}  // namespace pipescan::recognition

@@ -1,0 +1,442 @@
+#include "pipescan/recognition/closedloop/ClosedLoop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "pipescan/core/AtomicFile.hpp"
+#include "pipescan/core/Error.hpp"
+#include "pipescan/core/Version.hpp"
+#include "pipescan/recognition/closedloop/ClosedLoopFigures.hpp"
+#include "pipescan/recognition/confusion/Confusion.hpp"
+
+namespace pipescan::recognition {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::vector<Observation> readObservations(const fs::path& file,
+                                          const std::vector<DescriptorType>& descriptors) {
+  const std::string name = file.string();
+  json j;
+  try {
+    j = json::parse(core::readFile(file));
+  } catch (const json::exception& e) {
+    throw core::InputError(core::str("not JSON: ", e.what()), name);
+  } catch (const std::exception& e) {
+    throw core::InputError(e.what(), name);
+  }
+  std::vector<Observation> out;
+  try {
+    for (const json& o : j.at("objects")) {
+      Observation obs;
+      const auto p = o.at("position_m").get<std::vector<double>>();
+      if (p.size() != 3) throw core::InputError("objects: position_m is not 3 numbers", name);
+      obs.position = {p[0], p[1], p[2]};
+      const auto group = core::parseConnectivity(o.at("group").get<std::string>());
+      if (!group) throw core::InputError("objects: unknown group " + o.at("group").dump(), name);
+      obs.group = *group;
+      obs.prepared_points = o.at("prepared_points").get<std::size_t>();
+      const json& recognition = o.at("recognition");
+      for (DescriptorType d : descriptors) {
+        const auto it = recognition.find(descriptorName(d));
+        if (it == recognition.end()) {
+          if (o.contains("not_described")) {
+            obs.described.push_back(0);
+            obs.margin.push_back(1.0);
+            continue;
+          }
+          throw core::InputError(
+              core::str("objects: no ", descriptorName(d), " result (recognised with other "
+                                                          "descriptors?)"),
+              name);
+        }
+        obs.described.push_back(it->at("class_id").get<int>());
+        const json& ranking = it->at("ranking");
+        double margin = 1.0;
+        if (ranking.size() >= 2) {
+          const double best = ranking[0].at("distance").get<double>();
+          const double second = ranking[1].at("distance").get<double>();
+          margin = best > 0 ? second / best : 1e9;
+        }
+        obs.margin.push_back(margin);
+      }
+      out.push_back(obs);
+    }
+    if (j.contains("evaluation") && j["evaluation"].value("labelled", false))
+      for (const json& m : j["evaluation"].at("matches")) {
+        const int c = m.at("candidate").get<int>();
+        if (c < 0 || c >= static_cast<int>(out.size()))
+          throw core::InputError(core::str("evaluation: candidate ", c, " out of range"), name);
+        out[c].instance = m.at("instance").get<int>();
+        out[c].class_id = m.at("class_id").get<int>();
+        if (out[c].class_id < 1 || out[c].class_id > 6)
+          throw core::InputError(core::str("evaluation: class ", out[c].class_id), name);
+      }
+  } catch (const json::exception& e) {
+    throw core::InputError(core::str("key missing or of the wrong type: ", e.what()), name);
+  }
+  return out;
+}
+
+namespace {
+
+constexpr Association kAssociations[] = {Association::kIjcbb, Association::kIcnn,
+                                         Association::kTruth};
+
+std::string fixed(double v, int decimals) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
+  return buffer;
+}
+
+json classScoresJson(const ClassScores& s) {
+  json per_class = json::object();
+  for (int c = 0; c < 6; ++c)
+    if (s.present[c] || s.false_as[c] > 0)
+      per_class[std::to_string(c + 1)] = {{"accuracy", s.accuracy[c]},
+                                          {"recall", s.recall[c]},
+                                          {"precision", s.precision[c]},
+                                          {"present", s.present[c]}};
+  return {{"counts", s.counts},
+          {"unrecognised", s.unrecognised},
+          {"false_detections_given", s.false_as},
+          {"observations", s.observations},
+          {"false_detections", s.false_detections},
+          {"per_class", per_class},
+          {"average_recognition_percent", s.mean_recall_percent},
+          {"mean_accuracy", s.mean_accuracy},
+          {"mean_recall", s.mean_recall_percent / 100.0},
+          {"mean_precision", s.mean_precision}};
+}
+
+json trackingJson(const TrackingScores& s) {
+  return {{"pairings", s.pairings},
+          {"pairings_correct", s.pairings_correct},
+          {"pairings_possible", s.pairings_possible},
+          {"pairing_precision", s.pairing_precision},
+          {"pairing_recall", s.pairing_recall},
+          {"tracks", s.tracks},
+          {"purity", s.purity},
+          {"fragmentation", s.fragmentation},
+          {"median_scan_position_error_m", s.median_position_error_m},
+          {"max_scan_position_error_m", s.max_position_error_m}};
+}
+
+const char* kMethodNames[] = {"descriptor", "bayesian", "semantic"};
+const char* kMethodRows[] = {"DESC", "BAYS", "SEM"};
+
+const ClassScores& method(const MethodScores& m, int k) {
+  return k == 0 ? m.descriptor : k == 1 ? m.bayesian : m.semantic;
+}
+
+std::string className(const ClosedLoopJob& job, int id) {
+  for (const auto& c : job.classes)
+    if (c.id == id) return c.name;
+  return core::str("class ", id);
+}
+
+std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
+  std::string md = "# " + job.title + "\n\n";
+  for (const auto& n : job.notes) md += n + "\n";
+  md += core::str("\n", r.scans, " scans, ", r.observations,
+                  " observations of true objects (every candidate matched to a true object), ",
+                  r.false_detections, " false detections. Estimation fed by ",
+                  associationName(job.association),
+                  " association. Paper figures: Tables 5 and 6 (real data, CVFH and OUR-CVFH).\n\n");
+
+  md += "## Tracking (§3.1)\n\n";
+  md += "| association | pairings correct | pairings made / possible | tracks | purity | "
+        "fragmentation | scan position error median / max (m) |\n|---|---|---|---|---|---|---|\n";
+  for (std::size_t a = 0; a < r.tracking_scores.size(); ++a) {
+    const auto& t = r.tracking_scores[a];
+    md += core::str("| ", associationName(kAssociations[a]), " | ",
+                    fixed(100 * t.pairing_precision, 2), " % | ", t.pairings, " / ",
+                    t.pairings_possible, " | ", t.tracks, " | ", fixed(t.purity, 3), " | ",
+                    fixed(t.fragmentation, 2), " | ", fixed(t.median_position_error_m, 3), " / ",
+                    fixed(t.max_position_error_m, 3), " |\n");
+  }
+  md += "\nPairings correct: of the observations of consecutive scans put in one track, the share "
+        "that are one object (the target for IJCBB: >= 99 %). Fragmentation: tracks per true "
+        "object.\n\n![object maps](map.png)\n\n";
+
+  md += "## Average recognition (Table 5)\n\n| descriptor | set-up | method | ours (%) | "
+        "paper (%) |\n|---|---|---|---|---|\n";
+  for (std::size_t s = 0; s < job.setups.size(); ++s)
+    for (std::size_t d = 0; d < job.descriptors.size(); ++d)
+      for (int k = 0; k < 3; ++k) {
+        const PaperRow paper = paperRow(job.descriptors[d], k);
+        md += core::str("| ", descriptorTitle(job.descriptors[d]), " | ", job.setups[s].name, " | ",
+                        kMethodNames[k], " | ",
+                        fixed(method(r.scores[s][d], k).mean_recall_percent, 1), " | ",
+                        paper.average_percent > 0 ? fixed(paper.average_percent, 1) : "-",
+                        " |\n");
+      }
+  md += "\nSet-ups:\n";
+  for (const auto& s : job.setups) md += core::str("- **", s.name, "**: ", s.description, "\n");
+
+  const std::size_t h = job.setups.size() - 1;
+  md += core::str("\n## Per class (Table 6), set-up '", job.setups[h].name,
+                  "'\n\nAccuracy, recall and precision per class, one-vs-rest over every "
+                  "observation (false detections included); the paper's in brackets.\n\n");
+  for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
+    md += core::str("### ", descriptorTitle(job.descriptors[d]),
+                    "\n\n| method | class | accuracy | recall | precision |\n|---|---|---|---|---|\n");
+    for (int k = 0; k < 3; ++k) {
+      const ClassScores& s = method(r.scores[h][d], k);
+      const PaperRow paper = paperRow(job.descriptors[d], k);
+      for (int c = 0; c < 6; ++c) {
+        if (!s.present[c]) continue;
+        const auto& p = paper.per_class[c];
+        const bool has = p[1] > 0 || p[0] > 0;
+        auto cell = [&](double ours, double theirs) {
+          return has ? core::str(fixed(ours, 2), " (", fixed(theirs, 2), ")") : fixed(ours, 2);
+        };
+        md += core::str("| ", kMethodRows[k], " | ", className(job, c + 1), " | ",
+                        cell(s.accuracy[c], p[0]), " | ", cell(s.recall[c], p[1]), " | ",
+                        cell(s.precision[c], p[2]), " |\n");
+      }
+      md += core::str("| ", kMethodRows[k], " | **average** | ", fixed(s.mean_accuracy, 2), " (",
+                      fixed(paper.average[0], 2), ") | ", fixed(s.mean_recall_percent / 100, 2),
+                      " (", fixed(paper.average[1], 2), ") | ", fixed(s.mean_precision, 2), " (",
+                      fixed(paper.average[2], 2), ") |\n");
+    }
+    const std::string slug = descriptorName(job.descriptors[d]);
+    md += core::str("\n![", slug, " per class](bars-", slug, ".png)\n\n");
+  }
+
+  md += core::str("## Confusion matrices (Table 3, Figure 13), set-up '", job.setups[h].name,
+                  "'\n\nRows true class, columns recognised class, percent of the row.\n\n");
+  for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
+    const std::string slug = descriptorName(job.descriptors[d]);
+    md += core::str("![P(Z|X) ", slug, "](heatmap-", slug, "-model.png) ");
+    for (int k = 0; k < 3; ++k)
+      md += core::str("![", kMethodRows[k], " ", slug, "](heatmap-", slug, "-", kMethodNames[k],
+                      ".png) ");
+    md += "\n\n";
+  }
+
+  md += "## Objects at the end of the mission\n\nEach true object's class as the semantic "
+        "estimate of the track holding most of its observations gives it after the last scan.\n\n"
+        "| object | true class |";
+  for (DescriptorType d : job.descriptors) md += core::str(" ", descriptorTitle(d), " |");
+  md += "\n|---|---|";
+  for (std::size_t d = 0; d < job.descriptors.size(); ++d) md += "---|";
+  md += "\n";
+  for (std::size_t o = 0; o < r.objects.size(); ++o) {
+    md += core::str("| ", r.objects[o].first, " | ", className(job, r.objects[o].second), " |");
+    for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
+      const int c = r.final_class[d][o];
+      md += core::str(" ", c == 0 ? std::string("-") : className(job, c),
+                      c == r.objects[o].second ? "" : " (wrong)", " |");
+    }
+    md += "\n";
+  }
+  return md;
+}
+
+}  // namespace
+
+std::array<std::array<int, 6>, 6> descriptorCounts(const ClosedLoopResult& r, std::size_t d) {
+  PIPESCAN_CHECK(!r.scores.empty());
+  return r.scores[0][d].descriptor.counts;
+}
+
+ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
+  PIPESCAN_CHECK(!job.setups.empty());
+  for (const auto& s : job.setups) PIPESCAN_CHECK_EQ(s.models.size(), job.descriptors.size());
+  ClosedLoopResult r;
+  r.scans = static_cast<int>(job.scans.size());
+  std::vector<std::vector<Observation>> observations;
+  std::vector<ScanObjects> objects;
+  std::vector<Eigen::Isometry3d> T_true;
+  std::map<int, Eigen::Vector3d> true_world;  // the objects in view, for the map figure
+  for (const auto& s : job.scans) {
+    observations.push_back(
+        readObservations(job.recognize_dir / (s.stem + ".json"), job.descriptors));
+    const core::ScanSidecar sidecar = core::readScanSidecar(s.sidecar);
+    ScanObjects o;
+    o.T_world_scanner_nav = sidecar.T_world_scanner_assumed;
+    for (const Observation& obs : observations.back()) {
+      o.positions.push_back(obs.position);
+      o.instances.push_back(obs.instance);
+      r.observations += obs.instance >= 0;
+      r.false_detections += obs.instance < 0;
+    }
+    objects.push_back(std::move(o));
+    T_true.push_back(sidecar.T_world_scanner_true);
+    for (const auto& v : sidecar.objects_in_view)
+      true_world.emplace(v.instance, v.T_world_object.translation());
+  }
+  for (Association a : kAssociations) {
+    r.tracking.push_back(trackObjects(objects, a, job.tracking));
+    r.tracking_scores.push_back(scoreTracking(observations, r.tracking.back(), T_true));
+  }
+  const TrackingResult& tracking = r.tracking[static_cast<int>(job.association)];
+  std::vector<std::vector<EstimatedClasses>> estimates(job.setups.size());
+  for (std::size_t s = 0; s < job.setups.size(); ++s) {
+    r.scores.emplace_back();
+    for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
+      estimates[s].push_back(estimateClasses(observations, tracking, d, job.setups[s].models[d],
+                                             job.setups[s].estimation));
+      const EstimatedClasses& e = estimates[s].back();
+      r.scores[s].push_back({scoreClasses(observations, e.descriptor),
+                             scoreClasses(observations, e.bayesian),
+                             scoreClasses(observations, e.semantic)});
+    }
+  }
+
+  // Each true object's final class: the last semantic estimate of its main track.
+  std::map<int, int> class_of;
+  std::map<int, std::map<int, int>> tracks_of;  // instance -> track -> observations
+  for (std::size_t k = 0; k < observations.size(); ++k)
+    for (std::size_t i = 0; i < observations[k].size(); ++i) {
+      const Observation& o = observations[k][i];
+      if (o.instance < 0) continue;
+      class_of[o.instance] = o.class_id;
+      ++tracks_of[o.instance][tracking.track_of[k][i]];
+    }
+  const auto& headline = estimates.back();
+  r.final_class.resize(job.descriptors.size());
+  for (const auto& [instance, c] : class_of) {
+    r.objects.emplace_back(instance, c);
+    int track = -1, most = 0;
+    for (const auto& [t, n] : tracks_of[instance])
+      if (n > most) most = n, track = t;
+    const auto& [k, i] = tracking.tracks[track].observations.back();
+    for (std::size_t d = 0; d < job.descriptors.size(); ++d)
+      r.final_class[d].push_back(headline[d].semantic[k][i]);
+  }
+
+  // metrics.json (schema: README, "Closed loop").
+  json setups = json::array();
+  for (std::size_t s = 0; s < job.setups.size(); ++s) {
+    json per_descriptor = json::object();
+    for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
+      json methods = json::object();
+      for (int k = 0; k < 3; ++k)
+        methods[kMethodNames[k]] = classScoresJson(method(r.scores[s][d], k));
+      json P = json::array();
+      for (const auto& row : job.setups[s].models[d].P) P.push_back(row);
+      methods["observation_model"] = {{"source", job.setups[s].models[d].source}, {"P", P}};
+      per_descriptor[descriptorName(job.descriptors[d])] = methods;
+    }
+    const EstimationConfig& e = job.setups[s].estimation;
+    setups.push_back({{"name", job.setups[s].name},
+                      {"description", job.setups[s].description},
+                      {"reject", e.reject},
+                      {"min_prepared_points", e.min_prepared_points},
+                      {"min_margin", e.min_margin},
+                      {"min_group_observations", e.min_group_observations},
+                      {"descriptors", per_descriptor}});
+  }
+  json tracking_json = json::object();
+  for (std::size_t a = 0; a < r.tracking_scores.size(); ++a)
+    tracking_json[associationName(kAssociations[a])] = trackingJson(r.tracking_scores[a]);
+  json final_objects = json::array();
+  for (std::size_t o = 0; o < r.objects.size(); ++o) {
+    json given = json::object();
+    for (std::size_t d = 0; d < job.descriptors.size(); ++d)
+      given[descriptorName(job.descriptors[d])] = r.final_class[d][o];
+    final_objects.push_back(
+        {{"instance", r.objects[o].first}, {"class_id", r.objects[o].second}, {"semantic", given}});
+  }
+  const IjcbbConfig& ij = job.tracking.ijcbb;
+  const json metrics = {
+      {"scans", r.scans},
+      {"observations", r.observations},
+      {"false_detections", r.false_detections},
+      {"association", associationName(job.association)},
+      {"ijcbb",
+       {{"distance_tolerance_m", ij.distance_tolerance_m},
+        {"max_rotation_deg", ij.max_rotation_rad * 180.0 / M_PI},
+        {"max_offset_m", ij.max_offset_m}}},
+      {"icnn_gate_m", job.tracking.icnn_gate_m},
+      {"tracking", tracking_json},
+      {"setups", setups},
+      {"headline_setup", job.setups.back().name},
+      {"objects_at_end", final_objects},
+      {"classes", "counts: rows true class 1..6, columns given class 1..6"},
+      {"version", core::version()}};
+  fs::create_directories(job.out);
+  core::writeFileAtomic(job.out / "metrics.json", metrics.dump(1) + "\n");
+
+  // Figures 12 to 14.
+  const std::size_t h = job.setups.size() - 1;
+  for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
+    const std::string slug = descriptorName(job.descriptors[d]);
+    const std::string title = descriptorTitle(job.descriptors[d]);
+    std::vector<std::vector<double>> model(6, std::vector<double>(6));
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) model[i][j] = 100.0 * job.setups[h].models[d].P[i][j];
+    core::writePng(renderHeatmap(core::str(title, " P(Z|X) (%)"),
+                                 {"the observation model of set-up '" + job.setups[h].name + "'"},
+                                 job.classes, model),
+                   job.out / ("heatmap-" + slug + "-model.png"));
+    for (int k = 0; k < 3; ++k)
+      core::writePng(renderScoresHeatmap(core::str(title, " ", kMethodRows[k], " (%)"),
+                                         method(r.scores[h][d], k), job.classes),
+                     job.out / core::str("heatmap-", slug, "-", kMethodNames[k], ".png"));
+    core::writePng(renderClassBars(title, r.scores[h][d], job.classes),
+                   job.out / ("bars-" + slug + ".png"));
+  }
+  std::vector<Eigen::Vector3d> true_map;
+  if (!objects.empty()) {
+    const Eigen::Isometry3d T_map_world = objects[0].T_world_scanner_nav * T_true[0].inverse();
+    for (const auto& [instance, p] : true_world) true_map.push_back(T_map_world * p);
+  }
+  core::writePng(renderObjectMaps(observations, r.tracking[1], r.tracking[0], true_map),
+                 job.out / "map.png");
+  core::writeFileAtomic(job.out / "report.md", report(job, r));
+  return r;
+}
+
+PaperRow paperRow(DescriptorType descriptor, int k) {
+  // Tables 5 and 6 (the paper reports no R-Socket: class 4 stays 0).
+  PaperRow p;
+  auto set = [&p](double avg, std::array<std::array<double, 3>, 5> rows,
+                  std::array<double, 3> average) {
+    p.average_percent = avg;
+    const int ids[] = {1, 2, 3, 5, 6};
+    for (int i = 0; i < 5; ++i) p.per_class[ids[i] - 1] = rows[i];
+    p.average = average;
+  };
+  if (descriptor == DescriptorType::kCvfh) {
+    if (k == 0)
+      set(51.2,
+          {{{0.65, 0.73, 0.60}, {0.88, 0.87, 0.43}, {0.70, 0.42, 0.95}, {0.80, 0.25, 0.59},
+            {0.73, 0.29, 0.05}}},
+          {0.75, 0.51, 0.52});
+    if (k == 1)
+      set(68.6,
+          {{{0.92, 1.00, 0.85}, {0.99, 0.90, 1.00}, {0.83, 0.57, 1.00}, {0.96, 0.96, 0.84},
+            {0.84, 0.00, 0.00}}},
+          {0.91, 0.69, 0.74});
+    if (k == 2)
+      set(90.0,
+          {{{0.99, 1.00, 0.98}, {1.00, 0.97, 1.00}, {0.83, 0.57, 1.00}, {0.99, 0.96, 0.96},
+            {0.84, 1.00, 0.17}}},
+          {0.93, 0.90, 0.82});
+  } else if (descriptor == DescriptorType::kOurCvfh) {
+    if (k == 0)
+      set(50.8,
+          {{{0.64, 0.49, 0.70}, {0.67, 0.87, 0.18}, {0.68, 0.41, 0.98}, {0.88, 0.59, 0.90},
+            {0.70, 0.18, 0.03}}},
+          {0.71, 0.50, 0.56});
+    if (k == 1)
+      set(59.8,
+          {{{0.78, 0.60, 0.92}, {0.75, 0.93, 0.22}, {0.75, 0.47, 1.00}, {0.96, 0.99, 0.87},
+            {0.76, 0.00, 0.00}}},
+          {0.80, 0.60, 0.60});
+    if (k == 2)
+      set(85.0,
+          {{{0.92, 0.84, 0.99}, {0.93, 0.97, 0.49}, {0.82, 0.57, 0.97}, {1.00, 0.99, 1.00},
+            {0.82, 0.88, 0.15}}},
+          {0.90, 0.85, 0.72});
+  }
+  return p;
+}
+
+}  // namespace pipescan::recognition

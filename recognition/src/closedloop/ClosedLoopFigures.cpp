@@ -1,0 +1,153 @@
+#include "pipescan/recognition/closedloop/ClosedLoopFigures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "pipescan/core/Error.hpp"
+#include "pipescan/recognition/confusion/Confusion.hpp"
+
+namespace pipescan::recognition {
+namespace {
+
+constexpr core::Rgb kInk{40, 40, 40};
+constexpr core::Rgb kGrid{220, 224, 230};
+// Okabe-Ito, colour-blind safe; tracks cycle through it.
+constexpr core::Rgb kPalette[] = {{0, 114, 178},  {213, 94, 0},   {0, 158, 115}, {204, 121, 167},
+                                  {230, 159, 0},  {86, 180, 233}, {240, 228, 66}, {120, 120, 120},
+                                  {150, 60, 160}, {0, 90, 60}};
+constexpr core::Rgb kMethodColours[] = {{170, 170, 170}, {86, 180, 233}, {0, 114, 178}};
+
+std::string fixed(double v, int decimals) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
+  return buffer;
+}
+
+}  // namespace
+
+core::Image renderScoresHeatmap(const std::string& title, const ClassScores& s,
+                                const std::vector<ObjectClass>& classes) {
+  std::vector<std::vector<double>> percent(classes.size(), std::vector<double>(classes.size()));
+  for (std::size_t r = 0; r < classes.size(); ++r) {
+    const int i = classes[r].id - 1;
+    double row = s.unrecognised[i];
+    for (int j = 0; j < 6; ++j) row += s.counts[i][j];
+    for (std::size_t c = 0; c < classes.size(); ++c)
+      percent[r][c] = row > 0 ? 100.0 * s.counts[i][classes[c].id - 1] / row
+                              : std::numeric_limits<double>::quiet_NaN();
+  }
+  return renderHeatmap(title,
+                       {core::str(s.observations, " observations, average recognition ",
+                                  fixed(s.mean_recall_percent, 1), " %"),
+                        core::str(s.false_detections,
+                                  " false detections; views given no class are left out")},
+                       classes, percent);
+}
+
+core::Image renderClassBars(const std::string& title, const MethodScores& m,
+                            const std::vector<ObjectClass>& classes) {
+  const ClassScores* methods[] = {&m.descriptor, &m.bayesian, &m.semantic};
+  const char* names[] = {"descriptor", "Bayesian", "semantic"};
+  const char* metrics[] = {"accuracy", "recall", "precision"};
+  std::vector<int> shown;
+  for (const auto& c : classes)
+    if (m.descriptor.present[c.id - 1]) shown.push_back(c.id);
+  const int panel_h = 230, left = 70, top = 60, group = 150, bar = 36;
+  const int width = std::max(left + static_cast<int>(shown.size()) * group + 40, 700);
+  core::Image image(width, top + 3 * panel_h + 60, {255, 255, 255});
+  image.drawText(20, 16, title + ": accuracy, recall and precision per class", kInk, 3);
+  for (int p = 0; p < 3; ++p) {
+    const int y0 = top + p * panel_h + 30, h = panel_h - 70;
+    image.drawText(left, y0 - 24, metrics[p], kInk, 2);
+    for (int t = 0; t <= 4; ++t) {
+      const double y = y0 + h - t * h / 4.0;
+      image.drawLine(left, y, width - 30, y, kGrid);
+      image.drawText(left - 44, static_cast<int>(y) - 7, fixed(t * 0.25, 2), kInk, 2);
+    }
+    for (std::size_t c = 0; c < shown.size(); ++c) {
+      const int x0 = left + 10 + static_cast<int>(c) * group;
+      for (int k = 0; k < 3; ++k) {
+        const ClassScores& s = *methods[k];
+        const int i = shown[c] - 1;
+        const double v = p == 0 ? s.accuracy[i] : p == 1 ? s.recall[i] : s.precision[i];
+        const int bh = static_cast<int>(std::lround(v * h));
+        image.fillRect(x0 + k * (bar + 4), y0 + h - bh, bar, bh, kMethodColours[k]);
+      }
+      std::string name;
+      for (const auto& cl : classes)
+        if (cl.id == shown[c]) name = cl.name;
+      image.drawText(x0, y0 + h + 8, name.substr(0, 15), kInk, 2);
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    const int x = 20 + k * 200, y = top + 3 * panel_h + 20;
+    image.fillRect(x, y, 16, 16, kMethodColours[k]);
+    image.drawText(x + 24, y, names[k], kInk, 2);
+  }
+  return image;
+}
+
+core::Image renderObjectMaps(const std::vector<std::vector<Observation>>& scans,
+                             const TrackingResult& navigation, const TrackingResult& ijcbb,
+                             const std::vector<Eigen::Vector3d>& true_objects) {
+  PIPESCAN_CHECK_EQ(navigation.T_map_scanner.size(), scans.size());
+  PIPESCAN_CHECK_EQ(ijcbb.T_map_scanner.size(), scans.size());
+  const int panel = 600, top = 70, gap = 20;
+  core::Image image(2 * panel + 3 * gap, panel + top + 50, {255, 255, 255});
+  image.drawText(gap, 14, "objects placed by navigation (left, ICNN tracks) and by IJCBB (right)",
+                 kInk, 2);
+  image.drawText(gap, 40, "top view of the map frame; colours: tracks; black rings: true objects",
+                 kInk, 2);
+  // One scale for both panels: the true objects and 90 % of the observations.
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  auto grow = [&](const Eigen::Vector3d& p) {
+    lo = lo.cwiseMin(p.head<2>());
+    hi = hi.cwiseMax(p.head<2>());
+  };
+  for (const auto& p : true_objects) grow(p);
+  for (std::size_t k = 0; k < scans.size(); ++k)
+    for (const auto& o : scans[k]) grow(ijcbb.T_map_scanner[k] * o.position);
+  if (lo.x() > hi.x()) lo = hi = Eigen::Vector2d::Zero();
+  const Eigen::Vector2d centre = 0.5 * (lo + hi);
+  const double half = std::max(0.5 * (hi - lo).maxCoeff() + 0.3, 0.5);
+  const double scale = panel / (2.0 * half);
+  for (int p = 0; p < 2; ++p) {
+    const TrackingResult& t = p == 0 ? navigation : ijcbb;
+    const int x0 = gap + p * (panel + gap), y0 = top;
+    image.fillRect(x0, y0, panel, panel, {248, 248, 250});
+    auto px = [&](const Eigen::Vector3d& q) {
+      return Eigen::Vector2d(x0 + (q.x() - centre.x() + half) * scale,
+                             y0 + (centre.y() + half - q.y()) * scale);
+    };
+    // A 0.5 m grid for scale.
+    for (double g = std::ceil((centre.x() - half) / 0.5) * 0.5; g < centre.x() + half; g += 0.5) {
+      const double x = px({g, 0, 0}).x();
+      image.drawLine(x, y0, x, y0 + panel - 1, kGrid);
+    }
+    for (double g = std::ceil((centre.y() - half) / 0.5) * 0.5; g < centre.y() + half; g += 0.5) {
+      const double y = px({0, g, 0}).y();
+      image.drawLine(x0, y, x0 + panel - 1, y, kGrid);
+    }
+    for (std::size_t k = 0; k < scans.size(); ++k)
+      for (std::size_t i = 0; i < scans[k].size(); ++i) {
+        const Eigen::Vector2d q = px(t.T_map_scanner[k] * scans[k][i].position);
+        const int x = static_cast<int>(std::lround(q.x())), y = static_cast<int>(std::lround(q.y()));
+        if (x < x0 + 2 || y < y0 + 2 || x > x0 + panel - 3 || y > y0 + panel - 3) continue;
+        image.fillRect(x - 2, y - 2, 5, 5, kPalette[t.track_of[k][i] % 10]);
+      }
+    for (const auto& o : true_objects) {
+      const Eigen::Vector2d q = px(o);
+      for (int a = 0; a < 24; ++a) {
+        const double a0 = a * M_PI / 12, a1 = (a + 1) * M_PI / 12;
+        image.drawLine(q.x() + 9 * std::cos(a0), q.y() + 9 * std::sin(a0), q.x() + 9 * std::cos(a1),
+                       q.y() + 9 * std::sin(a1), kInk, 2);
+      }
+    }
+    image.drawText(x0, y0 + panel + 12, p == 0 ? "navigation (dead reckoning)" : "IJCBB", kInk, 2);
+  }
+  return image;
+}
+
+}  // namespace pipescan::recognition

@@ -1,0 +1,123 @@
+#include "pipescan/recognition/scoring/ClosedLoopScore.hpp"
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include "pipescan/core/Error.hpp"
+
+namespace pipescan::recognition {
+
+ClassScores scoreClasses(const std::vector<std::vector<Observation>>& scans,
+                         const std::vector<std::vector<int>>& given) {
+  PIPESCAN_CHECK_EQ(scans.size(), given.size());
+  ClassScores s;
+  for (std::size_t k = 0; k < scans.size(); ++k)
+    for (std::size_t i = 0; i < scans[k].size(); ++i) {
+      const int truth = scans[k][i].class_id, g = given[k][i];
+      if (truth == 0) {
+        ++s.false_detections;
+        if (g > 0) ++s.false_as[g - 1];
+        continue;
+      }
+      ++s.observations;
+      if (g > 0)
+        ++s.counts[truth - 1][g - 1];
+      else
+        ++s.unrecognised[truth - 1];
+    }
+  const double all = s.observations + s.false_detections;
+  int present = 0;
+  for (int c = 0; c < 6; ++c) {
+    int row = s.unrecognised[c], column = s.false_as[c];
+    for (int j = 0; j < 6; ++j) {
+      row += s.counts[c][j];
+      column += s.counts[j][c];
+    }
+    const int tp = s.counts[c][c], fn = row - tp, fp = column - tp;
+    s.present[c] = row > 0;
+    s.recall[c] = row > 0 ? static_cast<double>(tp) / row : 0.0;
+    s.precision[c] = column > 0 ? static_cast<double>(tp) / column : 0.0;
+    s.accuracy[c] = all > 0 ? (all - fn - fp) / all : 0.0;
+    if (!s.present[c]) continue;
+    ++present;
+    s.mean_recall_percent += 100.0 * s.recall[c];
+    s.mean_accuracy += s.accuracy[c];
+    s.mean_precision += s.precision[c];
+  }
+  if (present > 0) {
+    s.mean_recall_percent /= present;
+    s.mean_accuracy /= present;
+    s.mean_precision /= present;
+  }
+  return s;
+}
+
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+TrackingScores scoreTracking(const std::vector<std::vector<Observation>>& scans,
+                             const TrackingResult& tracking,
+                             const std::vector<Eigen::Isometry3d>& T_world_scanner_true) {
+  PIPESCAN_CHECK_EQ(scans.size(), tracking.track_of.size());
+  TrackingScores s;
+  for (std::size_t k = 1; k < scans.size(); ++k) {
+    const auto &prev = scans[k - 1], &cur = scans[k];
+    for (std::size_t i = 0; i < cur.size(); ++i)
+      for (std::size_t j = 0; j < prev.size(); ++j) {
+        const bool same_object = cur[i].instance >= 0 && cur[i].instance == prev[j].instance;
+        const bool paired = tracking.track_of[k][i] == tracking.track_of[k - 1][j];
+        s.pairings_possible += same_object;
+        s.pairings += paired;
+        s.pairings_correct += paired && same_object;
+      }
+  }
+  s.pairing_precision = s.pairings > 0 ? static_cast<double>(s.pairings_correct) / s.pairings : 0;
+  s.pairing_recall =
+      s.pairings_possible > 0 ? static_cast<double>(s.pairings_correct) / s.pairings_possible : 0;
+
+  s.tracks = static_cast<int>(tracking.tracks.size());
+  int matched = 0, majority = 0;
+  std::map<int, std::set<int>> tracks_of_object;
+  for (std::size_t t = 0; t < tracking.tracks.size(); ++t) {
+    std::map<int, int> objects;
+    for (const auto& [k, i] : tracking.tracks[t].observations) {
+      const int instance = scans[k][i].instance;
+      if (instance < 0) continue;
+      ++objects[instance];
+      ++matched;
+      tracks_of_object[instance].insert(static_cast<int>(t));
+    }
+    int top = 0;
+    for (const auto& [instance, n] : objects) top = std::max(top, n);
+    majority += top;
+  }
+  s.purity = matched > 0 ? static_cast<double>(majority) / matched : 0;
+  double fragments = 0;
+  for (const auto& [instance, tracks] : tracks_of_object) fragments += tracks.size();
+  s.fragmentation = tracks_of_object.empty() ? 0 : fragments / tracks_of_object.size();
+
+  if (!T_world_scanner_true.empty() && !tracking.T_map_scanner.empty()) {
+    PIPESCAN_CHECK_EQ(T_world_scanner_true.size(), tracking.T_map_scanner.size());
+    const Eigen::Isometry3d T_world_map =
+        T_world_scanner_true[0] * tracking.T_map_scanner[0].inverse();
+    std::vector<double> errors;
+    for (std::size_t k = 0; k < T_world_scanner_true.size(); ++k)
+      errors.push_back(((T_world_map * tracking.T_map_scanner[k]).translation() -
+                        T_world_scanner_true[k].translation())
+                           .norm());
+    s.median_position_error_m = median(errors);
+    s.max_position_error_m = *std::max_element(errors.begin(), errors.end());
+  }
+  return s;
+}
+
+}  // namespace pipescan::recognition

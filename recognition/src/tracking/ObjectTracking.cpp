@@ -1,0 +1,101 @@
+#include "pipescan/recognition/tracking/ObjectTracking.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+
+#include "pipescan/core/Error.hpp"
+
+namespace pipescan::recognition {
+
+const char* associationName(Association a) {
+  switch (a) {
+    case Association::kIjcbb:
+      return "ijcbb";
+    case Association::kIcnn:
+      return "icnn";
+    case Association::kTruth:
+      return "truth";
+  }
+  return "?";
+}
+
+std::optional<Association> parseAssociation(const std::string& name) {
+  for (Association a : {Association::kIjcbb, Association::kIcnn, Association::kTruth})
+    if (name == associationName(a)) return a;
+  return std::nullopt;
+}
+
+namespace {
+
+void join(Track& track, int scan, int object, const Eigen::Vector3d& position_map) {
+  const double n = static_cast<double>(track.observations.size());
+  track.position_map = (track.position_map * n + position_map) / (n + 1.0);
+  track.observations.emplace_back(scan, object);
+}
+
+}  // namespace
+
+TrackingResult trackObjects(const std::vector<ScanObjects>& scans, Association method,
+                            const TrackingConfig& config) {
+  TrackingResult r;
+  r.method = method;
+  r.track_of.resize(scans.size());
+  std::map<int, int> track_of_instance;  // kTruth
+  for (std::size_t k = 0; k < scans.size(); ++k) {
+    const ScanObjects& s = scans[k];
+    // Where the scan goes: navigation's pose (ICNN, truth), or for IJCBB the previous
+    // estimate moved by navigation's increment, corrected below.
+    Eigen::Isometry3d T = s.T_world_scanner_nav;
+    if (method == Association::kIjcbb && k > 0)
+      T = r.T_map_scanner[k - 1] * scans[k - 1].T_world_scanner_nav.inverse() *
+          s.T_world_scanner_nav;
+    std::vector<Eigen::Vector3d> features;
+    for (const Track& t : r.tracks) features.push_back(t.position_map);
+    std::vector<int> pairing(s.positions.size(), -1);
+    if (method == Association::kIjcbb) {
+      IjcbbResult a = ijcbb(s.positions, features, T, config.ijcbb);
+      if (k > 0) T = a.T_features_measurements;
+      pairing = a.pairing;
+      r.ijcbb.push_back(std::move(a));
+    } else if (method == Association::kIcnn) {
+      pairing = icnn(s.positions, features, T, config.icnn_gate_m);
+    } else {
+      PIPESCAN_CHECK_EQ(s.instances.size(), s.positions.size());
+      for (std::size_t i = 0; i < s.positions.size(); ++i) {
+        const auto it = track_of_instance.find(s.instances[i]);
+        if (s.instances[i] >= 0 && it != track_of_instance.end()) pairing[i] = it->second;
+      }
+    }
+    r.T_map_scanner.push_back(T);
+    if (std::getenv("PIPESCAN_DEBUG_TRACKING") && method == Association::kIjcbb) {
+      const auto& a = r.ijcbb.back();
+      std::fprintf(stderr, "scan %zu: %zu obs, %d pairs, solved %d, rot %.3f, trans %.3f, nodes %ld |", k,
+                   s.positions.size(), a.pairs, a.rotation_solved, a.rotation_rad, a.translation_m, a.nodes);
+      for (std::size_t i = 0; i < s.positions.size(); ++i) {
+        int maj = -2;
+        if (pairing[i] >= 0) {
+          std::map<int,int> c; for (auto& [kk, ii] : r.tracks[pairing[i]].observations) ++c[scans[kk].instances[ii]];
+          int best = 0; for (auto& [inst, n] : c) if (n > best) best = n, maj = inst;
+        }
+        std::fprintf(stderr, " %d->%d(%d)", s.instances[i], pairing[i], maj);
+      }
+      std::fprintf(stderr, "\n");
+    }
+    r.track_of[k].assign(s.positions.size(), -1);
+    for (std::size_t i = 0; i < s.positions.size(); ++i) {
+      int t = pairing[i];
+      if (t < 0) {
+        t = static_cast<int>(r.tracks.size());
+        r.tracks.emplace_back();
+        if (method == Association::kTruth && s.instances[i] >= 0)
+          track_of_instance[s.instances[i]] = t;
+      }
+      join(r.tracks[t], static_cast<int>(k), static_cast<int>(i), T * s.positions[i]);
+      r.track_of[k][i] = t;
+    }
+  }
+  return r;
+}
+
+}  // namespace pipescan::recognition

@@ -1,0 +1,342 @@
+// Tracking (IJCBB, ICNN), Bayesian and semantic estimation and their scoring (issue 16).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "../TestUtil.hpp"
+#include "pipescan/core/AtomicFile.hpp"
+#include "pipescan/core/Error.hpp"
+#include "pipescan/core/Random.hpp"
+#include "pipescan/recognition/estimation/ClassEstimation.hpp"
+#include "pipescan/recognition/estimation/ObjectEstimation.hpp"
+#include "pipescan/recognition/scoring/ClosedLoopScore.hpp"
+#include "pipescan/recognition/tracking/Ijcbb.hpp"
+#include "pipescan/recognition/tracking/ObjectTracking.hpp"
+
+namespace pipescan {
+namespace {
+
+namespace fs = std::filesystem;
+using Eigen::Isometry3d;
+using Eigen::Vector3d;
+using recognition::ijcbb;
+
+Isometry3d motion(double yaw_rad, const Vector3d& t) {
+  Isometry3d T = Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(yaw_rad, Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = t;
+  return T;
+}
+
+// Object locations as a scan sees them: `world` through T_world_scanner, with a seeded error
+// of `noise_m` per axis (the segmentation's localisation error is about 2 cm).
+std::vector<Vector3d> seen(const std::vector<Vector3d>& world, const Isometry3d& T_world_scanner,
+                           double noise_m, std::uint64_t seed) {
+  core::Rng rng(seed);
+  std::vector<Vector3d> out;
+  for (const auto& p : world)
+    out.push_back(T_world_scanner.inverse() * p +
+                  noise_m * Vector3d(rng.normal(), rng.normal(), rng.normal()));
+  return out;
+}
+
+TEST(Ijcbb, KnownMotionWithExtraAndMissingObjectsGivesTheTruePairsAndTransform) {
+  // Eight objects of a structure (irregular, as Table 4's mix makes them); scan F sees seven of
+  // them, scan E five of those plus two false detections, 0.4 m and 12 deg apart.
+  const std::vector<Vector3d> world = {{0, 0, 0.3},     {0.6, 0.1, 0.3},  {0.9, 0.8, 0.5},
+                                       {0.2, 1.1, 0.3}, {-0.5, 0.7, 0.9}, {-0.4, -0.6, 0.3},
+                                       {1.3, -0.3, 0.7}, {0.5, 0.5, 1.1}};
+  const Isometry3d T_world_F = motion(0.3, {-2.5, 0.4, 2.0});
+  const Isometry3d T_world_E = motion(0.3 + 0.21, {-2.2, 0.1, 2.05});
+  const std::vector<Vector3d> F = seen({world.begin(), world.begin() + 7}, T_world_F, 0.01, 1);
+  std::vector<Vector3d> E = seen({world[6], world[2], world[7], world[0], world[4]}, T_world_E,
+                                 0.01, 2);
+  E.push_back(T_world_E.inverse() * Vector3d(2.0, 2.0, 0.4));   // a false detection
+  E.push_back(T_world_E.inverse() * Vector3d(-1.0, 1.5, 0.4));  // another
+  // Navigation believes the vehicle did not move.
+  const auto r = ijcbb(E, F, T_world_F.inverse() * T_world_F);
+  const std::vector<int> expected = {6, 2, -1, 0, 4, -1, -1};  // world[7] is not in F
+  EXPECT_EQ(r.pairing, expected);
+  EXPECT_EQ(r.pairs, 4);
+  ASSERT_TRUE(r.rotation_solved);
+  const Isometry3d T_F_E = T_world_F.inverse() * T_world_E;
+  // Four pairs with 1 cm errors per axis over about a metre fix the rotation to about
+  // 0.012 rad (sigma * sqrt(3) / (spread * sqrt(4))): 0.04 is over 3 sigma. At the objects the
+  // transform errs by about the noise (1.7 cm in 3D; 4 cm bounds it); at the sensor, 3 m
+  // away, by the rotation's lever arm.
+  EXPECT_LT(Eigen::AngleAxisd(T_F_E.linear().transpose() * r.T_features_measurements.linear())
+                .angle(),
+            0.04);
+  for (int i : {0, 1, 3, 4})
+    EXPECT_LT((T_F_E * E[i] - r.T_features_measurements * E[i]).norm(), 0.04) << i;
+  EXPECT_LT((T_F_E.translation() - r.T_features_measurements.translation()).norm(), 0.15);
+}
+
+TEST(Ijcbb, ThreeEquidistantObjectsAreResolvedByTheSmallestRotation) {
+  // Figure 8: three objects at the corners of an equilateral triangle; every cyclic
+  // permutation keeps the three distances. The robot turned by 5 deg and moved 0.2 m.
+  std::vector<Vector3d> world;
+  for (int k = 0; k < 3; ++k)
+    world.push_back({std::cos(2 * M_PI * k / 3), std::sin(2 * M_PI * k / 3), 0.5});
+  const Isometry3d T_world_F = Isometry3d::Identity();
+  const Isometry3d T_world_E = motion(0.087, {0.2, 0.0, 0.0});
+  const auto F = seen(world, T_world_F, 0.0, 1);
+  for (int shift = 0; shift < 3; ++shift) {
+    // The measurements listed in another order: the answer must not depend on it.
+    std::vector<Vector3d> w = {world[shift], world[(shift + 1) % 3], world[(shift + 2) % 3]};
+    const auto E = seen(w, T_world_E, 0.0, 2);
+    const auto r = ijcbb(E, F, Isometry3d::Identity());
+    const std::vector<int> expected = {shift, (shift + 1) % 3, (shift + 2) % 3};
+    EXPECT_EQ(r.pairing, expected) << "shift " << shift;
+    EXPECT_NEAR(r.rotation_rad, 0.087, 1e-6);
+  }
+  // With the heading predicted 10 deg off the wrong solutions turn by 110 and 130 deg from the
+  // prediction, the right one by 15: still the right one.
+  const auto E = seen(world, T_world_E, 0.0, 2);
+  const auto r = ijcbb(E, F, motion(-0.087, {0, 0, 0}));
+  EXPECT_EQ(r.pairing, (std::vector<int>{0, 1, 2}));
+}
+
+TEST(Ijcbb, RepetitiveStructureTakesTheSmallMotion) {
+  // A 3 x 3 lattice at 0.5 m: a scan of six of its nodes matches the map shifted by a node
+  // too; only the small motion is right.
+  std::vector<Vector3d> world;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) world.push_back({0.5 * i, 0.5 * j, 0.4});
+  const Isometry3d T_world_E = motion(0.02, {0.1, -0.05, 0});
+  const std::vector<Vector3d> part = {world[0], world[1], world[3], world[4], world[6], world[7]};
+  const auto E = seen(part, T_world_E, 0.005, 3);
+  const auto r = ijcbb(E, world, Isometry3d::Identity());
+  EXPECT_EQ(r.pairing, (std::vector<int>{0, 1, 3, 4, 6, 7}));
+  EXPECT_LT(r.translation_m, 0.2);
+}
+
+TEST(Ijcbb, OneMetreJumpDefeatsIcnnButNotIjcbb) {
+  // Two scans of five objects from nearly the same place; between them the navigation jumps
+  // 1 m sideways (DVL multipath), so dead reckoning places the second scan's objects 1 m off.
+  const std::vector<Vector3d> world = {{0, 0, 0.3},     {0.6, 0.1, 0.3}, {0.9, 0.8, 0.5},
+                                       {0.2, 1.1, 0.3}, {-0.5, 0.7, 0.9}};
+  const Isometry3d T0 = motion(0.0, {-3, 0, 2}), T1 = motion(0.05, {-2.95, 0.1, 2});
+  recognition::ScanObjects s0, s1;
+  s0.T_world_scanner_nav = T0;
+  s0.positions = seen(world, T0, 0.01, 4);
+  s1.T_world_scanner_nav = motion(0.05, {-2.95, 1.1, 2});  // the jump
+  s1.positions = seen({world[4], world[3], world[2], world[1], world[0]}, T1, 0.01, 5);
+  s0.instances = {0, 1, 2, 3, 4};
+  s1.instances = {4, 3, 2, 1, 0};
+  const auto icnn = recognition::trackObjects({s0, s1}, recognition::Association::kIcnn);
+  const auto ij = recognition::trackObjects({s0, s1}, recognition::Association::kIjcbb);
+  // ICNN's 25 cm gate finds nothing 1 m away: five new tracks (or, nearer objects, wrong ones).
+  int icnn_right = 0, ijcbb_right = 0;
+  for (int i = 0; i < 5; ++i) {
+    icnn_right += icnn.track_of[1][i] == icnn.track_of[0][s1.instances[i]];
+    ijcbb_right += ij.track_of[1][i] == ij.track_of[0][s1.instances[i]];
+  }
+  EXPECT_LE(icnn_right, 1);
+  EXPECT_EQ(ijcbb_right, 5);
+  EXPECT_EQ(ij.tracks.size(), 5u);
+  // And IJCBB puts the second scan's objects where they truly are (1 cm noise: within 3 cm),
+  // the 1 m jump undone (at the sensor, 3 m from the objects, the rotation's error adds some).
+  for (int i = 0; i < 5; ++i)
+    EXPECT_LT((ij.T_map_scanner[1] * s1.positions[i] - T1 * s1.positions[i]).norm(), 0.03);
+  EXPECT_LT((ij.T_map_scanner[1].translation() - T1.translation()).norm(), 0.15);
+}
+
+TEST(Ijcbb, SearchBudgetEndsWithTheBestSoFar) {
+  // Twenty objects on a line at 0.1 m: many hypotheses agree; a tiny budget must still
+  // return a valid (jointly compatible) pairing and say it ran out.
+  std::vector<Vector3d> line;
+  for (int k = 0; k < 20; ++k) line.push_back({0.1 * k, 0, 0});
+  recognition::IjcbbConfig config;
+  config.max_nodes = 500;
+  const auto r = ijcbb(line, line, Isometry3d::Identity(), config);
+  EXPECT_TRUE(r.budget_exhausted);
+  EXPECT_EQ(r.pairing.size(), 20u);
+  for (std::size_t i = 0; i < 20; ++i)
+    for (std::size_t k = 0; k < i; ++k) {
+      if (r.pairing[i] < 0 || r.pairing[k] < 0) continue;
+      EXPECT_LT(std::abs((line[i] - line[k]).norm() -
+                           (line[r.pairing[i]] - line[r.pairing[k]]).norm()),
+                  config.distance_tolerance_m);
+    }
+}
+
+recognition::ObservationModel smallModel() {
+  // Class 1 is recognised as 1 with 0.6, as 6 with 0.3; class 6 as 6 with 0.5, as 1 with 0.4;
+  // the rest spread evenly.
+  recognition::ObservationModel m;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) m.P[i][j] = i == j ? 0.5 : 0.1;
+  m.P[0] = {0.6, 0.025, 0.025, 0.025, 0.025, 0.3};
+  m.P[5] = {0.4, 0.025, 0.025, 0.025, 0.025, 0.5};
+  return m;
+}
+
+TEST(Bayes, PosteriorMatchesTheHandComputedOne) {
+  // Algorithm 4 with a uniform prior, observations z = 6 then z = 1:
+  // P(X = 1) ~ 0.3 * 0.6 = 0.18, P(X = 6) ~ 0.5 * 0.4 = 0.20, P(X = 2..5) ~ 0.1 * 0.1 = 0.01.
+  const auto m = smallModel();
+  recognition::ClassPosterior p;
+  EXPECT_EQ(p.mostLikely({1, 2, 3, 4, 5, 6}), 0);
+  p.update(m, 6);
+  p.update(m, 1);
+  const auto P = p.probabilities({1, 2, 3, 4, 5, 6});
+  const double sum = 0.18 + 0.20 + 4 * 0.01;
+  EXPECT_NEAR(P[0], 0.18 / sum, 1e-12);
+  EXPECT_NEAR(P[5], 0.20 / sum, 1e-12);
+  EXPECT_NEAR(P[2], 0.01 / sum, 1e-12);
+  EXPECT_EQ(p.mostLikely({1, 2, 3, 4, 5, 6}), 6);
+  // A third z = 1: 0.108 against 0.08, class 1 now.
+  p.update(m, 1);
+  EXPECT_EQ(p.mostLikely({1, 2, 3, 4, 5, 6}), 1);
+  // Two hundred observations do not underflow (logs).
+  for (int k = 0; k < 200; ++k) p.update(m, 1);
+  EXPECT_NEAR(p.probabilities({1, 2, 3, 4, 5, 6})[0], 1.0, 1e-9);
+}
+
+TEST(Semantic, ConnectivityRestrictsTheClassesAsTable4Says) {
+  using core::Connectivity;
+  EXPECT_EQ(recognition::compatibleClasses(Connectivity::kThreePipes), (std::vector<int>{3, 6}));
+  EXPECT_EQ(recognition::compatibleClasses(Connectivity::kTwoOrthogonal),
+            (std::vector<int>{2, 3, 6}));
+  EXPECT_EQ(recognition::compatibleClasses(Connectivity::kTwoCollinear),
+            (std::vector<int>{1, 3, 5, 6}));
+  EXPECT_EQ(recognition::compatibleClasses(Connectivity::kOneOrNone).size(), 6u);
+  recognition::ConnectivityEvidence e;
+  e.add(Connectivity::kOneOrNone);
+  EXPECT_EQ(e.compatible().size(), 6u);
+  e.add(Connectivity::kTwoCollinear);
+  EXPECT_EQ(e.compatible(), (std::vector<int>{1, 3, 5, 6}));
+  EXPECT_EQ(e.compatible(2).size(), 6u);  // seen once: not yet with two required
+  // Seen with two orthogonal pipes too: a tee whose third pipe was out of view before.
+  e.add(Connectivity::kTwoOrthogonal);
+  EXPECT_EQ(e.compatible(), (std::vector<int>{3, 6}));
+  // The Bayesian estimate of the hand-computed case picks 6 among all, and among {2, 3} (no
+  // observation favours either) the lower id.
+  const auto m = smallModel();
+  recognition::ClassPosterior p;
+  p.update(m, 6);
+  p.update(m, 1);
+  EXPECT_EQ(p.mostLikely({1, 3, 5}), 1);
+  EXPECT_EQ(p.mostLikely({2, 3}), 2);
+  const auto P = p.probabilities({1, 3, 5});
+  EXPECT_NEAR(P[0] + P[2] + P[4], 1.0, 1e-12);
+  EXPECT_EQ(P[5], 0.0);
+}
+
+TEST(Estimation, EachMethodGivesItsClassPerObservation) {
+  // One object (a Ball-Valve, connected to 2 collinear pipes) seen three times: recognised as
+  // 6, 6, 1. The descriptor says 6, 6, 1; Bayes 6, 6, 6 (below); semantic the same, 1 and 6
+  // both being compatible with 2 collinear pipes.
+  std::vector<std::vector<recognition::Observation>> scans(3);
+  const int z[] = {6, 6, 1};
+  recognition::ScanObjects s;
+  std::vector<recognition::ScanObjects> objects;
+  for (int k = 0; k < 3; ++k) {
+    recognition::Observation o;
+    o.group = core::Connectivity::kTwoCollinear;
+    o.described = {z[k]};
+    o.margin = {1.5};
+    o.prepared_points = 500;
+    o.instance = 7;
+    o.class_id = 1;
+    scans[k].push_back(o);
+    s.positions = {Vector3d(0, 0, 2)};
+    s.instances = {7};
+    objects.push_back(s);
+  }
+  const auto tracking = recognition::trackObjects(objects, recognition::Association::kTruth);
+  ASSERT_EQ(tracking.tracks.size(), 1u);
+  const auto e = recognition::estimateClasses(scans, tracking, 0, smallModel());
+  EXPECT_EQ(e.descriptor, (std::vector<std::vector<int>>{{6}, {6}, {1}}));
+  // z = 6, 6: P(1) ~ 0.09, P(6) ~ 0.25; then z = 1: 0.054 against 0.1.
+  EXPECT_EQ(e.bayesian, (std::vector<std::vector<int>>{{6}, {6}, {6}}));
+  EXPECT_EQ(e.semantic, e.bayesian);
+  // Rejection leaves out views with a margin under its threshold.
+  scans[0][0].margin = {1.01};
+  scans[1][0].margin = {1.01};
+  recognition::EstimationConfig reject;
+  reject.reject = true;
+  const auto r = recognition::estimateClasses(scans, tracking, 0, smallModel(), reject);
+  EXPECT_EQ(r.bayesian, (std::vector<std::vector<int>>{{0}, {0}, {1}}));
+  EXPECT_EQ(r.used, (std::vector<std::vector<char>>{{0}, {0}, {1}}));
+  // The semantic estimate: a 3-pipe object cannot be a Ball-Valve.
+  for (auto& scan : scans) scan[0].group = core::Connectivity::kThreePipes;
+  // Bayes alone, from z = 1: class 1 (0.6); among {3, 6} z = 1 says 6 (0.4 against 0.1).
+  const auto sem = recognition::estimateClasses(scans, tracking, 0, smallModel(), reject);
+  EXPECT_EQ(sem.bayesian[2][0], 1);
+  EXPECT_EQ(sem.semantic[2][0], 6);
+}
+
+TEST(Scoring, AccuracyRecallAndPrecisionByHand) {
+  // Class 1: 3 observations given 1, 1, 6; class 6: 1 observation given 6; one false detection
+  // given 6. Class 1: recall 2/3, precision 2/2; class 6: recall 1/1, precision 1/3.
+  std::vector<std::vector<recognition::Observation>> scans(1);
+  std::vector<std::vector<int>> given(1);
+  auto add = [&](int truth, int g) {
+    recognition::Observation o;
+    o.class_id = truth;
+    o.instance = truth > 0 ? truth : -1;
+    scans[0].push_back(o);
+    given[0].push_back(g);
+  };
+  add(1, 1), add(1, 1), add(1, 6), add(6, 6), add(0, 6);
+  const auto s = recognition::scoreClasses(scans, given);
+  EXPECT_EQ(s.observations, 4);
+  EXPECT_EQ(s.false_detections, 1);
+  EXPECT_DOUBLE_EQ(s.recall[0], 2.0 / 3);
+  EXPECT_DOUBLE_EQ(s.precision[0], 1.0);
+  EXPECT_DOUBLE_EQ(s.recall[5], 1.0);
+  EXPECT_DOUBLE_EQ(s.precision[5], 1.0 / 3);
+  // Accuracy over all 5: class 1 wrong once (FN), class 6 wrong twice (FP).
+  EXPECT_DOUBLE_EQ(s.accuracy[0], 4.0 / 5);
+  EXPECT_DOUBLE_EQ(s.accuracy[5], 3.0 / 5);
+  EXPECT_FALSE(s.present[1]);
+  EXPECT_DOUBLE_EQ(s.mean_recall_percent, (200.0 / 3 + 100.0) / 2);
+}
+
+TEST(Scoring, TrackingCountsPairingsPurityAndFragmentation) {
+  // Two scans of objects 1 and 2; the tracker swapped them in the second scan.
+  std::vector<std::vector<recognition::Observation>> scans(2, std::vector<recognition::Observation>(2));
+  scans[0][0].instance = scans[1][0].instance = 1;
+  scans[0][1].instance = scans[1][1].instance = 2;
+  recognition::TrackingResult t;
+  t.tracks.resize(2);
+  t.tracks[0].observations = {{0, 0}, {1, 1}};
+  t.tracks[1].observations = {{0, 1}, {1, 0}};
+  t.track_of = {{0, 1}, {1, 0}};
+  const auto s = recognition::scoreTracking(scans, t, {});
+  EXPECT_EQ(s.pairings, 2);
+  EXPECT_EQ(s.pairings_correct, 0);
+  EXPECT_EQ(s.pairings_possible, 2);
+  EXPECT_DOUBLE_EQ(s.purity, 0.5);
+  EXPECT_DOUBLE_EQ(s.fragmentation, 2.0);
+}
+
+TEST(ObservationModel, LoadsWhatItWritesAndNamesABadFile) {
+  test::TempDir dir;
+  auto m = smallModel();
+  m.source = "test";
+  recognition::writeObservationModel(m, "cvfh", dir.path() / "model.json");
+  const auto back = recognition::loadObservationModel(dir.path() / "model.json");
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) EXPECT_NEAR(back.P[i][j], m.P[i][j], 1e-15);
+  core::writeFileAtomic(dir.path() / "bad.json", R"({"class_ids": [1,2,3,4,5,6], "P": [[1]]})");
+  try {
+    recognition::loadObservationModel(dir.path() / "bad.json");
+    FAIL() << "no error";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << e.what();
+  }
+  // Counts to probabilities: Laplace's rule.
+  std::array<std::array<int, 6>, 6> counts{};
+  counts[0][0] = 4;
+  const auto c = recognition::observationModelFromCounts(counts, "counts");
+  EXPECT_DOUBLE_EQ(c.P[0][0], 5.0 / 10);
+  EXPECT_DOUBLE_EQ(c.P[0][1], 1.0 / 10);
+  EXPECT_DOUBLE_EQ(c.P[1][1], 1.0 / 6);
+}
+
+}  // namespace
+}  // namespace pipescan

@@ -1,0 +1,285 @@
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "Cli.hpp"
+#include "SimViewRenderer.hpp"
+#include "pipescan/core/AtomicFile.hpp"
+#include "pipescan/core/Error.hpp"
+#include "pipescan/core/OutputFolder.hpp"
+#include "pipescan/core/Paths.hpp"
+#include "pipescan/core/ScanSidecar.hpp"
+#include "pipescan/recognition/closedloop/ClosedLoop.hpp"
+#include "pipescan/recognition/confusion/Confusion.hpp"
+#include "pipescan/recognition/scan/RecognizeJob.hpp"
+#include "pipescan/sim/Mission.hpp"
+#include "pipescan/sim/RandomScene.hpp"
+
+namespace pipescan::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using recognition::DescriptorType;
+
+struct ClosedLoopArgs {
+  CommonOptions common;
+  fs::path scene, trajectory, out, db, confusion;
+  fs::path models = core::dataDir() / "models";
+  std::string descriptor = "all", association = "ijcbb", setup = "improved";
+  int calibration_structures = 2;
+  int calibration_scans = 30;
+  int max_scans = -1;
+  bool png = false;
+};
+
+std::vector<DescriptorType> descriptorsOf(const std::string& name) {
+  if (name == "all") return {DescriptorType::kCvfh, DescriptorType::kOurCvfh};
+  return {*recognition::parseDescriptor(name)};
+}
+
+std::vector<recognition::ScanInput> scanInputs(const fs::path& mission) {
+  std::vector<recognition::ScanInput> scans;
+  for (const auto& m : core::readMissionScans(mission)) scans.push_back({m.stem, m.cloud, m.sidecar});
+  return scans;
+}
+
+// The isolated-view SYN matrices of `db` (the paper's P(Z|X)), made once into `dir`.
+std::vector<recognition::ObservationModel> syntheticModels(
+    const recognition::ViewDatabase& db, const ClosedLoopArgs& a,
+    const std::vector<DescriptorType>& types, const sim::ScannerProfile& profile,
+    const fs::path& dir, core::Progress& progress) {
+  recognition::ConfusionConfig config = recognition::confusionDefaults(db, 0.007);
+  config.seed = a.common.seed;
+  const std::string key = core::hex64(core::fnv1a(
+      core::str(core::readFile(db.dir / "database.key"), " seed ", config.seed, " views ",
+                config.views_per_class)));
+  core::claimOutputFolder(dir, key, "confusion.key", {});
+  bool done = true;
+  for (DescriptorType t : types)
+    done = done && fs::exists(dir / core::str("observation-", recognition::descriptorName(t),
+                                              ".json"));
+  if (!done) {
+    const sim::ObjectViewRenderer sim(a.models, sim::ViewMode::kIdeal, profile, a.common.seed);
+    const SimViewRenderer renderer(sim);
+    for (const auto& m : recognition::computeConfusion(db, renderer, types, config, progress))
+      recognition::writeConfusion(m, dir);
+  }
+  std::vector<recognition::ObservationModel> out;
+  for (DescriptorType t : types)
+    out.push_back(recognition::loadObservationModel(
+        dir / core::str("observation-", recognition::descriptorName(t), ".json")));
+  return out;
+}
+
+std::vector<recognition::ObservationModel> loadModels(const fs::path& dir,
+                                                      const std::vector<DescriptorType>& types,
+                                                      const std::string& prefix) {
+  std::vector<recognition::ObservationModel> out;
+  for (DescriptorType t : types)
+    out.push_back(recognition::loadObservationModel(
+        dir / core::str(prefix, recognition::descriptorName(t), ".json")));
+  return out;
+}
+
+// P(Z|X) measured on the pipeline's own crops: missions around random structures (seeds of
+// their own, so never the structure being scored), recognised with the same database.
+std::vector<recognition::ObservationModel> cropModels(const recognition::ViewDatabase& db,
+                                                      const ClosedLoopArgs& a,
+                                                      const recognition::RecognizeJob& base,
+                                                      const sim::ScannerProfile& profile,
+                                                      const fs::path& dir,
+                                                      core::Progress& progress) {
+  const sim::MissionSpec orbit = sim::loadMission(core::dataDir() / "scenes" / "random-orbit.yaml");
+  std::vector<std::array<std::array<int, 6>, 6>> counts(base.pipeline.descriptors.size());
+  std::string sources;
+  for (int s = 1; s <= a.calibration_structures; ++s) {
+    const std::uint64_t seed = 1000 * a.common.seed + static_cast<std::uint64_t>(s);
+    const fs::path here = dir / core::str("structure-", seed);
+    fs::create_directories(here);
+    const std::string yaml = sim::randomSceneYaml(seed, {}, a.models);
+    core::writeFileAtomic(here / "scene.yaml", yaml);
+    const sim::Scene scene = sim::loadScene(here / "scene.yaml", a.models);
+    sim::MissionConfig mission;
+    mission.seed = seed;
+    mission.max_scans = a.calibration_scans;
+    mission.models_dir = a.models;
+    sim::runMission(scene, orbit, profile, here / "mission", mission, progress);
+    recognition::RecognizeJob job = base;
+    job.scans = scanInputs(here / "mission");
+    job.out = here / "recognize";
+    job.png = false;
+    const auto result = recognition::runRecognize(db, job, progress);
+    for (std::size_t d = 0; d < counts.size(); ++d)
+      for (const auto& e : result.evaluations)
+        for (const auto& m : e.matches)
+          if (m.predicted[d] > 0) ++counts[d][m.class_id - 1][m.predicted[d] - 1];
+    sources += core::str(sources.empty() ? "" : ", ", "random structure ", seed);
+  }
+  std::vector<recognition::ObservationModel> out;
+  for (std::size_t d = 0; d < counts.size(); ++d) {
+    out.push_back(recognition::observationModelFromCounts(
+        counts[d], core::str("crops of ", a.calibration_scans, "-scan orbits around ", sources)));
+    recognition::writeObservationModel(
+        out.back(), recognition::descriptorName(base.pipeline.descriptors[d]),
+        dir / core::str("observation-crops-", recognition::descriptorName(base.pipeline.descriptors[d]),
+                        ".json"));
+  }
+  return out;
+}
+
+void runClosedLoopCommand(const ClosedLoopArgs& a) {
+  core::ThreadLimit limit(a.common.threads);
+  const bool paper = a.setup == "paper";
+  // Inputs first: a bad one stops the run before anything is written.
+  const fs::path scene_file =
+      a.scene.empty() ? core::dataDir() / "scenes" / "test-structure.yaml" : a.scene;
+  const fs::path trajectory_file =
+      !a.trajectory.empty() ? a.trajectory
+      : a.scene.empty()     ? core::dataDir() / "scenes" / "test-mission.yaml"
+                            : core::dataDir() / "scenes" / "random-orbit.yaml";
+  const sim::Scene scene = sim::loadScene(scene_file, a.models);
+  const sim::MissionSpec mission = sim::loadMission(trajectory_file);
+  const std::vector<DescriptorType> types = descriptorsOf(a.descriptor);
+  std::optional<recognition::ViewDatabase> given_db;
+  if (!a.db.empty()) given_db = recognition::loadDatabase(a.db);
+  std::vector<recognition::ObservationModel> given_syn;
+  if (!a.confusion.empty()) given_syn = loadModels(a.confusion, types, "observation-");
+  const sim::ScannerProfile profile = loadProfileOrDefault({});
+
+  const std::string key = core::hex64(core::fnv1a(core::str(
+      core::readFile(scene_file), "\n", core::readFile(trajectory_file), "\nseed ", a.common.seed,
+      " setup ", a.setup, " descriptor ", a.descriptor, " db ", a.db.string(), " calibration ",
+      a.calibration_structures, "x", a.calibration_scans, " scans ", a.max_scans)));
+  core::claimOutputFolder(a.out, key, "closed-loop.key", {});
+  auto progress = makeProgress(a.common, "closed-loop", 1);
+
+  // 1. The database: given, or the paper's ideal views, or views cut like crops.
+  ViewDatabaseOptions views{a.models};
+  views.mode = "ideal";
+  views.crops = !paper;
+  views.seed = a.common.seed;
+  const recognition::ViewDatabase db =
+      given_db ? *given_db
+               : buildViewDatabase(views, profile, a.out / (paper ? "views" : "views-crops"),
+                                   *progress);
+  // 2. The mission.
+  sim::MissionConfig mission_config;
+  mission_config.seed = a.common.seed;
+  mission_config.models_dir = a.models;
+  mission_config.max_scans = a.max_scans;
+  sim::runMission(scene, mission, profile, a.out / "mission", mission_config, *progress);
+  // 3. The scan pipeline on every scan.
+  recognition::RecognizeJob job;
+  job.scans = scanInputs(a.out / "mission");
+  job.out = a.out / "recognize";
+  job.png = a.png;
+  job.pipeline.descriptors = types;
+  recognition::runRecognize(db, job, *progress);
+  // 4. The observation models and the estimation set-ups.
+  std::vector<recognition::EstimationSetup> setups;
+  if (paper) {
+    auto syn = given_syn.empty()
+                   ? syntheticModels(db, a, types, profile, a.out / "confusion", *progress)
+                   : given_syn;
+    setups.push_back({"paper", "P(Z|X) from the isolated-view SYN matrix, every described view",
+                      syn, {}});
+  } else {
+    if (!given_syn.empty())
+      setups.push_back({"SYN model", "P(Z|X) from the isolated-view SYN matrix (--confusion), "
+                                     "every described view",
+                        given_syn, {}});
+    const auto crops = cropModels(db, a, job, profile, a.out / "calibration", *progress);
+    setups.push_back({"crop model", "P(Z|X) measured on crops of other structures, every "
+                                    "described view", crops, {}});
+    recognition::EstimationConfig reject;
+    reject.reject = true;
+    setups.push_back({"crop model + rejection",
+                      "P(Z|X) measured on crops of other structures; views with too few "
+                      "points or no margin between the best two classes left out",
+                      crops, reject});
+  }
+  progress->finish();
+  // 5. Tracking, estimation, scoring, report.
+  recognition::ClosedLoopJob loop;
+  loop.scans = core::readMissionScans(a.out / "mission");
+  loop.recognize_dir = job.out;
+  loop.descriptors = types;
+  loop.classes = db.config.classes;
+  loop.association = *recognition::parseAssociation(a.association);
+  loop.setups = setups;
+  loop.out = a.out;
+  loop.title = core::str("Closed loop: ", scene_file.filename().string(), " with ",
+                         trajectory_file.filename().string(), ", seed ", a.common.seed);
+  loop.notes = {core::str("Database: ", paper ? "ideal views (the paper's set-up)" : "views cut like crops",
+                          ", ", db.views.size(), " views. Made by `pipescan closed-loop`.")};
+  const auto r = recognition::runClosedLoop(loop);
+  if (a.common.quiet) return;
+  std::printf("wrote %s: %d scans, %d observations, %d false detections\n", a.out.string().c_str(),
+              r.scans, r.observations, r.false_detections);
+  const char* names[] = {"ijcbb", "icnn", "truth"};
+  for (std::size_t t = 0; t < r.tracking_scores.size(); ++t)
+    std::printf("  tracking %-5s  pairings correct %6.2f %% (%d made, %d possible), purity %.3f, "
+                "fragmentation %.2f\n",
+                names[t], 100 * r.tracking_scores[t].pairing_precision,
+                r.tracking_scores[t].pairings, r.tracking_scores[t].pairings_possible,
+                r.tracking_scores[t].purity, r.tracking_scores[t].fragmentation);
+  for (std::size_t s = 0; s < setups.size(); ++s)
+    for (std::size_t d = 0; d < types.size(); ++d) {
+      const auto& m = r.scores[s][d];
+      std::printf("  %-22s %-8s average recognition: descriptor %5.1f %%, Bayesian %5.1f %%, "
+                  "semantic %5.1f %%\n",
+                  setups[s].name.c_str(), recognition::descriptorTitle(types[d]),
+                  m.descriptor.mean_recall_percent, m.bayesian.mean_recall_percent,
+                  m.semantic.mean_recall_percent);
+    }
+}
+
+}  // namespace
+
+void registerClosedLoopCommand(CLI::App& app) {
+  auto a = std::make_shared<ClosedLoopArgs>();
+  auto* cmd = app.add_subcommand(
+      "closed-loop",
+      "Simulate a mission, recognise every scan, track the objects (IJCBB), estimate their "
+      "classes (Bayesian, semantic) and score it all against the ground truth (resumable)");
+  cmd->add_option("SCENE", a->scene,
+                  "Scene YAML (default: the test structure and the test mission)");
+  cmd->add_option("--trajectory", a->trajectory,
+                  "Mission YAML (default with a SCENE: scenes/random-orbit.yaml, an orbit "
+                  "around the tank's axis, where random structures stand)");
+  cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")->required();
+  cmd->add_option("--db", a->db, "View database (default: built into the output folder)");
+  cmd->add_option("--confusion", a->confusion,
+                  "Folder with `pipescan confusion`'s observation-<d>.json (the SYN P(Z|X)); "
+                  "default with --setup paper: computed into the output folder");
+  cmd->add_option("--descriptor", a->descriptor, "cvfh, ourcvfh or all")
+      ->check(CLI::IsMember({"cvfh", "ourcvfh", "all"}))
+      ->capture_default_str();
+  cmd->add_option("--association", a->association,
+                  "What feeds the estimation: ijcbb, icnn (dead reckoning) or truth (labels)")
+      ->check(CLI::IsMember({"ijcbb", "icnn", "truth"}))
+      ->capture_default_str();
+  cmd->add_option("--setup", a->setup,
+                  "paper: ideal database and the SYN P(Z|X); improved: database cut like crops, "
+                  "P(Z|X) measured on crops of random structures, unrecognisable views left out")
+      ->check(CLI::IsMember({"paper", "improved"}))
+      ->capture_default_str();
+  cmd->add_option("--calibration-structures", a->calibration_structures,
+                  "improved: random structures whose crops give P(Z|X)")
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
+  cmd->add_option("--calibration-scans", a->calibration_scans,
+                  "improved: scans of the orbit around each")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  cmd->add_option("--scans", a->max_scans, "Only the mission's first N scans (default: all)")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--models", a->models, "Model catalog folder")->capture_default_str();
+  cmd->add_flag("--png", a->png, "Also a picture per scan like the paper's Figure 6");
+  addSeedOption(cmd, a->common);
+  addThreadsOption(cmd, a->common);
+  addQuietOption(cmd, a->common);
+  cmd->callback([a] { runClosedLoopCommand(*a); });
+}
+
+}  // namespace pipescan::tools
