@@ -237,6 +237,31 @@ void runBenchScan(const BenchArgs& a) {
     std::printf("  %-28s %12.2f ms\n", sim::ScanStages::kNames[i], r.stages.ms[i]);
 }
 
+void runBenchClosedLoop(const BenchArgs& a) {
+  // Nothing cached: a fresh folder, removed after.
+  const auto dir = std::filesystem::temp_directory_path() /
+                   core::str("pipescan-bench-closed-loop-", ::getpid());
+  std::filesystem::remove_all(dir);
+  const StageTimes times = timeDefaultClosedLoop(dir, a.common.threads);
+  std::filesystem::remove_all(dir);
+  double total = 0;
+  for (const auto& [stage, s] : times) total += s;
+  const int threads = a.common.threads == 0 ? core::hardwareThreads() : a.common.threads;
+  if (a.json) {
+    nlohmann::json stages = nlohmann::json::object();
+    for (const auto& [stage, s] : times) stages[stage] = s;
+    std::printf("%s\n", nlohmann::json{{"total_s", total}, {"stages_s", stages}, {"threads", threads}}
+                            .dump()
+                            .c_str());
+    return;
+  }
+  std::printf("closed loop on the defaults (test structure, test mission, improved set-up), "
+              "nothing cached, %d threads\n",
+              threads);
+  for (const auto& [stage, s] : times) std::printf("  %-34s %8.1f s\n", stage.c_str(), s);
+  std::printf("  %-34s %8.1f s  (target < 180 s)\n", "whole run", total);
+}
+
 }  // namespace
 
 void registerBenchCommand(CLI::App& app) {
@@ -289,6 +314,15 @@ void registerBenchCommand(CLI::App& app) {
   recognition->add_option("--models", r->models, "Model catalog folder")->capture_default_str();
   addThreadsOption(recognition, r->common);
   recognition->callback([r] { runBenchRecognition(*r); });
+
+  auto cl = std::make_shared<BenchArgs>();
+  auto* closed = bench->add_subcommand(
+      "closed-loop",
+      "Time the whole default closed loop (database, mission, pipeline, calibration, "
+      "tracking, estimation) from nothing cached, stage by stage");
+  closed->add_flag("--json", cl->json, "One JSON object: total_s, stages_s");
+  addThreadsOption(closed, cl->common);
+  closed->callback([cl] { runBenchClosedLoop(*cl); });
 }
 
 }  // namespace pipescan::tools

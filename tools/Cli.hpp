@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "pipescan/core/Parallel.hpp"
 #include "pipescan/core/Progress.hpp"
@@ -51,6 +53,11 @@ void registerViewsCommand(CLI::App& app);
 void registerConfusionCommand(CLI::App& app);
 void registerRecognizeCommand(CLI::App& app);
 void registerClosedLoopCommand(CLI::App& app);
+
+/// Seconds per stage of a run, in order.
+using StageTimes = std::vector<std::pair<std::string, double>>;
+/// `pipescan closed-loop --out OUT` with every default, timed stage by stage (the benchmark).
+StageTimes timeDefaultClosedLoop(const std::filesystem::path& out, int threads);
 void registerBenchCommand(CLI::App& app);
 
 }  // namespace pipescan::tools

@@ -1,3 +1,4 @@
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -127,8 +128,24 @@ std::vector<recognition::ObservationModel> cropModels(const recognition::ViewDat
   return out;
 }
 
-void runClosedLoopCommand(const ClosedLoopArgs& a) {
+// Seconds per stage, for `pipescan bench closed-loop` (never written into data files).
+class StageClock {
+ public:
+  explicit StageClock(StageTimes* times) : times_(times) {}
+  void lap(const std::string& stage) {
+    const auto now = std::chrono::steady_clock::now();
+    if (times_) times_->push_back({stage, std::chrono::duration<double>(now - last_).count()});
+    last_ = now;
+  }
+
+ private:
+  StageTimes* times_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+recognition::ClosedLoopResult runClosedLoopStages(const ClosedLoopArgs& a, StageTimes* times) {
   core::ThreadLimit limit(a.common.threads);
+  StageClock clock(times);
   const bool paper = a.setup == "paper";
   // Inputs first: a bad one stops the run before anything is written.
   const fs::path scene_file =
@@ -162,12 +179,14 @@ void runClosedLoopCommand(const ClosedLoopArgs& a) {
       given_db ? *given_db
                : buildViewDatabase(views, profile, a.out / (paper ? "views" : "views-crops"),
                                    *progress);
+  clock.lap("view database");
   // 2. The mission.
   sim::MissionConfig mission_config;
   mission_config.seed = a.common.seed;
   mission_config.models_dir = a.models;
   mission_config.max_scans = a.max_scans;
   sim::runMission(scene, mission, profile, a.out / "mission", mission_config, *progress);
+  clock.lap("mission");
   // 3. The scan pipeline on every scan.
   recognition::RecognizeJob job;
   job.scans = scanInputs(a.out / "mission");
@@ -175,6 +194,7 @@ void runClosedLoopCommand(const ClosedLoopArgs& a) {
   job.png = a.png;
   job.pipeline.descriptors = types;
   recognition::runRecognize(db, job, *progress);
+  clock.lap("scan pipeline");
   // 4. The observation models and the estimation set-ups.
   std::vector<recognition::EstimationSetup> setups;
   if (paper) {
@@ -191,13 +211,21 @@ void runClosedLoopCommand(const ClosedLoopArgs& a) {
     const auto crops = cropModels(db, a, job, profile, a.out / "calibration", *progress);
     setups.push_back({"crop model", "P(Z|X) measured on crops of other structures, every "
                                     "described view", crops, {}});
-    recognition::EstimationConfig reject;
+    recognition::EstimationConfig robust;
+    robust.min_group_observations = 2;
+    robust.min_group_share = 0.25;
+    setups.push_back({"crop model + robust semantic",
+                      "as 'crop model', a Table 4 group restricting a track only once seen "
+                      "twice and in a quarter of its observations",
+                      crops, robust});
+    recognition::EstimationConfig reject = robust;
     reject.reject = true;
-    setups.push_back({"crop model + rejection",
-                      "P(Z|X) measured on crops of other structures; views with too few "
-                      "points or no margin between the best two classes left out",
+    setups.push_back({"improved",
+                      "as 'crop model + robust semantic', views with too few points or no "
+                      "margin between the best two classes left out (§5.4.4)",
                       crops, reject});
   }
+  clock.lap(paper ? "SYN confusion" : "calibration (P(Z|X) from crops)");
   progress->finish();
   // 5. Tracking, estimation, scoring, report.
   recognition::ClosedLoopJob loop;
@@ -213,7 +241,14 @@ void runClosedLoopCommand(const ClosedLoopArgs& a) {
   loop.notes = {core::str("Database: ", paper ? "ideal views (the paper's set-up)" : "views cut like crops",
                           ", ", db.views.size(), " views. Made by `pipescan closed-loop`.")};
   const auto r = recognition::runClosedLoop(loop);
+  clock.lap("tracking, estimation, report");
+  return r;
+}
+
+void runClosedLoopCommand(const ClosedLoopArgs& a) {
+  const auto r = runClosedLoopStages(a, nullptr);
   if (a.common.quiet) return;
+  const auto types = descriptorsOf(a.descriptor);
   std::printf("wrote %s: %d scans, %d observations, %d false detections\n", a.out.string().c_str(),
               r.scans, r.observations, r.false_detections);
   const char* names[] = {"ijcbb", "icnn", "truth"};
@@ -223,18 +258,28 @@ void runClosedLoopCommand(const ClosedLoopArgs& a) {
                 names[t], 100 * r.tracking_scores[t].pairing_precision,
                 r.tracking_scores[t].pairings, r.tracking_scores[t].pairings_possible,
                 r.tracking_scores[t].purity, r.tracking_scores[t].fragmentation);
-  for (std::size_t s = 0; s < setups.size(); ++s)
+  for (std::size_t s = 0; s < r.scores.size(); ++s)
     for (std::size_t d = 0; d < types.size(); ++d) {
       const auto& m = r.scores[s][d];
-      std::printf("  %-22s %-8s average recognition: descriptor %5.1f %%, Bayesian %5.1f %%, "
+      std::printf("  %-28s %-8s average recognition: descriptor %5.1f %%, Bayesian %5.1f %%, "
                   "semantic %5.1f %%\n",
-                  setups[s].name.c_str(), recognition::descriptorTitle(types[d]),
+                  r.setups[s].c_str(), recognition::descriptorTitle(types[d]),
                   m.descriptor.mean_recall_percent, m.bayesian.mean_recall_percent,
                   m.semantic.mean_recall_percent);
     }
 }
 
 }  // namespace
+
+StageTimes timeDefaultClosedLoop(const std::filesystem::path& out, int threads) {
+  ClosedLoopArgs a;
+  a.out = out;
+  a.common.threads = threads;
+  a.common.quiet = true;
+  StageTimes times;
+  runClosedLoopStages(a, &times);
+  return times;
+}
 
 void registerClosedLoopCommand(CLI::App& app) {
   auto a = std::make_shared<ClosedLoopArgs>();

@@ -1,10 +1,18 @@
 // Tracking (IJCBB, ICNN), Bayesian and semantic estimation and their scoring (issue 16).
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "../TestUtil.hpp"
+
+extern char** environ;
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Random.hpp"
@@ -336,6 +344,124 @@ TEST(ObservationModel, LoadsWhatItWritesAndNamesABadFile) {
   EXPECT_DOUBLE_EQ(c.P[0][0], 5.0 / 10);
   EXPECT_DOUBLE_EQ(c.P[0][1], 1.0 / 10);
   EXPECT_DOUBLE_EQ(c.P[1][1], 1.0 / 6);
+}
+
+}  // namespace
+}  // namespace pipescan
+
+namespace pipescan {
+namespace {
+
+namespace fs = std::filesystem;
+using test::readText;
+using test::runPipescan;
+using test::TempDir;
+
+// `pipescan closed-loop` end to end on the default mission's first 10 scans, against a
+// level-0 database, P(Z|X) measured on 3 scans of one random structure.
+class ClosedLoopCommand : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    ASSERT_EQ(
+        runPipescan("views --level 0 --quiet --out " + (dir_->path() / "db").string()).exit_code,
+        0);
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static std::string args(const fs::path& out) {
+    return "closed-loop --scans 10 --calibration-structures 1 --calibration-scans 3 --db " +
+           (dir_->path() / "db").string() + " --out " + out.string();
+  }
+  static TempDir* dir_;
+};
+TempDir* ClosedLoopCommand::dir_ = nullptr;
+
+TEST_F(ClosedLoopCommand, TenScansAreTrackedEstimatedAndScoredTheSameWithAnyThreadCount) {
+  const fs::path out = dir_->path() / "out";
+  const auto r = runPipescan(args(out) + " --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto m = nlohmann::json::parse(readText(out / "metrics.json"));
+  EXPECT_EQ(m.at("scans").get<int>(), 10);
+  // Ten scans of the 13-object test structure from 3 to 4 m: about 11 true objects found in
+  // each (the whole mission: 11.6), under 20 % false detections (the mission: 11.6 %).
+  EXPECT_GE(m.at("observations").get<int>(), 80);
+  EXPECT_LT(m.at("false_detections").get<double>(), 0.2 * m.at("observations").get<double>());
+  // IJCBB pairs the consecutive scans' objects (the mission: 99.8 % right, 97 % of those to
+  // make made); the oracle is right by construction.
+  const auto& ij = m.at("tracking").at("ijcbb");
+  EXPECT_GE(ij.at("pairing_precision").get<double>(), 0.98);
+  EXPECT_GE(ij.at("pairing_recall").get<double>(), 0.85);
+  EXPECT_DOUBLE_EQ(m.at("tracking").at("truth").at("pairing_precision").get<double>(), 1.0);
+  // Every set-up and method scores every observation once: each row of counts plus the views
+  // given no class is that class's observations; the classes of false detections add up to
+  // at most their number. (Whether fusion helps is measured on whole missions, in the report:
+  // ten scans and a 3-scan P(Z|X) are too few to say.)
+  const auto& setups = m.at("setups");
+  ASSERT_EQ(setups.size(), 3u);
+  EXPECT_EQ(m.at("headline_setup").get<std::string>(), setups.back().at("name").get<std::string>());
+  for (const auto& setup : setups)
+    for (const char* d : {"cvfh", "ourcvfh"})
+      for (const char* method : {"descriptor", "bayesian", "semantic"}) {
+        const auto& c = setup.at("descriptors").at(d).at(method);
+        int total = 0, false_given = 0;
+        for (int i = 0; i < 6; ++i) {
+          total += c.at("unrecognised")[i].get<int>();
+          false_given += c.at("false_detections_given")[i].get<int>();
+          for (int j = 0; j < 6; ++j) total += c.at("counts")[i][j].get<int>();
+        }
+        EXPECT_EQ(total, m.at("observations").get<int>()) << d << " " << method;
+        EXPECT_LE(false_given, m.at("false_detections").get<int>());
+        const double rate = c.at("average_recognition_percent").get<double>();
+        EXPECT_TRUE(rate >= 0 && rate <= 100) << rate;
+      }
+  for (const char* f : {"report.md", "map.png", "bars-cvfh.png", "heatmap-cvfh-semantic.png",
+                        "heatmap-ourcvfh-model.png", "calibration/observation-crops-cvfh.json"})
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  // One thread: the same bytes.
+  const fs::path one = dir_->path() / "out-1";
+  ASSERT_EQ(runPipescan(args(one) + " --threads 1 --quiet").exit_code, 0);
+  for (const char* f : {"metrics.json", "report.md", "map.png", "bars-ourcvfh.png"})
+    EXPECT_EQ(readText(one / f), readText(out / f)) << f;
+}
+
+TEST_F(ClosedLoopCommand, KilledRunResumesToTheSameBytes) {
+  // SIGKILL once the scan pipeline has finished a few scans, rerun, compare with a whole run.
+  const fs::path out = dir_->path() / "killed";
+  const std::string exec_cmd = "exec " + std::string(PIPESCAN_EXE) + " " + args(out) + " --quiet";
+  const char* argv[] = {"/bin/sh", "-c", exec_cmd.c_str(), nullptr};
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(out / "recognize" / "scan-0003.json") &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed";
+  ASSERT_FALSE(fs::exists(out / "metrics.json"));
+  const auto r = runPipescan(args(out) + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const fs::path whole = dir_->path() / "whole";
+  ASSERT_EQ(runPipescan(args(whole) + " --quiet").exit_code, 0);
+  for (const char* f : {"metrics.json", "report.md", "map.png", "calibration/observation-crops-cvfh.json"})
+    EXPECT_EQ(readText(out / f), readText(whole / f)) << f;
+}
+
+TEST_F(ClosedLoopCommand, BadInputsExitTwoNamingTheFileAndWriteNothing) {
+  const fs::path out = dir_->path() / "bad";
+  auto r = runPipescan("closed-loop /no/such/scene.yaml --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/no/such/scene.yaml"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  const fs::path confusion = dir_->path() / "bad-confusion";
+  fs::create_directories(confusion);
+  core::writeFileAtomic(confusion / "observation-cvfh.json", "{\"P\": 3}");
+  r = runPipescan("closed-loop --descriptor cvfh --confusion " + confusion.string() + " --out " +
+                  out.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("observation-cvfh.json"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 }  // namespace

@@ -116,6 +116,7 @@ json trackingJson(const TrackingScores& s) {
   return {{"pairings", s.pairings},
           {"pairings_correct", s.pairings_correct},
           {"pairings_possible", s.pairings_possible},
+          {"pairings_with_false_detections", s.pairings_with_false},
           {"pairing_precision", s.pairing_precision},
           {"pairing_recall", s.pairing_recall},
           {"tracks", s.tracks},
@@ -148,19 +149,24 @@ std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
                   " association. Paper figures: Tables 5 and 6 (real data, CVFH and OUR-CVFH).\n\n");
 
   md += "## Tracking (§3.1)\n\n";
-  md += "| association | pairings correct | pairings made / possible | tracks | purity | "
-        "fragmentation | scan position error median / max (m) |\n|---|---|---|---|---|---|---|\n";
+  md += "| association | pairings correct | pairings made / possible | with false detections | "
+        "tracks | purity | fragmentation | scan position error median / max (m) |\n"
+        "|---|---|---|---|---|---|---|---|\n";
   for (std::size_t a = 0; a < r.tracking_scores.size(); ++a) {
     const auto& t = r.tracking_scores[a];
     md += core::str("| ", associationName(kAssociations[a]), " | ",
                     fixed(100 * t.pairing_precision, 2), " % | ", t.pairings, " / ",
-                    t.pairings_possible, " | ", t.tracks, " | ", fixed(t.purity, 3), " | ",
+                    t.pairings_possible, " | ", t.pairings_with_false, " | ", t.tracks, " | ", fixed(t.purity, 3), " | ",
                     fixed(t.fragmentation, 2), " | ", fixed(t.median_position_error_m, 3), " / ",
                     fixed(t.max_position_error_m, 3), " |\n");
   }
-  md += "\nPairings correct: of the observations of consecutive scans put in one track, the share "
-        "that are one object (the target for IJCBB: >= 99 %). Fragmentation: tracks per true "
-        "object.\n\n![object maps](map.png)\n\n";
+  md += "\nPairings correct: of the true objects' observations of consecutive scans put in one "
+        "track, the share that are one object (the target for IJCBB: >= 99 %); pairings that "
+        "involve a false detection (mostly an object's second candidate, 15 to 35 cm from it) "
+        "are counted apart. Purity: the share of a track's observations that are its main "
+        "object. Fragmentation: tracks per true object. Scan position error: each scan's "
+        "sensor as the association placed it (navigation for ICNN and truth), the first scan "
+        "aligned.\n\n![object maps](map.png)\n\n";
 
   md += "## Average recognition (Table 5)\n\n| descriptor | set-up | method | ours (%) | "
         "paper (%) |\n|---|---|---|---|---|\n";
@@ -249,6 +255,7 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
   for (const auto& s : job.setups) PIPESCAN_CHECK_EQ(s.models.size(), job.descriptors.size());
   ClosedLoopResult r;
   r.scans = static_cast<int>(job.scans.size());
+  for (const auto& s : job.setups) r.setups.push_back(s.name);
   std::vector<std::vector<Observation>> observations;
   std::vector<ScanObjects> objects;
   std::vector<Eigen::Isometry3d> T_true;
@@ -330,6 +337,7 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
                       {"min_prepared_points", e.min_prepared_points},
                       {"min_margin", e.min_margin},
                       {"min_group_observations", e.min_group_observations},
+                      {"min_group_share", e.min_group_share},
                       {"descriptors", per_descriptor}});
   }
   json tracking_json = json::object();

@@ -22,10 +22,11 @@ std::vector<int> compatibleClasses(core::Connectivity group) {
   return {1, 2, 3, 4, 5, 6};  // line 9
 }
 
-std::vector<int> ConnectivityEvidence::compatible(int min_observations) const {
+std::vector<int> ConnectivityEvidence::compatible(int min_observations, double min_share) const {
   std::vector<int> out = {1, 2, 3, 4, 5, 6};
+  const int total = seen[0] + seen[1] + seen[2] + seen[3];
   for (int g = 0; g < 4; ++g) {
-    if (seen[g] < min_observations) continue;
+    if (seen[g] < min_observations || seen[g] < min_share * total) continue;
     const std::vector<int> allowed = compatibleClasses(static_cast<core::Connectivity>(g));
     std::vector<int> kept;
     std::set_intersection(out.begin(), out.end(), allowed.begin(), allowed.end(),

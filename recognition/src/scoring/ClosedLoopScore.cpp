@@ -73,8 +73,15 @@ TrackingScores scoreTracking(const std::vector<std::vector<Observation>>& scans,
     const auto &prev = scans[k - 1], &cur = scans[k];
     for (std::size_t i = 0; i < cur.size(); ++i)
       for (std::size_t j = 0; j < prev.size(); ++j) {
-        const bool same_object = cur[i].instance >= 0 && cur[i].instance == prev[j].instance;
         const bool paired = tracking.track_of[k][i] == tracking.track_of[k - 1][j];
+        // A false detection has no true object to pair right or wrong: mostly an object's
+        // second candidate, 15 to 35 cm from it, whose track is that object's physically.
+        // Such pairings are counted apart.
+        if (cur[i].instance < 0 || prev[j].instance < 0) {
+          s.pairings_with_false += paired;
+          continue;
+        }
+        const bool same_object = cur[i].instance == prev[j].instance;
         s.pairings_possible += same_object;
         s.pairings += paired;
         s.pairings_correct += paired && same_object;

@@ -1,7 +1,5 @@
 #include "pipescan/recognition/tracking/ObjectTracking.hpp"
 
-#include <cstdio>
-#include <cstdlib>
 #include <map>
 
 #include "pipescan/core/Error.hpp"
@@ -34,6 +32,25 @@ void join(Track& track, int scan, int object, const Eigen::Vector3d& position_ma
   track.observations.emplace_back(scan, object);
 }
 
+// The observations `pairing` leaves out, placed by T, with the nearest tracks it leaves out
+// (ICNN in the corrected frame).
+void rejoin(const std::vector<Eigen::Vector3d>& positions,
+            const std::vector<Eigen::Vector3d>& features, const Eigen::Isometry3d& T,
+            double gate_m, std::vector<int>& pairing) {
+  std::vector<int> free_obs, free_tracks;
+  std::vector<char> taken(features.size(), 0);
+  for (int j : pairing)
+    if (j >= 0) taken[j] = 1;
+  std::vector<Eigen::Vector3d> E, F;
+  for (std::size_t i = 0; i < positions.size(); ++i)
+    if (pairing[i] < 0) free_obs.push_back(static_cast<int>(i)), E.push_back(positions[i]);
+  for (std::size_t j = 0; j < features.size(); ++j)
+    if (!taken[j]) free_tracks.push_back(static_cast<int>(j)), F.push_back(features[j]);
+  const std::vector<int> extra = icnn(E, F, T, gate_m);
+  for (std::size_t e = 0; e < extra.size(); ++e)
+    if (extra[e] >= 0) pairing[free_obs[e]] = free_tracks[extra[e]];
+}
+
 }  // namespace
 
 TrackingResult trackObjects(const std::vector<ScanObjects>& scans, Association method,
@@ -57,6 +74,7 @@ TrackingResult trackObjects(const std::vector<ScanObjects>& scans, Association m
       IjcbbResult a = ijcbb(s.positions, features, T, config.ijcbb);
       if (k > 0) T = a.T_features_measurements;
       pairing = a.pairing;
+      rejoin(s.positions, features, T, config.rejoin_gate_m, pairing);
       r.ijcbb.push_back(std::move(a));
     } else if (method == Association::kIcnn) {
       pairing = icnn(s.positions, features, T, config.icnn_gate_m);
@@ -68,20 +86,6 @@ TrackingResult trackObjects(const std::vector<ScanObjects>& scans, Association m
       }
     }
     r.T_map_scanner.push_back(T);
-    if (std::getenv("PIPESCAN_DEBUG_TRACKING") && method == Association::kIjcbb) {
-      const auto& a = r.ijcbb.back();
-      std::fprintf(stderr, "scan %zu: %zu obs, %d pairs, solved %d, rot %.3f, trans %.3f, nodes %ld |", k,
-                   s.positions.size(), a.pairs, a.rotation_solved, a.rotation_rad, a.translation_m, a.nodes);
-      for (std::size_t i = 0; i < s.positions.size(); ++i) {
-        int maj = -2;
-        if (pairing[i] >= 0) {
-          std::map<int,int> c; for (auto& [kk, ii] : r.tracks[pairing[i]].observations) ++c[scans[kk].instances[ii]];
-          int best = 0; for (auto& [inst, n] : c) if (n > best) best = n, maj = inst;
-        }
-        std::fprintf(stderr, " %d->%d(%d)", s.instances[i], pairing[i], maj);
-      }
-      std::fprintf(stderr, "\n");
-    }
     r.track_of[k].assign(s.positions.size(), -1);
     for (std::size_t i = 0; i < s.positions.size(); ++i) {
       int t = pairing[i];

@@ -42,6 +42,7 @@ struct MethodScores {
 
 struct ClosedLoopResult {
   int scans = 0, observations = 0, false_detections = 0;
+  std::vector<std::string> setups;             ///< the set-ups' names, in the job's order
   std::vector<TrackingResult> tracking;        ///< per association: IJCBB, ICNN, truth
   std::vector<TrackingScores> tracking_scores;
   /// [setup][descriptor]

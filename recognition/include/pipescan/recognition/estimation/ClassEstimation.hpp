@@ -17,10 +17,11 @@ struct ConnectivityEvidence {
   std::array<int, 4> seen{};  ///< observations per group, indexed by core::Connectivity
 
   void add(core::Connectivity group) { ++seen[static_cast<int>(group)]; }
-  /// The classes compatible with every group seen at least `min_observations` times (the
-  /// intersection: seen with 2 collinear and with 2 orthogonal pipes means a tee). The
-  /// intersection of Table 4's sets always holds R-Tee and 3-Way, so it is never empty.
-  std::vector<int> compatible(int min_observations = 1) const;
+  /// The classes compatible with every group seen at least `min_observations` times and in
+  /// at least `min_share` of the observations (the intersection: seen with 2 collinear and
+  /// with 2 orthogonal pipes means a tee). The intersection of Table 4's sets always holds
+  /// R-Tee and 3-Way, so it is never empty. Defaults: any group seen once (Algorithm 5).
+  std::vector<int> compatible(int min_observations = 1, double min_share = 0.0) const;
 };
 
 /// An object's class posterior over the six classes, in logs (a track seen 100 times would

@@ -30,9 +30,12 @@ struct EstimationConfig {
   /// The second-best class must be this much farther than the best (chi-square distances):
   /// below it the view could be either.
   double min_margin = 1.05;
-  /// A Table 4 group restricts a track's classes once seen this many times (one wrong pipe
-  /// would otherwise lock an object out of its class for the rest of the mission).
+  /// A Table 4 group restricts a track's classes once seen this many times and in this share
+  /// of the track's observations. 1 and 0 are Algorithm 5 as written; with the segmentation's
+  /// errors (a Ball-Valve seen with 3 pipes in 18 % of the default mission's crops, a 3-Way
+  /// with 2 collinear in 14 %) one wrong sighting locks an object out of its class for good.
   int min_group_observations = 1;
+  double min_group_share = 0.0;
 };
 
 /// Per observation ([scan][object]) the class each method gives it: the descriptor alone, and

@@ -30,8 +30,11 @@ ClassScores scoreClasses(const std::vector<std::vector<Observation>>& scans,
 
 /// How well an association tracked the objects.
 struct TrackingScores {
-  /// Pairings between consecutive scans: observations of scans k-1 and k put in one track.
+  /// Pairings between consecutive scans: observations of true objects in scans k-1 and k put
+  /// in one track, and those of them that are one object.
   int pairings = 0, pairings_correct = 0;
+  /// Pairings between consecutive scans that involve a false detection (not scored).
+  int pairings_with_false = 0;
   /// Object pairs seen (and matched) in both scans k-1 and k: the pairings there are to make.
   int pairings_possible = 0;
   double pairing_precision = 0, pairing_recall = 0;

@@ -30,6 +30,10 @@ struct ScanObjects {
 struct TrackingConfig {
   IjcbbConfig ijcbb;
   double icnn_gate_m = 0.25;  ///< ICNN pairs within this distance, m (objects are >= 0.3 m apart)
+  /// After IJCBB has placed a scan, an observation it left unpaired joins the nearest unpaired
+  /// track within this distance, m, before it may start a track of its own: an object whose
+  /// location erred by more than Eq. 2's tolerance in one scan would otherwise be mapped twice.
+  double rejoin_gate_m = 0.15;
 };
 
 /// An object of the map: where it is and which observations are it.
@@ -43,7 +47,7 @@ struct TrackingResult {
   std::vector<Track> tracks;                      ///< ids: indices
   std::vector<std::vector<int>> track_of;         ///< [scan][object]: its track
   std::vector<Eigen::Isometry3d> T_map_scanner;   ///< each scan as the method placed it
-  std::vector<IjcbbResult> ijcbb;                 ///< kIjcbb: per scan from the second on
+  std::vector<IjcbbResult> ijcbb;  ///< kIjcbb: per scan (the first has nothing to pair with)
 };
 
 /// Builds the object map scan after scan: each scan is associated against every track of the
