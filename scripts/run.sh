@@ -7,7 +7,8 @@ bash scripts/build.sh release
 pipescan=build/release/tools/pipescan
 scene=scenes/test-structure.yaml
 # Fresh outputs: a folder left by an older version would be refused as another job's.
-rm -rf out/mission out/views out/views-crops out/confusion out/recognize
+rm -rf out/mission out/views out/views-crops out/confusion out/recognize out/closed-loop \
+  out/closed-loop-paper
 mkdir -p out
 "$pipescan" models generate --out out/models
 "$pipescan" scene check "$scene"
@@ -15,18 +16,19 @@ mkdir -p out
 "$pipescan" scene export "$scene" --out out/test-structure.glb
 "$pipescan" scan "$scene" --seed 1 --out out/scan.pcd --png out/scan.png
 "$pipescan" scan "$scene" --seed 1 --yaw-rate 1 --out out/scan-yaw.pcd --png out/scan-yaw-error.png --color error
-"$pipescan" mission "$scene" --trajectory scenes/test-mission.yaml --seed 1 --out out/mission
-"$pipescan" views --out out/views --seed 1
-"$pipescan" confusion --db out/views --out out/confusion --seed 1
-"$pipescan" views --crops --out out/views-crops --seed 1
-"$pipescan" recognize out/mission --db out/views-crops --out out/recognize --png
+# The closed loop (issue 16), twice: the paper's set-up (ideal database, the isolated-view SYN
+# P(Z|X)), then the improved one (database cut like crops, P(Z|X) measured on crops of random
+# structures, unrecognisable views left out), which also scores the paper's SYN P(Z|X) on its
+# crops so that each step shows on its own.
+"$pipescan" closed-loop --setup paper --seed 1 --out out/closed-loop-paper
+"$pipescan" closed-loop --seed 1 --confusion out/closed-loop-paper/confusion --png --out out/closed-loop
 "$pipescan" bench scan
 "$pipescan" bench mission --repeats 1
-"$pipescan" bench recognition
 echo
 echo "main job done: out/models/ (CAD, catalog, previews), out/test-structure.{png,glb},"
 echo "out/scan.{pcd,json,png} (a scan from 3 m), out/scan-yaw.* (1 deg/s yaw, coloured by error),"
-echo "out/mission/ (100 scans around the structure, navigation.csv, manifest.json, pictures),"
-echo "out/views/ (view database), out/confusion/ (confusion matrices and P(Z|X) per descriptor),"
-echo "out/views-crops/ (the database cut like crops), out/recognize/ (the scan pipeline on every"
-echo "mission scan against it: per-scan JSON and pictures, evaluation.md)"
+echo "out/closed-loop-paper/ and out/closed-loop/: the default mission simulated (mission/),"
+echo "recognised scan by scan (recognize/, with pictures in the second), tracked, estimated and"
+echo "scored: report.md beside the paper's Tables 3, 5 and 6 with Figures 12 to 14, metrics.json;"
+echo "their view databases, the SYN confusion matrices (closed-loop-paper/confusion/) and the"
+echo "crops' P(Z|X) from random structures (closed-loop/calibration/)"

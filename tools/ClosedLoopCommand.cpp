@@ -110,10 +110,11 @@ std::vector<recognition::ObservationModel> cropModels(const recognition::ViewDat
     job.out = here / "recognize";
     job.png = false;
     const auto result = recognition::runRecognize(db, job, progress);
-    for (std::size_t d = 0; d < counts.size(); ++d)
-      for (const auto& e : result.evaluations)
-        for (const auto& m : e.matches)
-          if (m.predicted[d] > 0) ++counts[d][m.class_id - 1][m.predicted[d] - 1];
+    for (std::size_t d = 0; d < counts.size(); ++d) {
+      const auto here = recognition::cropConfusionCounts(result.evaluations, d);
+      for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j) counts[d][i][j] += here[i][j];
+    }
     sources += core::str(sources.empty() ? "" : ", ", "random structure ", seed);
   }
   std::vector<recognition::ObservationModel> out;

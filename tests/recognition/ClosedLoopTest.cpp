@@ -16,6 +16,7 @@ extern char** environ;
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Random.hpp"
+#include "pipescan/recognition/closedloop/ClosedLoop.hpp"
 #include "pipescan/recognition/estimation/ClassEstimation.hpp"
 #include "pipescan/recognition/estimation/ObjectEstimation.hpp"
 #include "pipescan/recognition/scoring/ClosedLoopScore.hpp"
@@ -320,6 +321,25 @@ TEST(Scoring, TrackingCountsPairingsPurityAndFragmentation) {
   EXPECT_EQ(s.pairings_possible, 2);
   EXPECT_DOUBLE_EQ(s.purity, 0.5);
   EXPECT_DOUBLE_EQ(s.fragmentation, 2.0);
+}
+
+TEST(ObservationModel, CropCountsSkipCropsThatWereNotDescribed) {
+  // Two matched crops: one described (Elbow taken for a 3-Way by CVFH, right by OUR-CVFH),
+  // one that could not be described (no prediction at all: the pipeline leaves it empty).
+  recognition::ScanEvaluation e;
+  recognition::ObjectMatch described, not_described;
+  described.class_id = 2;
+  described.predicted = {6, 2};
+  not_described.class_id = 3;
+  e.matches = {described, not_described};
+  const auto cvfh = recognition::cropConfusionCounts({e}, 0);
+  const auto ourcvfh = recognition::cropConfusionCounts({e}, 1);
+  EXPECT_EQ(cvfh[1][5], 1);
+  EXPECT_EQ(ourcvfh[1][1], 1);
+  int total = 0;
+  for (const auto& row : cvfh)
+    for (int v : row) total += v;
+  EXPECT_EQ(total, 1);
 }
 
 TEST(ObservationModel, LoadsWhatItWritesAndNamesABadFile) {

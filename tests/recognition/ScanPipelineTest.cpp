@@ -141,6 +141,45 @@ TEST(Pipes, MergedPipeIsCutWhereItsInliersStandProud) {
   EXPECT_EQ(whole[0].inliers.size(), plain.inliers.size());
 }
 
+TEST(Pipes, EndsWalkUpToTheSocketAndTheInteriorTakesItsNoisyPoints) {
+  // A pipe 0.5 m long whose detection stopped 6 cm short of its far end, where a socket
+  // (6.5 mm proud, 4 cm long) and then the object begin; a few of its interior points stand
+  // 7 mm proud (the
+  // scanner's outward tail). The end walks to the socket (within a 1 cm slice) without taking
+  // the socket's or the object's points; the interior takes the proud points.
+  std::mt19937 rng(9);
+  Points points;
+  const Eigen::Vector3f a(-0.25f, 0.0f, 3.0f), b(0.25f, 0.0f, 3.0f), s(0.29f, 0.0f, 3.0f);
+  addCylinder(points, a, b, 0.032f, 0.004f, 0.0005f, rng);
+  const std::size_t pipe_points = points.size();
+  addCylinder(points, b, s, 0.0385f, 0.004f, 0.0005f, rng);  // the socket
+  // Beyond the socket the object goes on at about the pipe's radius: the walk must have
+  // stopped at the socket to leave it alone.
+  addCylinder(points, s, Eigen::Vector3f(0.33f, 0, 3), 0.032f, 0.004f, 0.0005f, rng);
+  const std::size_t proud_begin = points.size();
+  addCylinder(points, Eigen::Vector3f(-0.1f, 0, 3), Eigen::Vector3f(0.0f, 0, 3), 0.039f, 0.02f,
+              0.0f, rng);
+  std::vector<std::size_t> all(points.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  const Eigen::Vector3f short_end = b - Eigen::Vector3f(0.06f, 0, 0);
+  Pipe p = pipeBetween(a, short_end);
+  for (std::size_t i = 0; i < pipe_points; ++i)
+    if (points[i].x() <= short_end.x()) p.inliers.push_back(i);
+  std::vector<Pipe> pipes = {p};
+  recognition::absorbInterior(pipes, points, all);
+  recognition::extendToFittings(pipes, points, all);
+  const Pipe& q = pipes[0];
+  EXPECT_NEAR(std::max(q.ends[0].x(), q.ends[1].x()), b.x(), 0.012f);
+  std::size_t socket_taken = 0, proud_taken = 0;
+  for (std::size_t i : q.inliers) {
+    socket_taken += i >= pipe_points && i < proud_begin;
+    proud_taken += i >= proud_begin;
+  }
+  EXPECT_EQ(socket_taken, 0u);
+  EXPECT_EQ(proud_taken, points.size() - proud_begin);
+  EXPECT_GT(q.inliers.size(), 0.98 * pipe_points);
+}
+
 TEST(Pipes, OverlappingCollinearRunsMergeAndParallelPipesStayApart) {
   const Points none;
   // Two detections of one pipe (Figure 4): collinear within 5 mm, overlapping by 5 cm.

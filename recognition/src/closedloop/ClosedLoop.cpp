@@ -245,9 +245,17 @@ std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
 
 }  // namespace
 
-std::array<std::array<int, 6>, 6> descriptorCounts(const ClosedLoopResult& r, std::size_t d) {
-  PIPESCAN_CHECK(!r.scores.empty());
-  return r.scores[0][d].descriptor.counts;
+std::array<std::array<int, 6>, 6> cropConfusionCounts(const std::vector<ScanEvaluation>& scans,
+                                                      std::size_t d) {
+  std::array<std::array<int, 6>, 6> counts{};
+  for (const ScanEvaluation& e : scans)
+    for (const ObjectMatch& m : e.matches) {
+      // A crop that could not be described has no prediction at all.
+      if (d >= m.predicted.size() || m.predicted[d] < 1 || m.predicted[d] > 6) continue;
+      if (m.class_id < 1 || m.class_id > 6) continue;
+      ++counts[m.class_id - 1][m.predicted[d] - 1];
+    }
+  return counts;
 }
 
 ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {

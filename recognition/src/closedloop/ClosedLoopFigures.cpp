@@ -78,7 +78,7 @@ core::Image renderClassBars(const std::string& title, const MethodScores& m,
       std::string name;
       for (const auto& cl : classes)
         if (cl.id == shown[c]) name = cl.name;
-      image.drawText(x0, y0 + h + 8, name.substr(0, 15), kInk, 2);
+      image.drawText(x0, y0 + h + 8, name.substr(0, 13), kInk, 2);
     }
   }
   for (int k = 0; k < 3; ++k) {

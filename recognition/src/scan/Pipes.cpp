@@ -230,6 +230,96 @@ std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
   return kept;
 }
 
+void absorbInterior(std::vector<Pipe>& pipes, const Points& points,
+                    const std::vector<std::size_t>& candidates, const PipeConfig& config) {
+  if (config.interior_band_outer_m <= config.point_band_outer_m) return;
+  const float radius = static_cast<float>(config.radius_m);
+  const auto inner = static_cast<float>(config.interior_band_inner_m);
+  const auto outer = static_cast<float>(config.interior_band_outer_m);
+  const auto margin = static_cast<float>(config.interior_margin_m);
+  std::vector<char> held(points.size(), 0);
+  for (const Pipe& p : pipes)
+    for (std::size_t i : p.inliers) held[i] = 1;
+  for (Pipe& pipe : pipes) {
+    const float t0 = pipe.direction.dot(pipe.ends[0] - pipe.point) + margin;
+    const float t1 = pipe.direction.dot(pipe.ends[1] - pipe.point) - margin;
+    if (t1 <= t0) continue;
+    bool grew = false;
+    for (std::size_t i : candidates) {
+      if (held[i]) continue;
+      const Eigen::Vector3f d = points[i] - pipe.point;
+      const float t = pipe.direction.dot(d);
+      if (t < t0 || t > t1) continue;
+      const float e = (d - t * pipe.direction).norm() - radius;
+      if (e < -inner || e > outer) continue;
+      pipe.inliers.push_back(i);
+      held[i] = 1;
+      grew = true;
+    }
+    if (grew) std::sort(pipe.inliers.begin(), pipe.inliers.end());
+  }
+}
+
+void extendToFittings(std::vector<Pipe>& pipes, const Points& points,
+                      const std::vector<std::size_t>& candidates, const PipeConfig& config) {
+  if (config.max_extension_m <= 0) return;
+  const float slice = 0.01f, radius = static_cast<float>(config.radius_m);
+  const auto inner = static_cast<float>(config.point_band_inner_m);
+  const auto outer = static_cast<float>(config.point_band_outer_m);
+  const auto slices = static_cast<int>(std::lround(config.max_extension_m / slice));
+  // Points no pipe holds yet.
+  std::vector<char> held(points.size(), 0);
+  for (const Pipe& p : pipes)
+    for (std::size_t i : p.inliers) held[i] = 1;
+  for (Pipe& pipe : pipes) {
+    // Per end, the free points along the axis beyond it, up to the judging radius (the
+    // sockets' 38.5 mm and a little), by slice.
+    std::array<std::vector<std::vector<std::pair<std::size_t, float>>>, 2> by_slice;
+    for (auto& b : by_slice) b.resize(static_cast<std::size_t>(slices));
+    const float t0 = pipe.direction.dot(pipe.ends[0] - pipe.point);
+    const float t1 = pipe.direction.dot(pipe.ends[1] - pipe.point);
+    for (std::size_t i : candidates) {
+      if (held[i]) continue;
+      const Eigen::Vector3f d = points[i] - pipe.point;
+      const float t = pipe.direction.dot(d);
+      const int end = t < t0 ? 0 : t > t1 ? 1 : -1;
+      if (end < 0) continue;
+      const float beyond = end == 0 ? t0 - t : t - t1;
+      const int b = static_cast<int>(beyond / slice);
+      if (b >= slices) continue;
+      const float e = (d - t * pipe.direction).norm() - radius;
+      if (e < -2 * inner || e > 4 * outer) continue;
+      by_slice[end][static_cast<std::size_t>(b)].emplace_back(i, e);
+    }
+    bool grew = false;
+    for (int end = 0; end < 2; ++end) {
+      int empty = 0;
+      for (int b = 0; b < slices; ++b) {
+        auto& here = by_slice[end][static_cast<std::size_t>(b)];
+        if (here.size() < 3) {
+          if (++empty >= 2) break;  // a gap: the pipe ends, or the view of it does
+          continue;
+        }
+        empty = 0;
+        std::vector<float> e;
+        for (const auto& [i, r] : here) e.push_back(r);
+        std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+        if (e[e.size() / 2] > config.extension_stop_m) break;  // the socket: the object starts
+        for (const auto& [i, r] : here)
+          if (r >= -inner && r <= outer) {
+            pipe.inliers.push_back(i);
+            held[i] = 1;
+            grew = true;
+          }
+      }
+    }
+    if (grew) {
+      std::sort(pipe.inliers.begin(), pipe.inliers.end());
+      setExtent(pipe, points);
+    }
+  }
+}
+
 float axisDistance(const Pipe& pipe, const Eigen::Vector3f& p) {
   const Eigen::Vector3f d = p - pipe.point;
   return (d - pipe.direction.dot(d) * pipe.direction).norm();
@@ -325,6 +415,10 @@ PipeResult detectPipes(const Points& points, const std::vector<std::size_t>& can
       if (p.length() >= config.min_length_m &&
           p.inliers.size() >= static_cast<std::size_t>(config.min_points))
         out.pipes.push_back(std::move(p));
+  // The interior first: its margin is measured from the ends RANSAC found, which stop short
+  // of the sockets; the extension then walks up to them.
+  absorbInterior(out.pipes, points, candidates, config);
+  extendToFittings(out.pipes, points, candidates, config);
   return out;
 }
 

@@ -8,6 +8,7 @@
 #include "pipescan/recognition/database/ViewDatabase.hpp"
 #include "pipescan/recognition/estimation/ObjectEstimation.hpp"
 #include "pipescan/recognition/scoring/ClosedLoopScore.hpp"
+#include "pipescan/recognition/scoring/ScanEvaluation.hpp"
 #include "pipescan/recognition/tracking/ObjectTracking.hpp"
 
 namespace pipescan::recognition {
@@ -63,10 +64,11 @@ std::vector<Observation> readObservations(const std::filesystem::path& recogniti
 /// atomically; the same bytes for the same inputs.
 ClosedLoopResult runClosedLoop(const ClosedLoopJob& job);
 
-/// The DESC confusion of crops (true x recognised, matched observations) measured by a closed
-/// loop: the observation model of the next, on another structure.
-std::array<std::array<int, 6>, 6> descriptorCounts(const ClosedLoopResult& result,
-                                                   std::size_t descriptor);
+/// The crops' confusion of descriptor `d` over scored scans (true class x recognised class,
+/// every matched candidate that was described): counted on other structures' missions, the
+/// observation model that fits the crops.
+std::array<std::array<int, 6>, 6> cropConfusionCounts(const std::vector<ScanEvaluation>& scans,
+                                                      std::size_t d);
 
 /// The paper's figures the report stands beside: Table 5 (average recognition, percent) and
 /// Table 6 (accuracy, recall, precision of classes 1, 2, 3, 5, 6 and their average).

@@ -42,6 +42,22 @@ struct PipeConfig {
   /// A merged pipe is cut where its inliers stand this much proud of its own surface (half
   /// the sockets' 6.5 mm step): a fitting joined to the pipes beside it.
   double fitting_step_m = 0.003;
+  /// A pipe's ends are pushed outward along its axis, 1 cm slice by slice, while the points
+  /// there lie on its surface and not proud of it (a socket: the object starts), up to this
+  /// far, m: RANSAC in 40 cm cubes and the cuts at fittings leave the last centimetres before
+  /// an object out, and those points went into its crop (30 % of an Elbow's crop).
+  double max_extension_m = 0.15;
+  /// ... stopping at the first slice whose median stands this proud of the surface, m: the
+  /// sockets stand 6.5 mm proud, the pipe's own points beyond a RANSAC end up to 3 mm (the
+  /// scanner's noise is skewed outward there).
+  double extension_stop_m = 0.0045;
+  /// Away from its ends (further than interior_margin_m) a pipe has no socket on it, so its
+  /// noisier points up to this far outside its surface are its own too, m (at 3 to 4 m the
+  /// scanner puts a tenth of a pipe's points 3.5 to 9 mm proud of it, and they went into the
+  /// crops of the objects beside).
+  double interior_band_outer_m = 0.009;
+  double interior_band_inner_m = 0.009;  ///< ... and inside it (no spigot there either)
+  double interior_margin_m = 0.05;
 };
 
 struct Pipe {
@@ -62,6 +78,16 @@ struct PipeResult {
 /// Finds the pipes among `points[candidates]` (the scan without its planes).
 PipeResult detectPipes(const Points& points, const std::vector<std::size_t>& candidates,
                        const PipeConfig& config = {});
+
+/// Gives each pipe the free `candidates` on its surface away from its ends, in the wider band
+/// (PipeConfig::interior_band_outer_m).
+void absorbInterior(std::vector<Pipe>& pipes, const Points& points,
+                    const std::vector<std::size_t>& candidates, const PipeConfig& config = {});
+
+/// Pushes each pipe's ends along its axis over the free `candidates` on its surface, up to the
+/// first slice that stands proud of it (PipeConfig::max_extension_m).
+void extendToFittings(std::vector<Pipe>& pipes, const Points& points,
+                      const std::vector<std::size_t>& candidates, const PipeConfig& config = {});
 
 /// Algorithm 1, lines 5-10: merges the collinear, overlapping detections of one pipe.
 std::vector<Pipe> mergePipes(std::vector<Pipe> detections, const Points& points,
