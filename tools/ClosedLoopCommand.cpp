@@ -27,7 +27,7 @@ struct ClosedLoopArgs {
   fs::path scene, trajectory, out, db, confusion;
   fs::path models = core::dataDir() / "models";
   std::string descriptor = "all", association = "ijcbb", setup = "improved";
-  int calibration_structures = 2;
+  int calibration_structures = 6;
   int calibration_scans = 30;
   int max_scans = -1;
   bool png = false;
