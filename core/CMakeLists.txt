@@ -5,6 +5,7 @@ pipescan_add_library(core
     src/Connectivity.cpp
     src/Error.cpp
     src/Image.cpp
+    src/JsonFile.cpp
     src/LabelledCloud.cpp
     src/Labels.cpp
     src/Parallel.cpp

@@ -1,5 +1,7 @@
 #include "pipescan/core/ScanSidecar.hpp"
 
+#include "pipescan/core/JsonFile.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include "pipescan/core/AtomicFile.hpp"
@@ -13,11 +15,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 json parseFile(const fs::path& file) {
-  try {
-    return json::parse(readFile(file));
-  } catch (const json::parse_error& e) {
-    throw InputError(str("not valid JSON: ", e.what()), file.string());
-  }
+  return readJsonFile(file);
 }
 
 Connectivity groupFromName(const std::string& name, const fs::path& file) {

@@ -8,6 +8,7 @@
 
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/JsonFile.hpp"
 #include "pipescan/core/Version.hpp"
 #include "pipescan/recognition/closedloop/ClosedLoopFigures.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
@@ -20,14 +21,7 @@ using nlohmann::json;
 std::vector<Observation> readObservations(const fs::path& file,
                                           const std::vector<DescriptorType>& descriptors) {
   const std::string name = file.string();
-  json j;
-  try {
-    j = json::parse(core::readFile(file));
-  } catch (const json::exception& e) {
-    throw core::InputError(core::str("not JSON: ", e.what()), name);
-  } catch (const std::exception& e) {
-    throw core::InputError(e.what(), name);
-  }
+  const json j = core::readJsonFile(file);
   std::vector<Observation> out;
   try {
     for (const json& o : j.at("objects")) {

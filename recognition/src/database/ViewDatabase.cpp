@@ -7,6 +7,7 @@
 
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/JsonFile.hpp"
 #include "pipescan/core/LabelledCloud.hpp"
 #include "pipescan/core/OutputFolder.hpp"
 #include "pipescan/core/Parallel.hpp"
@@ -90,11 +91,7 @@ DatabaseView viewFromJson(const json& j, const std::string& source) {
 }
 
 json readJson(const fs::path& file) {
-  try {
-    return json::parse(core::readFile(file));
-  } catch (const json::parse_error& e) {
-    throw core::InputError(core::str("not valid JSON: ", e.what()), file.string());
-  }
+  return core::readJsonFile(file);
 }
 
 // A class without views could never be recognised: refuse the database.

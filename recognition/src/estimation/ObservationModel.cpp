@@ -5,6 +5,7 @@
 
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/JsonFile.hpp"
 
 namespace pipescan::recognition {
 
@@ -24,14 +25,7 @@ ObservationModel observationModelFromCounts(const std::array<std::array<int, 6>,
 
 ObservationModel loadObservationModel(const std::filesystem::path& file) {
   const std::string name = file.string();
-  json j;
-  try {
-    j = json::parse(core::readFile(file));
-  } catch (const json::exception& e) {
-    throw core::InputError(core::str("not JSON: ", e.what()), name);
-  } catch (const std::exception& e) {
-    throw core::InputError(e.what(), name);
-  }
+  const json j = core::readJsonFile(file);
   ObservationModel m;
   m.source = name;
   try {

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/Median.hpp"
 
 namespace pipescan::recognition {
 
@@ -52,17 +53,6 @@ ClassScores scoreClasses(const std::vector<std::vector<Observation>>& scans,
   }
   return s;
 }
-
-namespace {
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-}  // namespace
 
 TrackingScores scoreTracking(const std::vector<std::vector<Observation>>& scans,
                              const TrackingResult& tracking,
@@ -121,7 +111,7 @@ TrackingScores scoreTracking(const std::vector<std::vector<Observation>>& scans,
       errors.push_back(((T_world_map * tracking.T_map_scanner[k]).translation() -
                         T_world_scanner_true[k].translation())
                            .norm());
-    s.median_position_error_m = median(errors);
+    s.median_position_error_m = core::median(errors);
     s.max_position_error_m = *std::max_element(errors.begin(), errors.end());
   }
   return s;

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "pipescan/core/Labels.hpp"
+#include "pipescan/core/Median.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
 
 namespace pipescan::recognition {
@@ -61,12 +62,7 @@ double share(double part, double whole) {
   return whole > 0 ? part / whole : 0.0;
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using core::median;
 
 }  // namespace
 
