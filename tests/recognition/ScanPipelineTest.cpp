@@ -166,8 +166,10 @@ TEST(Pipes, EndsWalkUpToTheSocketAndTheInteriorTakesItsNoisyPoints) {
   for (std::size_t i = 0; i < pipe_points; ++i)
     if (points[i].x() <= short_end.x()) p.inliers.push_back(i);
   std::vector<Pipe> pipes = {p};
-  recognition::absorbInterior(pipes, points, all);
-  recognition::extendToFittings(pipes, points, all);
+  recognition::PipeConfig config;
+  config.max_extension_m = 0.15;  // off by default: see PipeConfig
+  recognition::absorbInterior(pipes, points, all, config);
+  recognition::extendToFittings(pipes, points, all, config);
   const Pipe& q = pipes[0];
   EXPECT_NEAR(std::max(q.ends[0].x(), q.ends[1].x()), b.x(), 0.012f);
   std::size_t socket_taken = 0, proud_taken = 0;

@@ -42,11 +42,11 @@ struct PipeConfig {
   /// A merged pipe is cut where its inliers stand this much proud of its own surface (half
   /// the sockets' 6.5 mm step): a fitting joined to the pipes beside it.
   double fitting_step_m = 0.003;
-  /// A pipe's ends are pushed outward along its axis, 1 cm slice by slice, while the points
+  /// A pipe's ends may be pushed outward along its axis, 1 cm slice by slice, while the points
   /// there lie on its surface and not proud of it (a socket: the object starts), up to this
-  /// far, m: RANSAC in 40 cm cubes and the cuts at fittings leave the last centimetres before
-  /// an object out, and those points went into its crop (30 % of an Elbow's crop).
-  double max_extension_m = 0.15;
+  /// far, m. Off (0): on the default mission it took as many object points as pipe points
+  /// from the crops (Elbow crops: purity 0.76 -> 0.78 but completeness 0.85 -> 0.76).
+  double max_extension_m = 0.0;
   /// ... stopping at the first slice whose median stands this proud of the surface, m: the
   /// sockets stand 6.5 mm proud, the pipe's own points beyond a RANSAC end up to 3 mm (the
   /// scanner's noise is skewed outward there).
