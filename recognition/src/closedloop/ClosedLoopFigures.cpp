@@ -42,7 +42,7 @@ core::Image renderScoresHeatmap(const std::string& title, const ClassScores& s,
                        {core::str(s.observations, " observations, average recognition ",
                                   fixed(s.mean_recall_percent, 1), " %"),
                         core::str(s.false_detections,
-                                  " false detections; views given no class are left out")},
+                                  " false detections; views given no class count in their row")},
                        classes, percent);
 }
 
