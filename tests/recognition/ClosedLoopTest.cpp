@@ -357,6 +357,13 @@ TEST(ObservationModel, LoadsWhatItWritesAndNamesABadFile) {
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << e.what();
   }
+  // A class listed twice would leave another class's row empty (log 0 in the filter).
+  core::writeFileAtomic(dir.path() / "twice.json",
+                        R"({"class_ids": [1,1,3,4,5,6], "P": [[0.5,0.1,0.1,0.1,0.1,0.1],
+                        [0.5,0.1,0.1,0.1,0.1,0.1],[0.5,0.1,0.1,0.1,0.1,0.1],
+                        [0.5,0.1,0.1,0.1,0.1,0.1],[0.5,0.1,0.1,0.1,0.1,0.1],
+                        [0.5,0.1,0.1,0.1,0.1,0.1]]})");
+  EXPECT_THROW(recognition::loadObservationModel(dir.path() / "twice.json"), core::InputError);
   // Counts to probabilities: Laplace's rule.
   std::array<std::array<int, 6>, 6> counts{};
   counts[0][0] = 4;

@@ -1,5 +1,6 @@
 #include "pipescan/recognition/estimation/ObservationModel.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -33,6 +34,10 @@ ObservationModel loadObservationModel(const std::filesystem::path& file) {
     const auto P = j.at("P").get<std::vector<std::vector<double>>>();
     if (ids.size() != 6 || P.size() != 6)
       throw core::InputError("class_ids and P must cover the six classes 1..6", name);
+    std::vector<int> sorted = ids;
+    std::sort(sorted.begin(), sorted.end());
+    if (sorted != std::vector<int>{1, 2, 3, 4, 5, 6})
+      throw core::InputError("class_ids must hold each of the classes 1..6 once", name);
     for (std::size_t r = 0; r < 6; ++r) {
       const int i = ids[r] - 1;
       if (i < 0 || i > 5) throw core::InputError(core::str("class_ids: no class ", ids[r]), name);
