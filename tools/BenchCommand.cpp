@@ -239,8 +239,8 @@ void runBenchScan(const BenchArgs& a) {
 
 void runBenchClosedLoop(const BenchArgs& a) {
   // Nothing cached: a fresh folder, removed after.
-  const auto dir = std::filesystem::temp_directory_path() /
-                   core::str("pipescan-bench-closed-loop-", ::getpid());
+  const auto dir =
+      std::filesystem::temp_directory_path() / core::str("pipescan-bench-closed-loop-", ::getpid());
   std::filesystem::remove_all(dir);
   const StageTimes times = timeDefaultClosedLoop(dir, a.common.threads);
   std::filesystem::remove_all(dir);
@@ -250,14 +250,16 @@ void runBenchClosedLoop(const BenchArgs& a) {
   if (a.json) {
     nlohmann::json stages = nlohmann::json::object();
     for (const auto& [stage, s] : times) stages[stage] = s;
-    std::printf("%s\n", nlohmann::json{{"total_s", total}, {"stages_s", stages}, {"threads", threads}}
-                            .dump()
-                            .c_str());
+    std::printf("%s\n",
+                nlohmann::json{{"total_s", total}, {"stages_s", stages}, {"threads", threads}}
+                    .dump()
+                    .c_str());
     return;
   }
-  std::printf("closed loop on the defaults (test structure, test mission, improved set-up), "
-              "nothing cached, %d threads\n",
-              threads);
+  std::printf(
+      "closed loop on the defaults (test structure, test mission, improved set-up), "
+      "nothing cached, %d threads\n",
+      threads);
   for (const auto& [stage, s] : times) std::printf("  %-34s %8.1f s\n", stage.c_str(), s);
   std::printf("  %-34s %8.1f s  (target < 180 s)\n", "whole run", total);
 }

@@ -33,45 +33,6 @@ struct ClosedLoopArgs {
   bool png = false;
 };
 
-std::vector<DescriptorType> descriptorsOf(const std::string& name) {
-  if (name == "all") return {DescriptorType::kCvfh, DescriptorType::kOurCvfh};
-  return {*recognition::parseDescriptor(name)};
-}
-
-std::vector<recognition::ScanInput> scanInputs(const fs::path& mission) {
-  std::vector<recognition::ScanInput> scans;
-  for (const auto& m : core::readMissionScans(mission)) scans.push_back({m.stem, m.cloud, m.sidecar});
-  return scans;
-}
-
-// The isolated-view SYN matrices of `db` (the paper's P(Z|X)), made once into `dir`.
-std::vector<recognition::ObservationModel> syntheticModels(
-    const recognition::ViewDatabase& db, const ClosedLoopArgs& a,
-    const std::vector<DescriptorType>& types, const sim::ScannerProfile& profile,
-    const fs::path& dir, core::Progress& progress) {
-  recognition::ConfusionConfig config = recognition::confusionDefaults(db, 0.007);
-  config.seed = a.common.seed;
-  const std::string key = core::hex64(core::fnv1a(
-      core::str(core::readFile(db.dir / "database.key"), " seed ", config.seed, " views ",
-                config.views_per_class)));
-  core::claimOutputFolder(dir, key, "confusion.key", {});
-  bool done = true;
-  for (DescriptorType t : types)
-    done = done && fs::exists(dir / core::str("observation-", recognition::descriptorName(t),
-                                              ".json"));
-  if (!done) {
-    const sim::ObjectViewRenderer sim(a.models, sim::ViewMode::kIdeal, profile, a.common.seed);
-    const SimViewRenderer renderer(sim);
-    for (const auto& m : recognition::computeConfusion(db, renderer, types, config, progress))
-      recognition::writeConfusion(m, dir);
-  }
-  std::vector<recognition::ObservationModel> out;
-  for (DescriptorType t : types)
-    out.push_back(recognition::loadObservationModel(
-        dir / core::str("observation-", recognition::descriptorName(t), ".json")));
-  return out;
-}
-
 std::vector<recognition::ObservationModel> loadModels(const fs::path& dir,
                                                       const std::vector<DescriptorType>& types,
                                                       const std::string& prefix) {
@@ -80,6 +41,32 @@ std::vector<recognition::ObservationModel> loadModels(const fs::path& dir,
     out.push_back(recognition::loadObservationModel(
         dir / core::str(prefix, recognition::descriptorName(t), ".json")));
   return out;
+}
+
+// The isolated-view SYN matrices of `db` (the paper's P(Z|X)), made once into `dir`.
+std::vector<recognition::ObservationModel> syntheticModels(const recognition::ViewDatabase& db,
+                                                           const ClosedLoopArgs& a,
+                                                           const std::vector<DescriptorType>& types,
+                                                           const sim::ScannerProfile& profile,
+                                                           const fs::path& dir,
+                                                           core::Progress& progress) {
+  recognition::ConfusionConfig config = recognition::confusionDefaults(db, 0.007);
+  config.seed = a.common.seed;
+  const std::string key =
+      core::hex64(core::fnv1a(core::str(core::readFile(db.dir / "database.key"), " seed ",
+                                        config.seed, " views ", config.views_per_class)));
+  core::claimOutputFolder(dir, key, "confusion.key", {});
+  bool done = true;
+  for (DescriptorType t : types)
+    done = done &&
+           fs::exists(dir / core::str("observation-", recognition::descriptorName(t), ".json"));
+  if (!done) {
+    const sim::ObjectViewRenderer sim(a.models, sim::ViewMode::kIdeal, profile, a.common.seed);
+    const SimViewRenderer renderer(sim);
+    for (const auto& m : recognition::computeConfusion(db, renderer, types, config, progress))
+      recognition::writeConfusion(m, dir);
+  }
+  return loadModels(dir, types, "observation-");
 }
 
 // P(Z|X) measured on the pipeline's own crops: missions around random structures (seeds of
@@ -123,8 +110,8 @@ std::vector<recognition::ObservationModel> cropModels(const recognition::ViewDat
         counts[d], core::str("crops of ", a.calibration_scans, "-scan orbits around ", sources)));
     recognition::writeObservationModel(
         out.back(), recognition::descriptorName(base.pipeline.descriptors[d]),
-        dir / core::str("observation-crops-", recognition::descriptorName(base.pipeline.descriptors[d]),
-                        ".json"));
+        dir / core::str("observation-crops-",
+                        recognition::descriptorName(base.pipeline.descriptors[d]), ".json"));
   }
   return out;
 }
@@ -151,13 +138,13 @@ recognition::ClosedLoopResult runClosedLoopStages(const ClosedLoopArgs& a, Stage
   // Inputs first: a bad one stops the run before anything is written.
   const fs::path scene_file =
       a.scene.empty() ? core::dataDir() / "scenes" / "test-structure.yaml" : a.scene;
-  const fs::path trajectory_file =
-      !a.trajectory.empty() ? a.trajectory
-      : a.scene.empty()     ? core::dataDir() / "scenes" / "test-mission.yaml"
-                            : core::dataDir() / "scenes" / "random-orbit.yaml";
+  const fs::path trajectory_file = !a.trajectory.empty() ? a.trajectory
+                                   : a.scene.empty()
+                                       ? core::dataDir() / "scenes" / "test-mission.yaml"
+                                       : core::dataDir() / "scenes" / "random-orbit.yaml";
   const sim::Scene scene = sim::loadScene(scene_file, a.models);
   const sim::MissionSpec mission = sim::loadMission(trajectory_file);
-  const std::vector<DescriptorType> types = descriptorsOf(a.descriptor);
+  const std::vector<DescriptorType> types = pipelineDescriptors(a.descriptor);
   std::optional<recognition::ViewDatabase> given_db;
   if (!a.db.empty()) given_db = recognition::loadDatabase(a.db);
   std::vector<recognition::ObservationModel> given_syn;
@@ -177,9 +164,9 @@ recognition::ClosedLoopResult runClosedLoopStages(const ClosedLoopArgs& a, Stage
   views.crops = !paper;
   views.seed = a.common.seed;
   const recognition::ViewDatabase db =
-      given_db ? *given_db
-               : buildViewDatabase(views, profile, a.out / (paper ? "views" : "views-crops"),
-                                   *progress);
+      given_db
+          ? *given_db
+          : buildViewDatabase(views, profile, a.out / (paper ? "views" : "views-crops"), *progress);
   clock.lap("view database");
   // 2. The mission.
   sim::MissionConfig mission_config;
@@ -202,16 +189,21 @@ recognition::ClosedLoopResult runClosedLoopStages(const ClosedLoopArgs& a, Stage
     auto syn = given_syn.empty()
                    ? syntheticModels(db, a, types, profile, a.out / "confusion", *progress)
                    : given_syn;
-    setups.push_back({"paper", "P(Z|X) from the isolated-view SYN matrix, every described view",
-                      syn, {}});
+    setups.push_back(
+        {"paper", "P(Z|X) from the isolated-view SYN matrix, every described view", syn, {}});
   } else {
     if (!given_syn.empty())
-      setups.push_back({"SYN model", "P(Z|X) from the isolated-view SYN matrix (--confusion), "
-                                     "every described view",
-                        given_syn, {}});
+      setups.push_back({"SYN model",
+                        "P(Z|X) from the isolated-view SYN matrix (--confusion), "
+                        "every described view",
+                        given_syn,
+                        {}});
     const auto crops = cropModels(db, a, job, profile, a.out / "calibration", *progress);
-    setups.push_back({"crop model", "P(Z|X) measured on crops of other structures, every "
-                                    "described view", crops, {}});
+    setups.push_back({"crop model",
+                      "P(Z|X) measured on crops of other structures, every "
+                      "described view",
+                      crops,
+                      {}});
     recognition::EstimationConfig robust;
     robust.min_group_observations = 2;
     robust.min_group_share = 0.25;
@@ -239,8 +231,9 @@ recognition::ClosedLoopResult runClosedLoopStages(const ClosedLoopArgs& a, Stage
   loop.out = a.out;
   loop.title = core::str("Closed loop: ", scene_file.filename().string(), " with ",
                          trajectory_file.filename().string(), ", seed ", a.common.seed);
-  loop.notes = {core::str("Database: ", paper ? "ideal views (the paper's set-up)" : "views cut like crops",
-                          ", ", db.views.size(), " views. Made by `pipescan closed-loop`.")};
+  loop.notes = {
+      core::str("Database: ", paper ? "ideal views (the paper's set-up)" : "views cut like crops",
+                ", ", db.views.size(), " views. Made by `pipescan closed-loop`.")};
   const auto r = recognition::runClosedLoop(loop);
   clock.lap("tracking, estimation, report");
   return r;
@@ -249,24 +242,26 @@ recognition::ClosedLoopResult runClosedLoopStages(const ClosedLoopArgs& a, Stage
 void runClosedLoopCommand(const ClosedLoopArgs& a) {
   const auto r = runClosedLoopStages(a, nullptr);
   if (a.common.quiet) return;
-  const auto types = descriptorsOf(a.descriptor);
+  const auto types = pipelineDescriptors(a.descriptor);
   std::printf("wrote %s: %d scans, %d observations, %d false detections\n", a.out.string().c_str(),
               r.scans, r.observations, r.false_detections);
   const char* names[] = {"ijcbb", "icnn", "truth"};
   for (std::size_t t = 0; t < r.tracking_scores.size(); ++t)
-    std::printf("  tracking %-5s  pairings correct %6.2f %% (%d made, %d possible), purity %.3f, "
-                "fragmentation %.2f\n",
-                names[t], 100 * r.tracking_scores[t].pairing_precision,
-                r.tracking_scores[t].pairings, r.tracking_scores[t].pairings_possible,
-                r.tracking_scores[t].purity, r.tracking_scores[t].fragmentation);
+    std::printf(
+        "  tracking %-5s  pairings correct %6.2f %% (%d made, %d possible), purity %.3f, "
+        "fragmentation %.2f\n",
+        names[t], 100 * r.tracking_scores[t].pairing_precision, r.tracking_scores[t].pairings,
+        r.tracking_scores[t].pairings_possible, r.tracking_scores[t].purity,
+        r.tracking_scores[t].fragmentation);
   for (std::size_t s = 0; s < r.scores.size(); ++s)
     for (std::size_t d = 0; d < types.size(); ++d) {
       const auto& m = r.scores[s][d];
-      std::printf("  %-28s %-8s average recognition: descriptor %5.1f %%, Bayesian %5.1f %%, "
-                  "semantic %5.1f %%\n",
-                  r.setups[s].c_str(), recognition::descriptorTitle(types[d]),
-                  m.descriptor.mean_recall_percent, m.bayesian.mean_recall_percent,
-                  m.semantic.mean_recall_percent);
+      std::printf(
+          "  %-28s %-8s average recognition: descriptor %5.1f %%, Bayesian %5.1f %%, "
+          "semantic %5.1f %%\n",
+          r.setups[s].c_str(), recognition::descriptorTitle(types[d]),
+          m.descriptor.mean_recall_percent, m.bayesian.mean_recall_percent,
+          m.semantic.mean_recall_percent);
     }
 }
 

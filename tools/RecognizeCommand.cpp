@@ -20,32 +20,13 @@ struct RecognizeArgs {
   bool png = false;
 };
 
-std::vector<recognition::ScanInput> scanInputs(const fs::path& input) {
-  std::error_code ec;
-  if (fs::is_directory(input, ec)) {
-    std::vector<recognition::ScanInput> scans;
-    for (const auto& m : core::readMissionScans(input))
-      scans.push_back({m.stem, m.cloud, m.sidecar});
-    if (scans.empty())
-      throw core::InputError("the mission lists no scans", (input / "manifest.json").string());
-    return scans;
-  }
-  if (!fs::is_regular_file(input, ec))
-    throw core::InputError("is neither a PCD file nor a mission folder", input.string());
-  return {{input.stem().string(), input, core::sidecarOf(input)}};
-}
-
 void runRecognizeCommand(const RecognizeArgs& a) {
   core::ThreadLimit limit(a.common.threads);
   recognition::RecognizeJob job;
   job.scans = scanInputs(a.input);
   job.out = a.out;
   job.png = a.png;
-  if (a.descriptor == "all")
-    job.pipeline.descriptors = {recognition::DescriptorType::kCvfh,
-                                recognition::DescriptorType::kOurCvfh};
-  else
-    job.pipeline.descriptors = {*recognition::parseDescriptor(a.descriptor)};
+  job.pipeline.descriptors = pipelineDescriptors(a.descriptor);
   for (const auto& s : job.scans)
     if (fs::absolute(s.cloud).parent_path() == fs::absolute(a.out))
       throw core::InputError("--out must not be the folder of the scans it reads", a.out.string());

@@ -1,7 +1,7 @@
 #pragma once
 // The simulator as the recognition library's view renderer: the one place the two meet.
-#include <nlohmann/json.hpp>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "pipescan/recognition/database/ViewDatabase.hpp"

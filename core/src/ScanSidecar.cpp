@@ -1,11 +1,10 @@
 #include "pipescan/core/ScanSidecar.hpp"
 
-#include "pipescan/core/JsonFile.hpp"
-
 #include <nlohmann/json.hpp>
 
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/JsonFile.hpp"
 #include "pipescan/core/PoseJson.hpp"
 
 namespace pipescan::core {

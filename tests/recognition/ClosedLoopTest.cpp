@@ -1,6 +1,5 @@
 // Tracking (IJCBB, ICNN), Bayesian and semantic estimation and their scoring (issue 16).
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -53,14 +52,14 @@ std::vector<Vector3d> seen(const std::vector<Vector3d>& world, const Isometry3d&
 TEST(Ijcbb, KnownMotionWithExtraAndMissingObjectsGivesTheTruePairsAndTransform) {
   // Eight objects of a structure (irregular, as Table 4's mix makes them); scan F sees seven of
   // them, scan E five of those plus two false detections, 0.4 m and 12 deg apart.
-  const std::vector<Vector3d> world = {{0, 0, 0.3},     {0.6, 0.1, 0.3},  {0.9, 0.8, 0.5},
-                                       {0.2, 1.1, 0.3}, {-0.5, 0.7, 0.9}, {-0.4, -0.6, 0.3},
+  const std::vector<Vector3d> world = {{0, 0, 0.3},      {0.6, 0.1, 0.3},  {0.9, 0.8, 0.5},
+                                       {0.2, 1.1, 0.3},  {-0.5, 0.7, 0.9}, {-0.4, -0.6, 0.3},
                                        {1.3, -0.3, 0.7}, {0.5, 0.5, 1.1}};
   const Isometry3d T_world_F = motion(0.3, {-2.5, 0.4, 2.0});
   const Isometry3d T_world_E = motion(0.3 + 0.21, {-2.2, 0.1, 2.05});
   const std::vector<Vector3d> F = seen({world.begin(), world.begin() + 7}, T_world_F, 0.01, 1);
-  std::vector<Vector3d> E = seen({world[6], world[2], world[7], world[0], world[4]}, T_world_E,
-                                 0.01, 2);
+  std::vector<Vector3d> E =
+      seen({world[6], world[2], world[7], world[0], world[4]}, T_world_E, 0.01, 2);
   E.push_back(T_world_E.inverse() * Vector3d(2.0, 2.0, 0.4));   // a false detection
   E.push_back(T_world_E.inverse() * Vector3d(-1.0, 1.5, 0.4));  // another
   // Navigation believes the vehicle did not move.
@@ -74,9 +73,9 @@ TEST(Ijcbb, KnownMotionWithExtraAndMissingObjectsGivesTheTruePairsAndTransform) 
   // 0.012 rad (sigma * sqrt(3) / (spread * sqrt(4))): 0.04 is over 3 sigma. At the objects the
   // transform errs by about the noise (1.7 cm in 3D; 4 cm bounds it); at the sensor, 3 m
   // away, by the rotation's lever arm.
-  EXPECT_LT(Eigen::AngleAxisd(T_F_E.linear().transpose() * r.T_features_measurements.linear())
-                .angle(),
-            0.04);
+  EXPECT_LT(
+      Eigen::AngleAxisd(T_F_E.linear().transpose() * r.T_features_measurements.linear()).angle(),
+      0.04);
   for (int i : {0, 1, 3, 4})
     EXPECT_LT((T_F_E * E[i] - r.T_features_measurements * E[i]).norm(), 0.04) << i;
   EXPECT_LT((T_F_E.translation() - r.T_features_measurements.translation()).norm(), 0.15);
@@ -124,8 +123,8 @@ TEST(Ijcbb, RepetitiveStructureTakesTheSmallMotion) {
 TEST(Ijcbb, OneMetreJumpDefeatsIcnnButNotIjcbb) {
   // Two scans of five objects from nearly the same place; between them the navigation jumps
   // 1 m sideways (DVL multipath), so dead reckoning places the second scan's objects 1 m off.
-  const std::vector<Vector3d> world = {{0, 0, 0.3},     {0.6, 0.1, 0.3}, {0.9, 0.8, 0.5},
-                                       {0.2, 1.1, 0.3}, {-0.5, 0.7, 0.9}};
+  const std::vector<Vector3d> world = {
+      {0, 0, 0.3}, {0.6, 0.1, 0.3}, {0.9, 0.8, 0.5}, {0.2, 1.1, 0.3}, {-0.5, 0.7, 0.9}};
   const Isometry3d T0 = motion(0.0, {-3, 0, 2}), T1 = motion(0.05, {-2.95, 0.1, 2});
   recognition::ScanObjects s0, s1;
   s0.T_world_scanner_nav = T0;
@@ -165,9 +164,9 @@ TEST(Ijcbb, SearchBudgetEndsWithTheBestSoFar) {
   for (std::size_t i = 0; i < 20; ++i)
     for (std::size_t k = 0; k < i; ++k) {
       if (r.pairing[i] < 0 || r.pairing[k] < 0) continue;
-      EXPECT_LT(std::abs((line[i] - line[k]).norm() -
-                           (line[r.pairing[i]] - line[r.pairing[k]]).norm()),
-                  config.distance_tolerance_m);
+      EXPECT_LT(
+          std::abs((line[i] - line[k]).norm() - (line[r.pairing[i]] - line[r.pairing[k]]).norm()),
+          config.distance_tolerance_m);
     }
 }
 
@@ -307,7 +306,8 @@ TEST(Scoring, AccuracyRecallAndPrecisionByHand) {
 
 TEST(Scoring, TrackingCountsPairingsPurityAndFragmentation) {
   // Two scans of objects 1 and 2; the tracker swapped them in the second scan.
-  std::vector<std::vector<recognition::Observation>> scans(2, std::vector<recognition::Observation>(2));
+  std::vector<std::vector<recognition::Observation>> scans(
+      2, std::vector<recognition::Observation>(2));
   scans[0][0].instance = scans[1][0].instance = 1;
   scans[0][1].instance = scans[1][1].instance = 2;
   recognition::TrackingResult t;
@@ -471,7 +471,8 @@ TEST_F(ClosedLoopCommand, KilledRunResumesToTheSameBytes) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const fs::path whole = dir_->path() / "whole";
   ASSERT_EQ(runPipescan(args(whole) + " --quiet").exit_code, 0);
-  for (const char* f : {"metrics.json", "report.md", "map.png", "calibration/observation-crops-cvfh.json"})
+  for (const char* f :
+       {"metrics.json", "report.md", "map.png", "calibration/observation-crops-cvfh.json"})
     EXPECT_EQ(readText(out / f), readText(whole / f)) << f;
 }
 

@@ -42,10 +42,10 @@ std::vector<Observation> readObservations(const fs::path& file,
             obs.margin.push_back(1.0);
             continue;
           }
-          throw core::InputError(
-              core::str("objects: no ", descriptorName(d), " result (recognised with other "
-                                                          "descriptors?)"),
-              name);
+          throw core::InputError(core::str("objects: no ", descriptorName(d),
+                                           " result (recognised with other "
+                                           "descriptors?)"),
+                                 name);
         }
         obs.described.push_back(it->at("class_id").get<int>());
         const json& ranking = it->at("ranking");
@@ -136,34 +136,37 @@ std::string className(const ClosedLoopJob& job, int id) {
 std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
   std::string md = "# " + job.title + "\n\n";
   for (const auto& n : job.notes) md += n + "\n";
-  md += core::str("\n", r.scans, " scans, ", r.observations,
-                  " observations of true objects (every candidate matched to a true object), ",
-                  r.false_detections, " false detections. Estimation fed by ",
-                  associationName(job.association),
-                  " association. Paper figures: Tables 5 and 6 (real data, CVFH and OUR-CVFH).\n\n");
+  md += core::str(
+      "\n", r.scans, " scans, ", r.observations,
+      " observations of true objects (every candidate matched to a true object), ",
+      r.false_detections, " false detections. Estimation fed by ", associationName(job.association),
+      " association. Paper figures: Tables 5 and 6 (real data, CVFH and OUR-CVFH).\n\n");
 
   md += "## Tracking (§3.1)\n\n";
-  md += "| association | pairings correct | pairings made / possible | with false detections | "
-        "tracks | purity | fragmentation | scan position error median / max (m) |\n"
-        "|---|---|---|---|---|---|---|---|\n";
+  md +=
+      "| association | pairings correct | pairings made / possible | with false detections | "
+      "tracks | purity | fragmentation | scan position error median / max (m) |\n"
+      "|---|---|---|---|---|---|---|---|\n";
   for (std::size_t a = 0; a < r.tracking_scores.size(); ++a) {
     const auto& t = r.tracking_scores[a];
-    md += core::str("| ", associationName(kAssociations[a]), " | ",
-                    fixed(100 * t.pairing_precision, 2), " % | ", t.pairings, " / ",
-                    t.pairings_possible, " | ", t.pairings_with_false, " | ", t.tracks, " | ", fixed(t.purity, 3), " | ",
-                    fixed(t.fragmentation, 2), " | ", fixed(t.median_position_error_m, 3), " / ",
-                    fixed(t.max_position_error_m, 3), " |\n");
+    md += core::str(
+        "| ", associationName(kAssociations[a]), " | ", fixed(100 * t.pairing_precision, 2),
+        " % | ", t.pairings, " / ", t.pairings_possible, " | ", t.pairings_with_false, " | ",
+        t.tracks, " | ", fixed(t.purity, 3), " | ", fixed(t.fragmentation, 2), " | ",
+        fixed(t.median_position_error_m, 3), " / ", fixed(t.max_position_error_m, 3), " |\n");
   }
-  md += "\nPairings correct: of the true objects' observations of consecutive scans put in one "
-        "track, the share that are one object (the target for IJCBB: >= 99 %); pairings that "
-        "involve a false detection (mostly an object's second candidate, 15 to 35 cm from it) "
-        "are counted apart. Purity: the share of a track's observations that are its main "
-        "object. Fragmentation: tracks per true object. Scan position error: each scan's "
-        "sensor as the association placed it (navigation for ICNN and truth), the first scan "
-        "aligned.\n\n![object maps](map.png)\n\n";
+  md +=
+      "\nPairings correct: of the true objects' observations of consecutive scans put in one "
+      "track, the share that are one object (the target for IJCBB: >= 99 %); pairings that "
+      "involve a false detection (mostly an object's second candidate, 15 to 35 cm from it) "
+      "are counted apart. Purity: the share of a track's observations that are its main "
+      "object. Fragmentation: tracks per true object. Scan position error: each scan's "
+      "sensor as the association placed it (navigation for ICNN and truth), the first scan "
+      "aligned.\n\n![object maps](map.png)\n\n";
 
-  md += "## Average recognition (Table 5)\n\n| descriptor | set-up | method | ours (%) | "
-        "paper (%) |\n|---|---|---|---|---|\n";
+  md +=
+      "## Average recognition (Table 5)\n\n| descriptor | set-up | method | ours (%) | "
+      "paper (%) |\n|---|---|---|---|---|\n";
   for (std::size_t s = 0; s < job.setups.size(); ++s)
     for (std::size_t d = 0; d < job.descriptors.size(); ++d)
       for (int k = 0; k < 3; ++k) {
@@ -171,8 +174,7 @@ std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
         md += core::str("| ", descriptorTitle(job.descriptors[d]), " | ", job.setups[s].name, " | ",
                         kMethodNames[k], " | ",
                         fixed(method(r.scores[s][d], k).mean_recall_percent, 1), " | ",
-                        paper.average_percent > 0 ? fixed(paper.average_percent, 1) : "-",
-                        " |\n");
+                        paper.average_percent > 0 ? fixed(paper.average_percent, 1) : "-", " |\n");
       }
   md += "\nSet-ups:\n";
   for (const auto& s : job.setups) md += core::str("- **", s.name, "**: ", s.description, "\n");
@@ -182,8 +184,9 @@ std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
                   "'\n\nAccuracy, recall and precision per class, one-vs-rest over every "
                   "observation (false detections included); the paper's in brackets.\n\n");
   for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
-    md += core::str("### ", descriptorTitle(job.descriptors[d]),
-                    "\n\n| method | class | accuracy | recall | precision |\n|---|---|---|---|---|\n");
+    md += core::str(
+        "### ", descriptorTitle(job.descriptors[d]),
+        "\n\n| method | class | accuracy | recall | precision |\n|---|---|---|---|---|\n");
     for (int k = 0; k < 3; ++k) {
       const ClassScores& s = method(r.scores[h][d], k);
       const PaperRow paper = paperRow(job.descriptors[d], k);
@@ -218,9 +221,10 @@ std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
     md += "\n\n";
   }
 
-  md += "## Objects at the end of the mission\n\nEach true object's class as the semantic "
-        "estimate of the track holding most of its observations gives it after the last scan.\n\n"
-        "| object | true class |";
+  md +=
+      "## Objects at the end of the mission\n\nEach true object's class as the semantic "
+      "estimate of the track holding most of its observations gives it after the last scan.\n\n"
+      "| object | true class |";
   for (DescriptorType d : job.descriptors) md += core::str(" ", descriptorTitle(d), " |");
   md += "\n|---|---|";
   for (std::size_t d = 0; d < job.descriptors.size(); ++d) md += "---|";
@@ -354,22 +358,21 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
         {{"instance", r.objects[o].first}, {"class_id", r.objects[o].second}, {"semantic", given}});
   }
   const IjcbbConfig& ij = job.tracking.ijcbb;
-  const json metrics = {
-      {"scans", r.scans},
-      {"observations", r.observations},
-      {"false_detections", r.false_detections},
-      {"association", associationName(job.association)},
-      {"ijcbb",
-       {{"distance_tolerance_m", ij.distance_tolerance_m},
-        {"max_rotation_deg", ij.max_rotation_rad * 180.0 / M_PI},
-        {"max_offset_m", ij.max_offset_m}}},
-      {"icnn_gate_m", job.tracking.icnn_gate_m},
-      {"tracking", tracking_json},
-      {"setups", setups},
-      {"headline_setup", job.setups.back().name},
-      {"objects_at_end", final_objects},
-      {"classes", "counts: rows true class 1..6, columns given class 1..6"},
-      {"version", core::version()}};
+  const json metrics = {{"scans", r.scans},
+                        {"observations", r.observations},
+                        {"false_detections", r.false_detections},
+                        {"association", associationName(job.association)},
+                        {"ijcbb",
+                         {{"distance_tolerance_m", ij.distance_tolerance_m},
+                          {"max_rotation_deg", ij.max_rotation_rad * 180.0 / M_PI},
+                          {"max_offset_m", ij.max_offset_m}}},
+                        {"icnn_gate_m", job.tracking.icnn_gate_m},
+                        {"tracking", tracking_json},
+                        {"setups", setups},
+                        {"headline_setup", job.setups.back().name},
+                        {"objects_at_end", final_objects},
+                        {"classes", "counts: rows true class 1..6, columns given class 1..6"},
+                        {"version", core::version()}};
   fs::create_directories(job.out);
   core::writeFileAtomic(job.out / "metrics.json", metrics.dump(1) + "\n");
 
@@ -416,33 +419,51 @@ PaperRow paperRow(DescriptorType descriptor, int k) {
   if (descriptor == DescriptorType::kCvfh) {
     if (k == 0)
       set(51.2,
-          {{{0.65, 0.73, 0.60}, {0.88, 0.87, 0.43}, {0.70, 0.42, 0.95}, {0.80, 0.25, 0.59},
+          {{{0.65, 0.73, 0.60},
+            {0.88, 0.87, 0.43},
+            {0.70, 0.42, 0.95},
+            {0.80, 0.25, 0.59},
             {0.73, 0.29, 0.05}}},
           {0.75, 0.51, 0.52});
     if (k == 1)
       set(68.6,
-          {{{0.92, 1.00, 0.85}, {0.99, 0.90, 1.00}, {0.83, 0.57, 1.00}, {0.96, 0.96, 0.84},
+          {{{0.92, 1.00, 0.85},
+            {0.99, 0.90, 1.00},
+            {0.83, 0.57, 1.00},
+            {0.96, 0.96, 0.84},
             {0.84, 0.00, 0.00}}},
           {0.91, 0.69, 0.74});
     if (k == 2)
       set(90.0,
-          {{{0.99, 1.00, 0.98}, {1.00, 0.97, 1.00}, {0.83, 0.57, 1.00}, {0.99, 0.96, 0.96},
+          {{{0.99, 1.00, 0.98},
+            {1.00, 0.97, 1.00},
+            {0.83, 0.57, 1.00},
+            {0.99, 0.96, 0.96},
             {0.84, 1.00, 0.17}}},
           {0.93, 0.90, 0.82});
   } else if (descriptor == DescriptorType::kOurCvfh) {
     if (k == 0)
       set(50.8,
-          {{{0.64, 0.49, 0.70}, {0.67, 0.87, 0.18}, {0.68, 0.41, 0.98}, {0.88, 0.59, 0.90},
+          {{{0.64, 0.49, 0.70},
+            {0.67, 0.87, 0.18},
+            {0.68, 0.41, 0.98},
+            {0.88, 0.59, 0.90},
             {0.70, 0.18, 0.03}}},
           {0.71, 0.50, 0.56});
     if (k == 1)
       set(59.8,
-          {{{0.78, 0.60, 0.92}, {0.75, 0.93, 0.22}, {0.75, 0.47, 1.00}, {0.96, 0.99, 0.87},
+          {{{0.78, 0.60, 0.92},
+            {0.75, 0.93, 0.22},
+            {0.75, 0.47, 1.00},
+            {0.96, 0.99, 0.87},
             {0.76, 0.00, 0.00}}},
           {0.80, 0.60, 0.60});
     if (k == 2)
       set(85.0,
-          {{{0.92, 0.84, 0.99}, {0.93, 0.97, 0.49}, {0.82, 0.57, 0.97}, {1.00, 0.99, 1.00},
+          {{{0.92, 0.84, 0.99},
+            {0.93, 0.97, 0.49},
+            {0.82, 0.57, 0.97},
+            {1.00, 0.99, 1.00},
             {0.82, 0.88, 0.15}}},
           {0.90, 0.85, 0.72});
   }

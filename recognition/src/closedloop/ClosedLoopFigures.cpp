@@ -14,7 +14,7 @@ namespace {
 constexpr core::Rgb kInk{40, 40, 40};
 constexpr core::Rgb kGrid{220, 224, 230};
 // Okabe-Ito, colour-blind safe; tracks cycle through it.
-constexpr core::Rgb kPalette[] = {{0, 114, 178},  {213, 94, 0},   {0, 158, 115}, {204, 121, 167},
+constexpr core::Rgb kPalette[] = {{0, 114, 178},  {213, 94, 0},   {0, 158, 115},  {204, 121, 167},
                                   {230, 159, 0},  {86, 180, 233}, {240, 228, 66}, {120, 120, 120},
                                   {150, 60, 160}, {0, 90, 60}};
 constexpr core::Rgb kMethodColours[] = {{170, 170, 170}, {86, 180, 233}, {0, 114, 178}};
@@ -38,12 +38,12 @@ core::Image renderScoresHeatmap(const std::string& title, const ClassScores& s,
       percent[r][c] = row > 0 ? 100.0 * s.counts[i][classes[c].id - 1] / row
                               : std::numeric_limits<double>::quiet_NaN();
   }
-  return renderHeatmap(title,
-                       {core::str(s.observations, " observations, average recognition ",
-                                  fixed(s.mean_recall_percent, 1), " %"),
-                        core::str(s.false_detections,
-                                  " false detections; views given no class count in their row")},
-                       classes, percent);
+  return renderHeatmap(
+      title,
+      {core::str(s.observations, " observations, average recognition ",
+                 fixed(s.mean_recall_percent, 1), " %"),
+       core::str(s.false_detections, " false detections; views given no class count in their row")},
+      classes, percent);
 }
 
 core::Image renderClassBars(const std::string& title, const MethodScores& m,
@@ -133,7 +133,8 @@ core::Image renderObjectMaps(const std::vector<std::vector<Observation>>& scans,
     for (std::size_t k = 0; k < scans.size(); ++k)
       for (std::size_t i = 0; i < scans[k].size(); ++i) {
         const Eigen::Vector2d q = px(t.T_map_scanner[k] * scans[k][i].position);
-        const int x = static_cast<int>(std::lround(q.x())), y = static_cast<int>(std::lround(q.y()));
+        const int x = static_cast<int>(std::lround(q.x())),
+                  y = static_cast<int>(std::lround(q.y()));
         if (x < x0 + 2 || y < y0 + 2 || x > x0 + panel - 3 || y > y0 + panel - 3) continue;
         image.fillRect(x - 2, y - 2, 5, 5, kPalette[t.track_of[k][i] % 10]);
       }

@@ -150,8 +150,8 @@ core::Image renderHeatmap(const std::string& title, const std::vector<std::strin
   image.drawText(20, 16, title, kInk, 3);
   if (!notes.empty()) image.drawText(20, 54, notes[0], kInk, 2);
   for (int r = 0; r < n; ++r) {
-    image.drawText(20, top + r * cell + cell / 2 - 6, core::str(classes[r].id, " ", classes[r].name),
-                   kInk, 2);
+    image.drawText(20, top + r * cell + cell / 2 - 6,
+                   core::str(classes[r].id, " ", classes[r].name), kInk, 2);
     for (int c = 0; c < n; ++c) {
       const double v = percent[r][c];
       if (!std::isfinite(v)) {  // a class never observed: no row to show

@@ -40,8 +40,8 @@ EstimatedClasses estimateClasses(const std::vector<std::vector<Observation>>& sc
       }
       out.descriptor[k][i] = o.described[d];
       out.bayesian[k][i] = posterior[t].mostLikely(all);  // Algorithm 4, line 18
-      out.semantic[k][i] =
-          posterior[t].mostLikely(evidence[t].compatible(config.min_group_observations, config.min_group_share));
+      out.semantic[k][i] = posterior[t].mostLikely(
+          evidence[t].compatible(config.min_group_observations, config.min_group_share));
     }
   }
   return out;

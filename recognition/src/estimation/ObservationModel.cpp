@@ -47,8 +47,7 @@ ObservationModel loadObservationModel(const std::filesystem::path& file) {
         const int jc = ids[c] - 1;
         const double v = P[r][c];
         if (!std::isfinite(v) || v <= 0 || v > 1)
-          throw core::InputError(core::str("P[", r, "][", c, "] = ", v, " is not in (0, 1]"),
-                                 name);
+          throw core::InputError(core::str("P[", r, "][", c, "] = ", v, " is not in (0, 1]"), name);
         m.P[i][jc] = v;
         sum += v;
       }

@@ -24,8 +24,14 @@ class Search {
  public:
   Search(const std::vector<Vector3d>& E, const std::vector<Vector3d>& F, const Isometry3d& pred,
          const IjcbbConfig& config)
-      : E_(E), F_(F), pred_(pred), config_(config), candidates_(E.size()), used_(F.size(), 0),
-        current_(E.size(), -1), best_(E.size(), -1) {
+      : E_(E),
+        F_(F),
+        pred_(pred),
+        config_(config),
+        candidates_(E.size()),
+        used_(F.size(), 0),
+        current_(E.size(), -1),
+        best_(E.size(), -1) {
     for (std::size_t i = 0; i < E.size(); ++i)
       for (std::size_t j = 0; j < F.size(); ++j)
         if ((pred * E[i] - F[j]).norm() < config.max_offset_m)

@@ -35,8 +35,8 @@ void join(Track& track, int scan, int object, const Eigen::Vector3d& position_ma
 // The observations `pairing` leaves out, placed by T, with the nearest tracks it leaves out
 // (ICNN in the corrected frame).
 void rejoin(const std::vector<Eigen::Vector3d>& positions,
-            const std::vector<Eigen::Vector3d>& features, const Eigen::Isometry3d& T,
-            double gate_m, std::vector<int>& pairing) {
+            const std::vector<Eigen::Vector3d>& features, const Eigen::Isometry3d& T, double gate_m,
+            std::vector<int>& pairing) {
   std::vector<int> free_obs, free_tracks;
   std::vector<char> taken(features.size(), 0);
   for (int j : pairing)

@@ -16,25 +16,25 @@ namespace pipescan::recognition {
 /// One way of turning the descriptors' answers into classes: the observation model of each
 /// descriptor and which views count.
 struct EstimationSetup {
-  std::string name;                       ///< "paper", "crop model", ...
-  std::string description;                ///< one line for the report
-  std::vector<ObservationModel> models;   ///< per descriptor of the closed loop, in its order
+  std::string name;                      ///< "paper", "crop model", ...
+  std::string description;               ///< one line for the report
+  std::vector<ObservationModel> models;  ///< per descriptor of the closed loop, in its order
   EstimationConfig estimation;
 };
 
 /// The closed loop over a mission already through `pipescan recognize` (issue 16): tracking,
 /// Bayesian and semantic estimation, scored against the sidecars' ground truth.
 struct ClosedLoopJob {
-  std::vector<core::MissionScan> scans;   ///< the mission's scans (sidecars carry the truth)
-  std::filesystem::path recognize_dir;    ///< runRecognize's folder for those scans
+  std::vector<core::MissionScan> scans;  ///< the mission's scans (sidecars carry the truth)
+  std::filesystem::path recognize_dir;   ///< runRecognize's folder for those scans
   std::vector<DescriptorType> descriptors;
-  std::vector<ObjectClass> classes;       ///< names for the report, ids 1..6
+  std::vector<ObjectClass> classes;               ///< names for the report, ids 1..6
   Association association = Association::kIjcbb;  ///< feeds the estimation
   TrackingConfig tracking;
-  std::vector<EstimationSetup> setups;    ///< each scored; the last is the headline
-  std::filesystem::path out;              ///< metrics.json, report.md, figures
-  std::string title;                      ///< the report's first line
-  std::vector<std::string> notes;         ///< lines the report prints under the title
+  std::vector<EstimationSetup> setups;  ///< each scored; the last is the headline
+  std::filesystem::path out;            ///< metrics.json, report.md, figures
+  std::string title;                    ///< the report's first line
+  std::vector<std::string> notes;       ///< lines the report prints under the title
 };
 
 struct MethodScores {
@@ -43,15 +43,15 @@ struct MethodScores {
 
 struct ClosedLoopResult {
   int scans = 0, observations = 0, false_detections = 0;
-  std::vector<std::string> setups;             ///< the set-ups' names, in the job's order
-  std::vector<TrackingResult> tracking;        ///< per association: IJCBB, ICNN, truth
+  std::vector<std::string> setups;       ///< the set-ups' names, in the job's order
+  std::vector<TrackingResult> tracking;  ///< per association: IJCBB, ICNN, truth
   std::vector<TrackingScores> tracking_scores;
   /// [setup][descriptor]
   std::vector<std::vector<MethodScores>> scores;
   /// Per true object and descriptor of the headline setup: the semantic class of the track
   /// holding most of its observations at the mission's end (0 when never observed).
-  std::vector<std::pair<int, int>> objects;    ///< (instance, true class)
-  std::vector<std::vector<int>> final_class;   ///< [descriptor][object]
+  std::vector<std::pair<int, int>> objects;   ///< (instance, true class)
+  std::vector<std::vector<int>> final_class;  ///< [descriptor][object]
 };
 
 /// Reads one scan's observations from its recognize JSON (the pipeline's candidates, with the

@@ -49,6 +49,7 @@ struct EstimatedClasses {
 /// Runs the estimation of descriptor `d` over the scans in order, tracks from `tracking`.
 EstimatedClasses estimateClasses(const std::vector<std::vector<Observation>>& scans,
                                  const TrackingResult& tracking, std::size_t d,
-                                 const ObservationModel& model, const EstimationConfig& config = {});
+                                 const ObservationModel& model,
+                                 const EstimationConfig& config = {});
 
 }  // namespace pipescan::recognition

@@ -34,9 +34,9 @@ struct IjcbbResult {
   /// fix a rotation, else the predicted rotation moved by the pairs' mean offset.
   Eigen::Isometry3d T_features_measurements = Eigen::Isometry3d::Identity();
   bool rotation_solved = false;
-  double rotation_rad = 0;     ///< of the transform away from the prediction
-  double translation_m = 0;    ///< ... and its translation away from the prediction
-  long nodes = 0;              ///< interpretation-tree nodes visited
+  double rotation_rad = 0;   ///< of the transform away from the prediction
+  double translation_m = 0;  ///< ... and its translation away from the prediction
+  long nodes = 0;            ///< interpretation-tree nodes visited
   bool budget_exhausted = false;
 };
 

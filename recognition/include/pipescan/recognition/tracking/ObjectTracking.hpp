@@ -44,9 +44,9 @@ struct Track {
 
 struct TrackingResult {
   Association method = Association::kIjcbb;
-  std::vector<Track> tracks;                      ///< ids: indices
-  std::vector<std::vector<int>> track_of;         ///< [scan][object]: its track
-  std::vector<Eigen::Isometry3d> T_map_scanner;   ///< each scan as the method placed it
+  std::vector<Track> tracks;                     ///< ids: indices
+  std::vector<std::vector<int>> track_of;        ///< [scan][object]: its track
+  std::vector<Eigen::Isometry3d> T_map_scanner;  ///< each scan as the method placed it
   std::vector<IjcbbResult> ijcbb;  ///< kIjcbb: per scan (the first has nothing to pair with)
 };
 
