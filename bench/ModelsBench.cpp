@@ -5,7 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include "pipescan/models/Builtin.hpp"
-#include "pipescan/sim/Render.hpp"
+#include "pipescan/sim/scene/Render.hpp"
 
 namespace {
 

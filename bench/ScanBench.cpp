@@ -5,7 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include "pipescan/core/Paths.hpp"
-#include "pipescan/sim/Scanner.hpp"
+#include "pipescan/sim/scanner/Scanner.hpp"
 
 namespace {
 

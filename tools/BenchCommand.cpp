@@ -14,8 +14,8 @@
 #include "pipescan/core/ScanSidecar.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
 #include "pipescan/recognition/scan/ScanPipeline.hpp"
-#include "pipescan/sim/Mission.hpp"
-#include "pipescan/sim/ScanBenchmark.hpp"
+#include "pipescan/sim/mission/Mission.hpp"
+#include "pipescan/sim/scanner/ScanBenchmark.hpp"
 
 namespace pipescan::tools {
 namespace {

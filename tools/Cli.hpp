@@ -13,8 +13,8 @@
 #include "pipescan/core/Parallel.hpp"
 #include "pipescan/core/Progress.hpp"
 #include "pipescan/recognition/scan/RecognizeJob.hpp"
-#include "pipescan/sim/ScannerModel.hpp"
-#include "pipescan/sim/ScannerProfile.hpp"
+#include "pipescan/sim/scanner/ScannerModel.hpp"
+#include "pipescan/sim/scanner/ScannerProfile.hpp"
 
 namespace pipescan::tools {
 

@@ -13,8 +13,8 @@
 #include "pipescan/recognition/closedloop/ClosedLoop.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
 #include "pipescan/recognition/scan/RecognizeJob.hpp"
-#include "pipescan/sim/Mission.hpp"
-#include "pipescan/sim/RandomScene.hpp"
+#include "pipescan/sim/mission/Mission.hpp"
+#include "pipescan/sim/scene/RandomScene.hpp"
 
 namespace pipescan::tools {
 namespace {

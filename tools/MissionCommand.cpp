@@ -4,7 +4,7 @@
 #include "Cli.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Paths.hpp"
-#include "pipescan/sim/Mission.hpp"
+#include "pipescan/sim/mission/Mission.hpp"
 
 namespace pipescan::tools {
 namespace {

@@ -5,7 +5,7 @@
 #include "pipescan/core/Error.hpp"
 #include "pipescan/models/Catalog.hpp"
 #include "pipescan/models/ModelFile.hpp"
-#include "pipescan/sim/Render.hpp"
+#include "pipescan/sim/scene/Render.hpp"
 
 namespace pipescan::tools {
 namespace {

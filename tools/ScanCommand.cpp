@@ -4,8 +4,8 @@
 #include "Cli.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Paths.hpp"
-#include "pipescan/sim/ScanOutput.hpp"
-#include "pipescan/sim/Scanner.hpp"
+#include "pipescan/sim/scanner/ScanOutput.hpp"
+#include "pipescan/sim/scanner/Scanner.hpp"
 
 namespace pipescan::tools {
 namespace {

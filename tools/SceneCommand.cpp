@@ -7,8 +7,8 @@
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Labels.hpp"
 #include "pipescan/core/Paths.hpp"
-#include "pipescan/sim/RandomScene.hpp"
-#include "pipescan/sim/SceneExport.hpp"
+#include "pipescan/sim/scene/RandomScene.hpp"
+#include "pipescan/sim/scene/SceneExport.hpp"
 
 namespace pipescan::tools {
 namespace {

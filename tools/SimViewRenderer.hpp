@@ -5,7 +5,7 @@
 #include <string>
 
 #include "pipescan/recognition/database/ViewDatabase.hpp"
-#include "pipescan/sim/ObjectViews.hpp"
+#include "pipescan/sim/mission/ObjectViews.hpp"
 
 namespace pipescan::tools {
 

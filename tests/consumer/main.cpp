@@ -3,7 +3,7 @@
 #include "pipescan/core/Version.hpp"
 #include "pipescan/models/Builtin.hpp"
 #include "pipescan/recognition/scan/Pipes.hpp"
-#include "pipescan/sim/Render.hpp"
+#include "pipescan/sim/scene/Render.hpp"
 
 int main() {
   const auto model = pipescan::models::buildBuiltin(pipescan::models::kElbow);

@@ -11,7 +11,7 @@
 #include "pipescan/recognition/database/Classifier.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
 #include "pipescan/recognition/database/ViewDatabase.hpp"
-#include "pipescan/sim/ObjectViews.hpp"
+#include "pipescan/sim/mission/ObjectViews.hpp"
 
 namespace pipescan::test {
 namespace {

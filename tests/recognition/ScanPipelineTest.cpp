@@ -18,7 +18,7 @@
 #include "pipescan/recognition/scan/Planes.hpp"
 #include "pipescan/recognition/scan/Segmentation.hpp"
 #include "pipescan/recognition/scan/ViewCrop.hpp"
-#include "pipescan/sim/ObjectViews.hpp"
+#include "pipescan/sim/mission/ObjectViews.hpp"
 
 namespace pipescan::test {
 namespace {

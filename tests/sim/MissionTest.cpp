@@ -13,10 +13,10 @@
 
 #include "../TestUtil.hpp"
 #include "pipescan/core/Random.hpp"
-#include "pipescan/sim/Mission.hpp"
-#include "pipescan/sim/Navigation.hpp"
-#include "pipescan/sim/ScanOutput.hpp"
-#include "pipescan/sim/Trajectory.hpp"
+#include "pipescan/sim/mission/Mission.hpp"
+#include "pipescan/sim/mission/Navigation.hpp"
+#include "pipescan/sim/scanner/ScanOutput.hpp"
+#include "pipescan/sim/mission/Trajectory.hpp"
 
 extern char** environ;
 

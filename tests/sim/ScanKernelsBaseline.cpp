@@ -2,4 +2,4 @@
 // namespace kernels::baseline, so that ScanKernelsTest can compare them bit for bit with the
 // clone the loader picks on this machine.
 #define PIPESCAN_SCAN_KERNELS_BASELINE 1
-#include "../../sim/src/ScanKernels.cpp"
+#include "../../sim/src/scanner/ScanKernels.cpp"

@@ -1,10 +1,10 @@
 #pragma once
 
-// The baseline build of sim/src/ScanKernels.cpp (ScanKernelsBaseline.cpp): the kernels of
+// The baseline build of sim/src/scanner/ScanKernels.cpp (ScanKernelsBaseline.cpp): the kernels of
 // ScanKernels.hpp, in namespace kernels::baseline.
 
-#include "../../sim/src/ScanKernels.hpp"
+#include "../../sim/src/scanner/ScanKernels.hpp"
 
 namespace pipescan::sim::kernels::baseline {
-#include "../../sim/src/ScanKernelsApi.inc"
+#include "../../sim/src/scanner/ScanKernelsApi.inc"
 }  // namespace pipescan::sim::kernels::baseline

@@ -6,9 +6,9 @@
 
 #include "ScanKernelsBaseline.hpp"
 #include "pipescan/core/Random.hpp"
-#include "pipescan/sim/Refraction.hpp"
-#include "pipescan/sim/ScannerModel.hpp"
-#include "pipescan/sim/ScannerProfile.hpp"
+#include "pipescan/sim/scanner/Refraction.hpp"
+#include "pipescan/sim/scanner/ScannerModel.hpp"
+#include "pipescan/sim/scanner/ScannerProfile.hpp"
 
 namespace pipescan::test {
 namespace {

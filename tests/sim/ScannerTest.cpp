@@ -11,8 +11,8 @@
 #include "../TestUtil.hpp"
 #include "pipescan/core/Labels.hpp"
 #include "pipescan/core/Random.hpp"
-#include "pipescan/sim/Refraction.hpp"
-#include "pipescan/sim/Scanner.hpp"
+#include "pipescan/sim/scanner/Refraction.hpp"
+#include "pipescan/sim/scanner/Scanner.hpp"
 
 namespace pipescan::test {
 namespace {

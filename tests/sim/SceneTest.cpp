@@ -12,10 +12,10 @@
 #include "pipescan/core/Labels.hpp"
 #include "pipescan/core/Parallel.hpp"
 #include "pipescan/models/Builtin.hpp"
-#include "pipescan/sim/RandomScene.hpp"
-#include "pipescan/sim/RayScene.hpp"
-#include "pipescan/sim/Scene.hpp"
-#include "pipescan/sim/SceneExport.hpp"
+#include "pipescan/sim/scene/RandomScene.hpp"
+#include "pipescan/sim/scene/RayScene.hpp"
+#include "pipescan/sim/scene/Scene.hpp"
+#include "pipescan/sim/scene/SceneExport.hpp"
 
 namespace pipescan::test {
 namespace {

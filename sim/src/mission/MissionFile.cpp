@@ -1,0 +1,252 @@
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+
+#include "YamlReader.hpp"
+#include "pipescan/core/AtomicFile.hpp"
+#include "pipescan/core/Error.hpp"
+#include "pipescan/sim/mission/Mission.hpp"
+
+namespace pipescan::sim {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+class MissionParser {
+ public:
+  explicit MissionParser(const std::filesystem::path& file) : r_(file.string()) {}
+
+  MissionSpec parse(const std::string& text) {
+    YAML::Node root;
+    try {
+      root = YAML::Load(text);
+    } catch (const YAML::Exception& e) {
+      throw core::InputError(e.msg, r_.file(), e.mark.line + 1);
+    }
+    if (!root.IsMap()) throw core::InputError("a mission must be a YAML mapping", r_.file(), 1);
+    r_.allowKeys(root, {"name", "mount", "trajectory", "station_keeping", "navigation"},
+                 "the mission");
+    MissionSpec m;
+    m.text = text;
+    m.name = root["name"] ? r_.text(root["name"], "name") : std::string("mission");
+    m.T_body_scanner = mount(root["mount"]);
+    if (!root["trajectory"]) r_.fail(root, "the mission has no 'trajectory'");
+    m.waypoints = trajectory(root["trajectory"]);
+    if (root["station_keeping"]) m.station_keeping = stationKeeping(root["station_keeping"]);
+    if (root["navigation"]) m.navigation = navigation(root["navigation"]);
+    return m;
+  }
+
+ private:
+  double number(const YAML::Node& map, const char* key, double fallback) const {
+    return map[key] ? r_.number(map[key], key) : fallback;
+  }
+  double positive(const YAML::Node& map, const char* key, double fallback) const {
+    return map[key] ? r_.positive(map[key], key) : fallback;
+  }
+  double nonNegative(const YAML::Node& map, const char* key, double fallback) const {
+    if (!map[key]) return fallback;
+    const double v = r_.number(map[key], key);
+    if (v < 0) r_.fail(map[key], core::str(key, " must not be negative (got ", v, ")"));
+    return v;
+  }
+  int count(const YAML::Node& map, const char* key, int fallback) const {
+    if (!map[key]) return fallback;
+    const double v = r_.number(map[key], key);
+    if (v < 1 || v != std::floor(v) || v > 100000)
+      r_.fail(map[key], core::str(key, " must be a whole number from 1 (got ", v, ")"));
+    return static_cast<int>(v);
+  }
+  // A number, or a pair [a, b] (start and end, or semi-axes).
+  Eigen::Vector2d pair(const YAML::Node& map, const char* key, double fallback) const {
+    if (!map[key]) return {fallback, fallback};
+    if (map[key].IsSequence()) return r_.vector(map[key], 2, key);
+    const double v = r_.number(map[key], key);
+    return {v, v};
+  }
+
+  Eigen::Isometry3d mount(const YAML::Node& n) const {
+    if (!n) return forwardLookingMount(Eigen::Vector3d(0.6, 0.0, -0.3), 25 * kDeg);
+    r_.allowKeys(n, {"position", "tilt_down_deg", "pan_left_deg"}, "mount");
+    const Eigen::Vector3d p = n["position"]
+                                  ? Eigen::Vector3d(r_.vector(n["position"], 3, "position"))
+                                  : Eigen::Vector3d::Zero();
+    const double tilt = number(n, "tilt_down_deg", 25.0);
+    if (std::abs(tilt) > 90) r_.fail(n["tilt_down_deg"], "tilt_down_deg must be within +-90");
+    return forwardLookingMount(p, tilt * kDeg, number(n, "pan_left_deg", 0.0) * kDeg);
+  }
+
+  std::vector<Waypoint> trajectory(const YAML::Node& n) const {
+    r_.allowKeys(n, {"orbit", "lawnmower", "waypoints"}, "trajectory");
+    if (n.size() != 1) r_.fail(n, "trajectory needs exactly one of orbit, lawnmower, waypoints");
+    if (n["orbit"]) return orbit(n["orbit"]);
+    if (n["lawnmower"]) return lawnmower(n["lawnmower"]);
+    return waypointList(n["waypoints"]);
+  }
+
+  std::vector<Waypoint> orbit(const YAML::Node& n) const {
+    r_.allowKeys(n,
+                 {"center", "radius", "height", "stations", "laps", "start_angle_deg", "hold_s",
+                  "transit_s", "start_s"},
+                 "orbit");
+    OrbitConfig c;
+    if (n["center"]) c.center_m = r_.vector(n["center"], 2, "center");
+    const Eigen::Vector2d radius = pair(n, "radius", 3.0);
+    if (!(radius.minCoeff() > 0)) r_.fail(n["radius"], "radius must be positive");
+    c.radius_x_m = radius.x();
+    c.radius_y_m = radius.y();
+    const Eigen::Vector2d height = pair(n, "height", 2.0);
+    c.height_start_m = height.x();
+    c.height_end_m = height.y();
+    c.stations = count(n, "stations", c.stations);
+    c.laps = positive(n, "laps", c.laps);
+    c.start_angle_rad = number(n, "start_angle_deg", c.start_angle_rad / kDeg) * kDeg;
+    c.hold_s = positive(n, "hold_s", c.hold_s);
+    c.transit_s = positive(n, "transit_s", c.transit_s);
+    c.start_s = nonNegative(n, "start_s", c.start_s);
+    return orbitWaypoints(c);
+  }
+
+  std::vector<Waypoint> lawnmower(const YAML::Node& n) const {
+    r_.allowKeys(n,
+                 {"center", "size", "heading_deg", "height", "rows", "stations_per_row", "hold_s",
+                  "transit_s", "start_s"},
+                 "lawnmower");
+    LawnmowerConfig c;
+    if (n["center"]) c.center_m = r_.vector(n["center"], 2, "center");
+    if (n["size"]) {
+      c.size_m = r_.vector(n["size"], 2, "size");
+      if (c.size_m.minCoeff() < 0) r_.fail(n["size"], "size must not be negative");
+    }
+    c.heading_rad = number(n, "heading_deg", 0.0) * kDeg;
+    c.height_m = number(n, "height", c.height_m);
+    c.rows = count(n, "rows", c.rows);
+    c.stations_per_row = count(n, "stations_per_row", c.stations_per_row);
+    c.hold_s = positive(n, "hold_s", c.hold_s);
+    c.transit_s = positive(n, "transit_s", c.transit_s);
+    c.start_s = nonNegative(n, "start_s", c.start_s);
+    return lawnmowerWaypoints(c);
+  }
+
+  std::vector<Waypoint> waypointList(const YAML::Node& n) const {
+    if (!n.IsSequence() || n.size() == 0) r_.fail(n, "waypoints must be a non-empty list");
+    std::vector<Waypoint> out;
+    for (const auto& w : n) {
+      r_.allowKeys(w, {"t", "position", "rpy_deg", "scan"}, "a waypoint");
+      if (!w["t"] || !w["position"]) r_.fail(w, "a waypoint needs t and position");
+      Waypoint p;
+      p.t_s = r_.number(w["t"], "t");
+      if (!out.empty() && !(p.t_s > out.back().t_s))
+        r_.fail(w["t"],
+                core::str("waypoint times must increase (", p.t_s, " after ", out.back().t_s, ")"));
+      p.position_m = r_.vector(w["position"], 3, "position");
+      const Eigen::Vector3d rpy = w["rpy_deg"]
+                                      ? Eigen::Vector3d(r_.vector(w["rpy_deg"], 3, "rpy_deg"))
+                                      : Eigen::Vector3d::Zero();
+      p.orientation = orientationFromRpy(rpy.x() * kDeg, rpy.y() * kDeg, rpy.z() * kDeg);
+      if (w["scan"]) {
+        try {
+          p.scan = w["scan"].as<bool>();
+        } catch (const YAML::Exception&) {
+          r_.fail(w["scan"], "scan must be true or false");
+        }
+      }
+      out.push_back(p);
+    }
+    return out;
+  }
+
+  Oscillation oscillation(const YAML::Node& n, const char* what, const char* amplitude_key,
+                          double amplitude_unit, Oscillation fallback) const {
+    if (!n) return fallback;
+    r_.allowKeys(n, {amplitude_key, "frequency_hz"}, what);
+    Oscillation o;
+    o.amplitude =
+        nonNegative(n, amplitude_key, fallback.amplitude / amplitude_unit) * amplitude_unit;
+    o.frequency_hz = nonNegative(n, "frequency_hz", fallback.frequency_hz);
+    return o;
+  }
+
+  StationKeeping stationKeeping(const YAML::Node& n) const {
+    r_.allowKeys(n, {"surge", "sway", "heave", "yaw"}, "station_keeping");
+    StationKeeping s;
+    s.surge = oscillation(n["surge"], "surge", "amplitude_m", 1.0, s.surge);
+    s.sway = oscillation(n["sway"], "sway", "amplitude_m", 1.0, s.sway);
+    s.heave = oscillation(n["heave"], "heave", "amplitude_m", 1.0, s.heave);
+    s.yaw = oscillation(n["yaw"], "yaw", "amplitude_deg", kDeg, s.yaw);
+    return s;
+  }
+
+  NavigationConfig navigation(const YAML::Node& n) const {
+    r_.allowKeys(
+        n,
+        {"rate_hz", "dvl_noise_mps", "dvl_bias_mps", "dvl_dropout_rate_per_s", "dvl_dropout_mean_s",
+         "heading_noise_deg", "attitude_noise_deg", "depth_noise_m", "jump_rate_per_s",
+         "jump_rate_near_wall_per_s", "near_wall_m", "jump_sigma_m", "forced_jumps"},
+        "navigation");
+    NavigationConfig c;
+    c.rate_hz = positive(n, "rate_hz", c.rate_hz);
+    if (c.rate_hz > 1000) r_.fail(n["rate_hz"], "rate_hz must be at most 1000");
+    c.dvl_noise_mps = nonNegative(n, "dvl_noise_mps", c.dvl_noise_mps);
+    if (n["dvl_bias_mps"]) c.dvl_bias_mps = r_.vector(n["dvl_bias_mps"], 3, "dvl_bias_mps");
+    c.dvl_dropout_rate_per_s = nonNegative(n, "dvl_dropout_rate_per_s", c.dvl_dropout_rate_per_s);
+    c.dvl_dropout_mean_s = nonNegative(n, "dvl_dropout_mean_s", c.dvl_dropout_mean_s);
+    c.heading_noise_rad = nonNegative(n, "heading_noise_deg", c.heading_noise_rad / kDeg) * kDeg;
+    c.attitude_noise_rad = nonNegative(n, "attitude_noise_deg", c.attitude_noise_rad / kDeg) * kDeg;
+    c.depth_noise_m = nonNegative(n, "depth_noise_m", c.depth_noise_m);
+    c.jump_rate_per_s = nonNegative(n, "jump_rate_per_s", c.jump_rate_per_s);
+    c.jump_rate_near_wall_per_s =
+        nonNegative(n, "jump_rate_near_wall_per_s", c.jump_rate_near_wall_per_s);
+    c.near_wall_m = nonNegative(n, "near_wall_m", c.near_wall_m);
+    c.jump_sigma_m = nonNegative(n, "jump_sigma_m", c.jump_sigma_m);
+    if (const auto& list = n["forced_jumps"]) {
+      if (!list.IsSequence()) r_.fail(list, "forced_jumps must be a list");
+      for (const auto& j : list) {
+        r_.allowKeys(j, {"t", "offset"}, "a forced jump");
+        if (!j["t"] || !j["offset"]) r_.fail(j, "a forced jump needs t and offset");
+        c.forced_jumps.push_back({r_.number(j["t"], "t"), r_.vector(j["offset"], 3, "offset")});
+      }
+    }
+    return c;
+  }
+
+  Reader r_;
+};
+
+}  // namespace
+
+std::vector<double> MissionSpec::scanTimes() const {
+  std::vector<double> t;
+  for (const auto& w : waypoints)
+    if (w.scan) t.push_back(w.t_s);
+  return t;
+}
+
+Eigen::Isometry3d forwardLookingMount(const Eigen::Vector3d& position_m, double tilt_down_rad,
+                                      double pan_left_rad) {
+  // Scanner axes in the body frame: z forward and down, y (rows) down, x (columns) right.
+  const double c = std::cos(tilt_down_rad), s = std::sin(tilt_down_rad);
+  Eigen::Matrix3d R;
+  R.col(2) = Eigen::Vector3d(c, 0, -s);
+  R.col(1) = Eigen::Vector3d(-s, 0, -c);
+  R.col(0) = R.col(1).cross(R.col(2));
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(pan_left_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R;
+  T.translation() = position_m;
+  return T;
+}
+
+MissionSpec parseMission(const std::string& yaml_text, const std::filesystem::path& file) {
+  MissionSpec m = MissionParser(file).parse(yaml_text);
+  m.file = file;
+  if (m.scanTimes().empty())
+    throw core::InputError("the trajectory has no scan (no waypoint with scan: true)",
+                           file.string());
+  return m;
+}
+
+MissionSpec loadMission(const std::filesystem::path& file) {
+  return parseMission(core::readFile(file), file);
+}
+
+}  // namespace pipescan::sim

@@ -1,0 +1,81 @@
+#include "pipescan/sim/scanner/ScanBenchmark.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+
+#include "scene/RaySceneImpl.hpp"
+#include "pipescan/core/Parallel.hpp"
+
+namespace pipescan::sim {
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+class FixedPose final : public PoseSource {
+ public:
+  explicit FixedPose(const Eigen::Isometry3d& T) : T_(T) {}
+  Eigen::Isometry3d T_world_body(double) const override { return T_; }
+
+ private:
+  Eigen::Isometry3d T_;
+};
+
+}  // namespace
+
+ScanBenchmarkResult benchmarkScan(const RayScene& scene, const Scanner& scanner,
+                                  const Eigen::Isometry3d& T_world_scanner, int repeats) {
+  using Clock = std::chrono::steady_clock;
+  const FixedPose pose(T_world_scanner);
+  ScanConfig config;
+  ScanBenchmarkResult r;
+  ScanRays rays;
+  const Scan first =
+      scanner.scan(scene, pose, Eigen::Isometry3d::Identity(), 0.0, config, nullptr, &rays);
+  r.points = first.points.size();
+  r.laser_rays = rays.laser_origin.size();
+  r.occlusion_rays = rays.occlusion_origin.size();
+
+  // The same rays, line by line as the scanner casts them.
+  const RayScene::Impl& impl = scene.impl();
+  const std::size_t lines = static_cast<std::size_t>(scanner.profile().lines);
+  const std::size_t fan = r.laser_rays / lines;
+  const std::size_t occ_per_line = (r.occlusion_rays + lines - 1) / lines;
+  // Scans and bare casts take turns, so that a drift of the machine's speed (a virtual
+  // machine's neighbours, the clock) weighs on both medians alike.
+  std::vector<double> scan_ms, bare_ms;
+  for (int i = 0; i < repeats; ++i) {
+    auto t0 = Clock::now();
+    const Scan s = scanner.scan(scene, pose, Eigen::Isometry3d::Identity(), 0.0, config);
+    scan_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    t0 = Clock::now();
+    core::parallelFor(lines, [&](std::size_t k) {
+      embree::setFlushDenormals();
+      embree::BatchHits hits;
+      embree::intersectBatch(impl.top, rays.laser_origin.data() + k * fan,
+                             rays.laser_direction.data() + k * fan, fan, hits);
+      const std::size_t begin = std::min(k * occ_per_line, r.occlusion_rays);
+      const std::size_t end = std::min(begin + occ_per_line, r.occlusion_rays);
+      std::unique_ptr<bool[]> blocked(new bool[end - begin + 1]);
+      embree::occludedBatch(
+          impl.top, rays.occlusion_origin.data() + begin, rays.occlusion_direction.data() + begin,
+          rays.occlusion_length.data() + begin, end - begin, 1e-4f, blocked.get());
+    });
+    bare_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  ScanConfig timed = config;
+  timed.time_stages = true;
+  for (int i = 0; i < repeats; ++i)
+    r.stages += scanner.scan(scene, pose, Eigen::Isometry3d::Identity(), 0.0, timed).stages;
+  r.stages *= 1.0 / repeats;
+  r.scan_ms = median(scan_ms);
+  r.bare_embree_ms = median(bare_ms);
+  r.ratio = r.scan_ms / r.bare_embree_ms;
+  return r;
+}
+
+}  // namespace pipescan::sim

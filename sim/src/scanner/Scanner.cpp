@@ -1,0 +1,472 @@
+#include "pipescan/sim/scanner/Scanner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "scene/RaySceneImpl.hpp"
+#include "ScanKernels.hpp"
+#include "pipescan/core/Error.hpp"
+#include "pipescan/core/Labels.hpp"
+#include "pipescan/core/Parallel.hpp"
+#include "pipescan/core/Random.hpp"
+
+namespace pipescan::sim {
+namespace {
+
+// Offset of visibility rays from the surface and the port, so they do not hit either.
+constexpr float kOcclusionEpsM = 1e-4f;
+// A stripe is continuous between two fan rays only within these gaps (else a depth edge).
+constexpr double kMaxRowGapPx = 4.0;
+constexpr double kMaxPointGapM = 0.03;
+
+double albedo(const ScannerProfile& p, unsigned label) {
+  switch (label) {
+    case core::kLabelPipe:
+      return p.albedo_pipe;
+    case core::kLabelSupport:
+      return p.albedo_support;
+    case core::kLabelFloor:
+      return p.albedo_floor;
+    case core::kLabelWall:
+      return p.albedo_wall;
+    default:
+      return p.albedo_object;
+  }
+}
+
+// What a ray struck, as the peak detector compares it: label in the high half, instance in
+// the low (a stripe is continuous only on one surface).
+std::uint64_t surfaceKey(const GeometryTruth& g) {
+  return (std::uint64_t{g.label} << 32) | g.instance;
+}
+
+// The strongest stripe sample of an image row, interpolated to the row's centre.
+struct RowPeak {
+  double u = 0, intensity = 0;
+  double tan_alpha = 0;  // of the light that made it (interpolated between fan rays)
+  Eigen::Vector3d world;
+  std::uint64_t key = 0;  // surfaceKey of what it lies on
+};
+
+// One line's working arrays, kept per thread so that lines do not allocate.
+struct LineBuffers {
+  std::vector<Eigen::Vector3f> origin, direction, occ_origin, occ_direction;
+  std::vector<float> occ_length;
+  embree::BatchHits hits;
+  // Of each fan ray: its hit and the hit's brightness (NaN: no hit).
+  std::vector<Eigen::Vector3d> world, world_scanner;
+  std::vector<double> intensity;
+  std::vector<RowPeak> peaks;                           // by image row
+  std::vector<std::uint8_t> has_peak;                   // by image row
+  std::vector<int> lit;                                 // fan rays bright enough to detect
+  std::vector<Eigen::Vector3d> lit_scanner, lit_world;  // their spots, scanner and world frame
+  std::vector<double> lit_intensity;                    // their brightness
+  std::vector<Eigen::Vector2d> pixels;                  // their projections into the image
+  std::vector<Eigen::Vector3d> port_points;             // where their camera paths leave the water
+  std::vector<Eigen::Vector3d> to_port;  // unit, from the spot to there (world frame)
+  std::vector<double> to_port_length;
+  std::vector<std::uint8_t> seen;  // projected onto the image (then a visibility ray, in order)
+  // Of each lit spot: seen and not in the triangulation shadow, and then its surfaceKey; of it
+  // and the next, the rows between (peakSpans).
+  std::vector<std::uint8_t> usable;
+  std::vector<std::uint64_t> lit_key;
+  std::vector<double> span_ok, row_begin, row_end;
+  std::vector<double> draws;              // the peak noise's standard normals, by row
+  std::vector<Eigen::Vector2d> measured;  // noisy peak pixels, by row
+  std::vector<double> guesses;            // their fan tangents, to start the search
+  std::vector<std::optional<Eigen::Vector3d>> reconstructed;
+  std::unique_ptr<bool[]> blocked;
+  std::size_t blocked_size = 0;
+
+  std::vector<int> peak_rows;  // rows with a peak, in order (and to clear at the next line)
+
+  // Sizes the arrays for a line. Only what a line reads before writing is cleared: the loops
+  // below write every other entry (a scan has 400 lines of 1200 rays: clearing whole arrays
+  // each line would cost more than some of the work).
+  void reset(int fan, int rows) {
+    const auto n = static_cast<std::size_t>(fan);
+    origin.resize(n);
+    direction.resize(n);
+    occ_origin.resize(n);
+    occ_direction.resize(n);
+    occ_length.resize(n);
+    for (auto* v : {&world, &world_scanner, &lit_scanner, &lit_world}) v->resize(n);
+    lit.resize(n);
+    intensity.resize(n);
+    for (auto* v : {&lit_intensity, &span_ok, &row_begin, &row_end}) v->resize(n);
+    usable.resize(n);
+    lit_key.resize(n);
+    peaks.resize(static_cast<std::size_t>(rows));
+    if (has_peak.size() != static_cast<std::size_t>(rows)) {
+      has_peak.assign(static_cast<std::size_t>(rows), 0);
+    } else {
+      for (const int row : peak_rows) has_peak[static_cast<std::size_t>(row)] = 0;
+    }
+    peak_rows.clear();
+    if (blocked_size < n) {
+      blocked.reset(new bool[n]);
+      blocked_size = n;
+    }
+  }
+};
+
+// Times a line's stages when asked to: lap() adds the time since the last lap to a stage.
+class StageClock {
+ public:
+  explicit StageClock(bool on) : on_(on) {
+    if (on_) last_ = std::chrono::steady_clock::now();
+  }
+  void lap(double& stage_ms) {
+    if (!on_) return;
+    const auto now = std::chrono::steady_clock::now();
+    stage_ms += std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  bool on_;
+  std::chrono::steady_clock::time_point last_;
+};
+
+LineBuffers& threadBuffers() {
+  thread_local LineBuffers buffers;
+  return buffers;
+}
+
+ScannerProfile withWater(ScannerProfile p, const Water& water) {
+  p.camera_port.n_water = water.refractive_index;
+  p.laser_port.n_water = water.refractive_index;
+  return p;
+}
+
+}  // namespace
+
+double ScanStages::total() const {
+  double sum = 0;
+  for (const double t : ms) sum += t;
+  return sum;
+}
+
+ScanStages& ScanStages::operator+=(const ScanStages& o) {
+  for (int i = 0; i < kCount; ++i) ms[i] += o.ms[i];
+  return *this;
+}
+
+ScanStages& ScanStages::operator*=(double factor) {
+  for (double& t : ms) t *= factor;
+  return *this;
+}
+
+Eigen::Isometry3d ConstantMotion::T_world_body(double t) const {
+  Eigen::Isometry3d T = T0_;
+  T.linear() =
+      Eigen::AngleAxisd(w_ * t, Eigen::Vector3d::UnitZ()).toRotationMatrix() * T0_.linear();
+  T.translation() = T0_.translation() + v_ * t;
+  return T;
+}
+
+Eigen::Isometry3d lookAtScanner(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  // Image rows (y) point as far down the world as the view allows.
+  Eigen::Vector3d y = -Eigen::Vector3d::UnitZ() + z.z() * z;
+  if (y.norm() < 1e-6) y = Eigen::Vector3d::UnitY() - z.y() * z;
+  y.normalize();
+  const Eigen::Vector3d x = y.cross(z);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() << x, y, z;
+  T.translation() = eye;
+  return T;
+}
+
+Scanner::Scanner(const ScannerProfile& profile, const Water& water, ReconstructionModel model)
+    : profile_(profile),
+      truth_geometry_(withWater(profile, water)),
+      attenuation_per_m_(water.attenuation_per_m),
+      model_(model),
+      reconstructor_(makeReconstructor(model, believedProfile(profile))) {
+  // The fan's angles are the same on every line: evenly spread over the fan's opening.
+  const int fan = static_cast<int>(std::ceil(profile.height_px * profile.rays_per_row));
+  for (int i = 0; i < fan; ++i) {
+    const double alpha = profile.fan_half_angle_rad * (2.0 * (i + 0.5) / fan - 1.0);
+    fan_tan_.push_back(std::tan(alpha));
+  }
+  fan_weights_ = truth_geometry_.fanWeights(fan_tan_);
+}
+
+Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
+                   const Eigen::Isometry3d& T_body_scanner, double t_start,
+                   const ScanConfig& config, const PoseSource* assumed, ScanRays* rays) const {
+  PIPESCAN_CHECK(config.deskew != Deskew::kPose || assumed != nullptr);
+  const ScannerProfile& p = profile_;
+  const RayScene::Impl& impl = scene.impl();
+  const int lines = p.lines;
+  const int rows = p.height_px;
+  const int fan = static_cast<int>(fan_tan_.size());
+  const double ns = config.noise_scale;
+
+  auto T_world_scanner = [&](const PoseSource& source, double t) {
+    return source.T_world_body(t) * T_body_scanner;
+  };
+  Scan result;
+  result.t_start = t_start;
+  result.T_world_scanner_true = T_world_scanner(truth, t_start);
+  result.T_world_scanner_assumed =
+      assumed ? T_world_scanner(*assumed, t_start) : result.T_world_scanner_true;
+  const Eigen::Isometry3d true_ref_inv = result.T_world_scanner_true.inverse();
+  const Eigen::Isometry3d assumed_ref_inv = result.T_world_scanner_assumed.inverse();
+
+  // What a ray can strike, by top-level geometry id (as Embree reports it).
+  std::vector<double> rotation_of, albedo_of;
+  std::vector<std::uint64_t> key_of;
+  for (const GeometryTruth& g : impl.truth) {
+    key_of.push_back(surfaceKey(g));
+    const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R = g.R_world_geometry;
+    rotation_of.insert(rotation_of.end(), R.data(), R.data() + 9);
+    albedo_of.push_back(albedo(p, g.label));
+  }
+  kernels::Surfaces surfaces;
+  surfaces.rotation = rotation_of.data();
+  surfaces.albedo = albedo_of.data();
+  surfaces.count = impl.truth.size();
+  std::vector<core::LabelledCloud> per_line(lines);
+  std::vector<ScanRays> line_rays(rays ? lines : 0);
+  std::vector<ScanStages> line_stages(config.time_stages ? lines : 0);
+  core::parallelFor(static_cast<std::size_t>(lines), [&](std::size_t k_index) {
+    embree::setFlushDenormals();
+    const int k = static_cast<int>(k_index);
+    const std::uint64_t stream = (config.scan_index << 20) | static_cast<std::uint64_t>(k);
+    // Each noise source draws only when it is on; the isotropic one has its own stream, so
+    // turning it on leaves the others' draws as they were.
+    core::Rng rng(config.seed, stream), iso_rng(config.seed, stream | (1ULL << 63));
+    const double jitter_sigma = ns * p.mirror_jitter_rad, peak_sigma = ns * p.peak_sigma_px,
+                 iso_sigma = ns * p.extra_sigma_m;
+    const double t = t_start + k * p.linePeriod();
+    const Eigen::Isometry3d T_ws = T_world_scanner(truth, t);
+    const double theta =
+        p.mirrorAngle(k) + (jitter_sigma != 0.0 ? jitter_sigma * rng.normal() : 0.0);
+    LineBuffers& buf = threadBuffers();
+    buf.reset(fan, rows);
+    auto &origin = buf.origin, &direction = buf.direction;
+    auto &occ_origin = buf.occ_origin, &occ_direction = buf.occ_direction;
+    auto& occ_length = buf.occ_length;
+
+    ScanStages stages;
+    StageClock clock(config.time_stages);
+    // 1. The fan through the laser port into the water (scanner-model.md §4.2-3).
+    truth_geometry_.laserFan(p.laserCentral(theta), fan_weights_.data(), fan_weights_.size(), T_ws,
+                             origin.data(), direction.data());
+    clock.lap(stages.ms[ScanStages::kFan]);
+    embree::intersectBatch(impl.top, origin.data(), direction.data(), fan, buf.hits);
+    clock.lap(stages.ms[ScanStages::kLaserEmbree]);
+
+    // 2. Where the camera sees each lit spot, through its port (§4.4), and its brightness.
+    // Return strength (§4.5): albedo, incidence, two-way attenuation, spreading. Tested
+    // first: a return too dim to detect needs no projection.
+    const Eigen::Isometry3d T_sw = T_ws.inverse();
+    auto& lit = buf.lit;
+    auto& lit_scanner = buf.lit_scanner;
+    // The brightness and position of every hit in one vectorised pass, then the bright ones.
+    {
+      const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R_sw = T_sw.linear();
+      kernels::FanHits hits;
+      hits.range = buf.hits.t.data();
+      hits.surface = buf.hits.top.data();
+      hits.ng_x = buf.hits.ng_x.data();
+      hits.ng_y = buf.hits.ng_y.data();
+      hits.ng_z = buf.hits.ng_z.data();
+      kernels::fanReturns(origin.data()->data(), direction.data()->data(), hits, surfaces,
+                          attenuation_per_m_, buf.intensity.size(), R_sw.data(),
+                          T_sw.translation().data(), buf.intensity.data(), buf.world.data()->data(),
+                          buf.world_scanner.data()->data());
+    }
+    // (Written by index into arrays sized for the whole fan: push_back's capacity checks
+    // cost more than the copies.)
+    std::size_t lit_count = 0;
+    for (int i = 0; i < fan; ++i) {
+      if (!(buf.intensity[i] >= p.detection_threshold)) continue;  // also a degenerate normal
+      lit_scanner[lit_count] = buf.world_scanner[i];
+      buf.lit_world[lit_count] = buf.world[i];
+      buf.lit_intensity[lit_count] = buf.intensity[i];
+      lit[lit_count++] = i;
+    }
+    lit.resize(lit_count);
+    clock.lap(stages.ms[ScanStages::kReturns]);
+    buf.pixels.resize(lit.size());
+    buf.port_points.resize(lit.size());
+    buf.seen.resize(lit.size());
+    truth_geometry_.projectMany(lit_scanner.data(), lit.size(), buf.pixels.data(),
+                                buf.port_points.data(), buf.seen.data());
+    clock.lap(stages.ms[ScanStages::kProjection]);
+    // Visibility rays only for the spots the camera would see, packed densely: Embree's
+    // packets then carry no empty lanes.
+    buf.to_port.resize(lit.size());
+    buf.to_port_length.resize(lit.size());
+    if (!lit.empty()) {
+      const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R_ws = T_ws.linear();
+      kernels::visibilityRays(buf.lit_world.data()->data(), buf.port_points.data()->data(),
+                              lit.size(), R_ws.data(), T_ws.translation().data(),
+                              buf.to_port.data()->data(), buf.to_port_length.data());
+    }
+    std::size_t occ_count = 0;
+    for (std::size_t j = 0; j < lit.size(); ++j) {
+      if (!buf.seen[j]) continue;
+      buf.lit_key[j] = key_of[buf.hits.top[lit[j]]];
+      occ_origin[occ_count] = buf.lit_world[j].cast<float>();
+      occ_direction[occ_count] = buf.to_port[j].cast<float>();
+      occ_length[occ_count] = static_cast<float>(buf.to_port_length[j]) - kOcclusionEpsM;
+      ++occ_count;
+    }
+    clock.lap(stages.ms[ScanStages::kVisibility]);
+    embree::occludedBatch(impl.top, occ_origin.data(), occ_direction.data(), occ_length.data(),
+                          occ_count, kOcclusionEpsM, buf.blocked.get());
+    clock.lap(stages.ms[ScanStages::kOcclusionEmbree]);
+
+    // 3. Peak detection: per image row the strongest stripe sample, interpolated between the
+    // two fan rays that bracket the row centre on one continuous surface (§4.6).
+    auto& peaks = buf.peaks;
+    auto& has_peak = buf.has_peak;
+    // The spots that make the stripe: seen, and not in the triangulation shadow.
+    const bool* blocked = buf.blocked.get();
+    for (std::size_t j = 0, m = 0; j < lit.size(); ++j) {
+      buf.usable[j] = 0;
+      if (buf.seen[j]) buf.usable[j] = !blocked[m++];  // the visibility rays are the seen spots
+    }
+    const Eigen::Vector2d* pixel = buf.pixels.data();
+    const Eigen::Vector3d* world = buf.lit_world.data();
+    const double* intensity = buf.lit_intensity.data();
+    int row_lo = rows, row_hi = -1;  // of the rows given a peak
+    // Pairs of neighbouring fan rays, both usable, on one surface, with no depth edge between
+    // (peakSpans, vectorised over the lit spots).
+    if (lit.size() > 1)
+      kernels::peakSpans(pixel->data(), world->data(), lit.size(), rows, kMaxRowGapPx,
+                         kMaxPointGapM, buf.span_ok.data(), buf.row_begin.data(),
+                         buf.row_end.data());
+    for (std::size_t j = 0; j + 1 < lit.size(); ++j) {
+      const int i = lit[j];
+      if (!buf.usable[j] || !buf.usable[j + 1] || lit[j + 1] != i + 1 ||
+          buf.lit_key[j] != buf.lit_key[j + 1] || buf.span_ok[j] == 0.0)
+        continue;
+      const Eigen::Vector2d &pa = pixel[j], &pb = pixel[j + 1];
+      const double dv = pb.y() - pa.y();
+      const int row_end = static_cast<int>(buf.row_end[j]);
+      for (int row = static_cast<int>(buf.row_begin[j]); row < row_end; ++row) {
+        const double w = (row + 0.5 - pa.y()) / dv;
+        const double row_intensity = intensity[j] + w * (intensity[j + 1] - intensity[j]);
+        RowPeak& peak = peaks[row];
+        if (has_peak[row] && peak.intensity >= row_intensity) continue;
+        if (!has_peak[row]) {
+          has_peak[row] = 1;
+          row_lo = std::min(row_lo, row);
+          row_hi = std::max(row_hi, row);
+        }
+        peak.u = pa.x() + w * (pb.x() - pa.x());
+        peak.intensity = row_intensity;
+        peak.world = world[j] + w * (world[j + 1] - world[j]);
+        peak.key = buf.lit_key[j];
+        peak.tan_alpha = fan_tan_[i] + w * (fan_tan_[i + 1] - fan_tan_[i]);
+      }
+    }
+    // The rows with a peak, in order (the noise draws go row by row).
+    for (int row = row_lo; row <= row_hi; ++row)
+      if (has_peak[row]) buf.peak_rows.push_back(row);
+
+    clock.lap(stages.ms[ScanStages::kPeaks]);
+    // 4. Measurement noise, reconstruction (§4.7) and assembly in the start frame (§6).
+    Eigen::Isometry3d T_line_to_ref = Eigen::Isometry3d::Identity();
+    if (config.deskew == Deskew::kTruth) T_line_to_ref = true_ref_inv * T_ws;
+    if (config.deskew == Deskew::kPose)
+      T_line_to_ref = assumed_ref_inv * T_world_scanner(*assumed, t);
+    core::LabelledCloud& out = per_line[k];
+    out.reserve(buf.peak_rows.size());
+    // The search for each row's fan angle starts at the angle of the light that made the
+    // peak; the root it finds does not depend on the start, only its length does.
+    auto& measured = buf.measured;
+    auto& guesses = buf.guesses;
+    auto& reconstructed = buf.reconstructed;
+    // One draw per row, row by row.
+    const std::size_t peak_count = buf.peak_rows.size();
+    auto& draws = buf.draws;
+    draws.resize(peak_count);
+    if (peak_sigma != 0.0) {
+      rng.normals(draws.data(), peak_count);
+    } else {
+      std::fill(draws.begin(), draws.end(), 0.0);
+    }
+    measured.resize(peak_count);
+    guesses.resize(peak_count);
+    for (std::size_t j = 0; j < peak_count; ++j) {
+      const int row = buf.peak_rows[j];
+      const RowPeak& peak = peaks[row];
+      measured[j] = Eigen::Vector2d(peak.u + peak_sigma * draws[j], row + 0.5);
+      guesses[j] = peak.tan_alpha;
+    }
+    clock.lap(stages.ms[ScanStages::kNoise]);
+    reconstructed.resize(measured.size());
+    reconstructor_->reconstructMany(measured.data(), guesses.data(), measured.size(), k,
+                                    reconstructed.data());
+    clock.lap(stages.ms[ScanStages::kReconstruction]);
+    for (std::size_t j = 0; j < measured.size(); ++j) {
+      const RowPeak& peak = peaks[static_cast<std::size_t>(measured[j].y())];
+      auto& X = reconstructed[j];
+      if (!X || !X->allFinite()) continue;
+      if (iso_sigma != 0.0)
+        *X += iso_sigma * Eigen::Vector3d(iso_rng.normal(), iso_rng.normal(), iso_rng.normal());
+      const Eigen::Vector3d x_ref = T_line_to_ref * *X;
+      const Eigen::Vector3d g_ref = true_ref_inv * peak.world;
+      core::LabelledPoint& q = out.emplace_back();  // filled in place (reserved above)
+      q.x = static_cast<float>(x_ref.x());
+      q.y = static_cast<float>(x_ref.y());
+      q.z = static_cast<float>(x_ref.z());
+      q.intensity = static_cast<float>(peak.intensity);
+      q.label = static_cast<std::uint32_t>(peak.key >> 32);
+      q.instance = static_cast<std::uint32_t>(peak.key);
+      q.line = static_cast<std::uint32_t>(k);
+      q.t = static_cast<float>(t - t_start);
+      q.gx = static_cast<float>(g_ref.x());
+      q.gy = static_cast<float>(g_ref.y());
+      q.gz = static_cast<float>(g_ref.z());
+    }
+    clock.lap(stages.ms[ScanStages::kOutput]);
+    if (config.time_stages) line_stages[k] = stages;
+    if (rays) {
+      ScanRays& r = line_rays[k];
+      r.laser_origin = origin;
+      r.laser_direction = direction;
+      for (std::size_t m = 0; m < occ_count; ++m)
+        if (occ_length[m] > 0.0f) {
+          r.occlusion_origin.push_back(occ_origin[m]);
+          r.occlusion_direction.push_back(occ_direction[m]);
+          r.occlusion_length.push_back(occ_length[m]);
+        }
+    }
+  });
+
+  // The lines in order, copied in parallel (a scan is several megabytes).
+  std::vector<std::size_t> offset(static_cast<std::size_t>(lines) + 1, 0);
+  for (int k = 0; k < lines; ++k) offset[k + 1] = offset[k] + per_line[k].size();
+  result.points.resize(offset.back());
+  core::parallelFor(static_cast<std::size_t>(lines), [&](std::size_t k) {
+    std::copy(per_line[k].begin(), per_line[k].end(), result.points.begin() + offset[k]);
+  });
+  for (const ScanStages& s : line_stages) result.stages += s;
+  result.laser_rays = static_cast<std::size_t>(lines) * static_cast<std::size_t>(fan);
+  if (rays) {
+    for (auto& r : line_rays) {
+      auto append = [](auto& to, const auto& from) {
+        to.insert(to.end(), from.begin(), from.end());
+      };
+      append(rays->laser_origin, r.laser_origin);
+      append(rays->laser_direction, r.laser_direction);
+      append(rays->occlusion_origin, r.occlusion_origin);
+      append(rays->occlusion_direction, r.occlusion_direction);
+      append(rays->occlusion_length, r.occlusion_length);
+    }
+    result.occlusion_rays = rays->occlusion_origin.size();
+  }
+  return result;
+}
+
+}  // namespace pipescan::sim
