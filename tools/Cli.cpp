@@ -1,6 +1,10 @@
 #include "Cli.hpp"
 
+#include <cmath>
+#include <cstdlib>
+
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/OutputFolder.hpp"
 #include "pipescan/core/ScanSidecar.hpp"
 
 namespace pipescan::tools {
@@ -23,7 +27,66 @@ CLI::Validator nonNegative() {
       "NONNEGATIVE");
 }
 
+// Every number an option takes: finite, and small enough that squaring it stays finite (a
+// pose of 1e300 m once reached Embree, whose BVH aborts on rays that are not finite).
+constexpr double kMaxOptionMagnitude = 1e6;
+
+CLI::Validator finiteNumber() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(value.c_str(), &end);
+        if (end == value.c_str()) return {};  // not a number at all: CLI11 says so itself
+        if (!std::isfinite(v)) return "must be a finite number, got " + value;
+        if (std::fabs(v) > kMaxOptionMagnitude)
+          return core::str("must be within +-", kMaxOptionMagnitude, ", got ", value);
+        return {};
+      },
+      "");
+}
+
+CLI::Validator unsignedInteger() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        if (value.empty() || value.find_first_not_of("0123456789") != std::string::npos)
+          return "must be a whole number 0 to 18446744073709551615, got '" + value + "'";
+        if (value.size() > 20 || (value.size() == 20 && value > "18446744073709551615"))
+          return "must be at most 18446744073709551615, got " + value;
+        return {};
+      },
+      "");
+}
+
+CLI::Validator outputPath(core::OutputKind kind) {
+  return CLI::Validator(
+      [kind](std::string& value) -> std::string {
+        const std::string problem = core::outputPathProblem(value, kind);
+        return problem.empty() ? problem : value + " " + problem;
+      },
+      "");
+}
+
+void hardenOptions(CLI::App* app) {
+  for (CLI::Option* option : app->get_options()) {
+    const std::string type = option->get_type_name();
+    if (type.rfind("FLOAT", 0) == 0) option->check(finiteNumber());
+  }
+  for (CLI::App* sub : app->get_subcommands([](CLI::App*) { return true; })) hardenOptions(sub);
+}
+
 }  // namespace
+
+CLI::Validator outputFile() {
+  return outputPath(core::OutputKind::kFile);
+}
+
+CLI::Validator outputFolder() {
+  return outputPath(core::OutputKind::kFolder);
+}
+
+void hardenOptions(CLI::App& app) {
+  hardenOptions(&app);
+}
 
 void addQuietOption(CLI::App* app, CommonOptions& options) {
   app->add_flag("-q,--quiet", options.quiet, "No progress output on stderr");
@@ -32,6 +95,7 @@ void addQuietOption(CLI::App* app, CommonOptions& options) {
 void addSeedOption(CLI::App* app, CommonOptions& options) {
   app->add_option("--seed", options.seed,
                   "Seed of every random draw: same seed, same bytes, whatever --threads")
+      ->check(unsignedInteger())
       ->capture_default_str();
 }
 

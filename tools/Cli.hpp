@@ -24,6 +24,13 @@ struct CommonOptions {
   int threads = 0;         ///< worker threads, 0 = all cores
 };
 
+/// `--out` and `--png` checks (core::outputPathProblem): refused at parsing, before any work.
+CLI::Validator outputFile();
+CLI::Validator outputFolder();
+/// Run once every subcommand is registered: every FLOAT option of the tree must be finite and
+/// within +-1e6 (with the option's name in the message), whatever its own range check says.
+void hardenOptions(CLI::App& app);
+
 void addQuietOption(CLI::App* app, CommonOptions& options);
 void addSeedOption(CLI::App* app, CommonOptions& options);
 void addThreadsOption(CLI::App* app, CommonOptions& options);

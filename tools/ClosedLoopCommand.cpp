@@ -243,7 +243,8 @@ void runClosedLoopCommand(const ClosedLoopArgs& a) {
   const auto r = runClosedLoopStages(a, nullptr);
   if (a.common.quiet) return;
   const auto types = pipelineDescriptors(a.descriptor);
-  std::printf("wrote %s: %d scans, %d observations, %d false detections\n", a.out.string().c_str(),
+  if (!a.common.quiet)
+    std::printf("wrote %s: %d scans, %d observations, %d false detections\n", a.out.string().c_str(),
               r.scans, r.observations, r.false_detections);
   const char* names[] = {"ijcbb", "icnn", "truth"};
   for (std::size_t t = 0; t < r.tracking_scores.size(); ++t)
@@ -288,7 +289,7 @@ void registerClosedLoopCommand(CLI::App& app) {
   cmd->add_option("--trajectory", a->trajectory,
                   "Mission YAML (default with a SCENE: scenes/random-orbit.yaml, an orbit "
                   "around the tank's axis, where random structures stand)");
-  cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")->required();
+  cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")->required()->check(outputFolder());
   cmd->add_option("--db", a->db, "View database (default: built into the output folder)");
   cmd->add_option("--confusion", a->confusion,
                   "Folder with `pipescan confusion`'s observation-<d>.json (the SYN P(Z|X)); "

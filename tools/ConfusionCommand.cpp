@@ -104,7 +104,8 @@ void runConfusion(const ConfusionArgs& a) {
     core::writePng(recognition::renderRecallPlot(results), a.out / "recall-sweep.png");
     std::printf("%s", csv.c_str());
   }
-  std::printf("wrote %s\n", a.out.string().c_str());
+  if (!a.common.quiet)
+    std::printf("wrote %s\n", a.out.string().c_str());
 }
 
 }  // namespace
@@ -114,7 +115,7 @@ void registerConfusionCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "confusion", "Synthetic confusion matrices: random test views classified against a database");
   cmd->add_option("--db", a->db, "View database folder (pipescan views)")->required();
-  cmd->add_option("--out", a->out, "Output folder")->required();
+  cmd->add_option("--out", a->out, "Output folder")->required()->check(outputFolder());
   cmd->add_option("--descriptor", a->descriptor, "cvfh, ourcvfh, vfh, esf or all")
       ->check(CLI::IsMember({"cvfh", "ourcvfh", "vfh", "esf", "all"}))
       ->capture_default_str();

@@ -38,7 +38,8 @@ void runMissionCommand(const MissionArgs& a) {
   auto progress = makeProgress(a.common, "mission", 1);
   const sim::MissionSummary s = sim::runMission(scene, mission, profile, a.out, config, *progress);
   progress->finish();
-  std::printf("wrote %s: %d scans (%d resumed), %zu points, %.1f MB of PCD, %zu navigation jumps\n",
+  if (!a.common.quiet)
+    std::printf("wrote %s: %d scans (%d resumed), %zu points, %.1f MB of PCD, %zu navigation jumps\n",
               a.out.string().c_str(), s.scans, s.resumed, s.points, s.cloud_bytes / 1e6, s.jumps);
 }
 
@@ -51,7 +52,7 @@ void registerMissionCommand(CLI::App& app) {
   cmd->add_option("SCENE", a->scene, "Scene YAML")->required();
   cmd->add_option("--trajectory", a->trajectory, "Mission YAML: trajectory, mount, navigation")
       ->required();
-  cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")->required();
+  cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")->required()->check(outputFolder());
   cmd->add_option("--deskew", a->deskew,
                   "Assemble each scan's lines with no motion, the navigation estimate or the truth")
       ->check(CLI::IsMember({"none", "navigation", "truth"}))

@@ -30,7 +30,8 @@ void runGenerate(const GenerateArgs& args) {
     progress->advance();
   }
   progress->finish();
-  std::printf("wrote %zu models, catalog.json and previews to %s\n", models.size(),
+  if (!args.common.quiet)
+    std::printf("wrote %zu models, catalog.json and previews to %s\n", models.size(),
               args.out.string().c_str());
 }
 
@@ -70,7 +71,7 @@ void registerModelsCommand(CLI::App& app) {
   auto generate_args = std::make_shared<GenerateArgs>();
   auto* generate = models->add_subcommand(
       "generate", "Build the six objects: DIR/<slug>.glb, DIR/catalog.json, DIR/<slug>.png");
-  generate->add_option("--out", generate_args->out, "Output folder")->required();
+  generate->add_option("--out", generate_args->out, "Output folder")->required()->check(outputFolder());
   addQuietOption(generate, generate_args->common);
   addThreadsOption(generate, generate_args->common);
   generate->callback([generate_args] { runGenerate(*generate_args); });

@@ -35,7 +35,8 @@ void runRecognizeCommand(const RecognizeArgs& a) {
   const auto result = recognition::runRecognize(db, job, *progress);
   progress->finish();
   if (a.common.quiet) return;
-  std::printf("wrote %s: %zu scans (%d from an earlier run)\n", a.out.string().c_str(),
+  if (!a.common.quiet)
+    std::printf("wrote %s: %zu scans (%d from an earlier run)\n", a.out.string().c_str(),
               job.scans.size(), result.reused);
   if (result.summary.scans > 0)
     std::printf("%s", recognition::evaluationTable(result.summary).c_str());
@@ -52,7 +53,7 @@ void registerRecognizeCommand(CLI::App& app) {
   cmd->add_option("input", a->input, "A PCD (x y z in the sensor frame) or a mission folder")
       ->required();
   cmd->add_option("--db", a->db, "View database folder (pipescan views)")->required();
-  cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")->required();
+  cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")->required()->check(outputFolder());
   cmd->add_option("--descriptor", a->descriptor, "cvfh, ourcvfh or all")
       ->check(CLI::IsMember({"cvfh", "ourcvfh", "all"}))
       ->capture_default_str();

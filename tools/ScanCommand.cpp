@@ -73,7 +73,8 @@ void runScan(const ScanArgs& a) {
         sim::renderScan(scan, a.color == "error" ? sim::ScanColor::kError : sim::ScanColor::kLabel),
         a.png);
   progress->finish();
-  std::printf("wrote %s: %zu points from %zu laser rays over %d lines\n", a.out.string().c_str(),
+  if (!a.common.quiet)
+    std::printf("wrote %s: %zu points from %zu laser rays over %d lines\n", a.out.string().c_str(),
               scan.points.size(), scan.laser_rays, profile.lines);
 }
 
@@ -86,24 +87,29 @@ void registerScanCommand(CLI::App& app) {
   scan->add_option("SCENE", a->scene, "Scene YAML")->required();
   scan->add_option("--out", a->out,
                    "Output cloud (.pcd binary, or .ply); a .json sidecar beside it")
-      ->required();
+      ->required()
+      ->check(outputFile());
   scan->add_option("--from", a->from, "Scanner position X,Y,Z, m (default: 3 m off the structure)")
+      ->check(CLI::Range(-1e4, 1e4).description(""))
       ->delimiter(',')
       ->expected(3);
   scan->add_option("--look-at", a->look_at, "Point the optical axis aims at, X,Y,Z")
+      ->check(CLI::Range(-1e4, 1e4).description(""))
       ->delimiter(',')
       ->expected(3);
   addScannerOptions(scan, a->scanner);
   scan->add_option("--velocity", a->velocity,
                    "Constant velocity during the scan, VX,VY,VZ m/s (world)")
+      ->check(CLI::Range(-50.0, 50.0).description(""))
       ->delimiter(',')
       ->expected(3);
   scan->add_option("--yaw-rate", a->yaw_rate_deg_s, "Constant yaw rate during the scan, deg/s")
+      ->check(CLI::Range(-3600.0, 3600.0).description(""))
       ->capture_default_str();
   scan->add_option("--deskew", a->deskew, "none (motion distorts the scan) or truth")
       ->check(CLI::IsMember({"none", "truth"}))
       ->capture_default_str();
-  scan->add_option("--png", a->png, "Also write a picture of the scan");
+  scan->add_option("--png", a->png, "Also write a picture of the scan")->check(outputFile());
   scan->add_option("--color", a->color, "Picture colours: label or error")
       ->check(CLI::IsMember({"label", "error"}))
       ->capture_default_str();

@@ -75,13 +75,15 @@ void runRandom(SceneArgs& args) {
     for (int i = 0; i < 6; ++i) args.random.class_weights[i] = args.classes[i];
   const std::string yaml = sim::randomSceneYaml(args.common.seed, args.random, args.models);
   core::writeFileAtomic(args.out, yaml);
-  std::printf("wrote %s\n", args.out.string().c_str());
+  if (!args.common.quiet)
+    std::printf("wrote %s\n", args.out.string().c_str());
 }
 
 void runExport(const SceneArgs& args) {
   const sim::Scene scene = sim::loadScene(args.scene, args.models);
   sim::exportSceneGlb(scene, args.out, !args.no_tank);
-  std::printf("wrote %s\n", args.out.string().c_str());
+  if (!args.common.quiet)
+    std::printf("wrote %s\n", args.out.string().c_str());
 }
 
 void runRender(const SceneArgs& args) {
@@ -96,7 +98,8 @@ void runRender(const SceneArgs& args) {
   if ((camera.eye_m - camera.look_at_m).norm() < 1e-6)
     throw core::InputError("--from and --look-at are the same point");
   core::writePng(sim::renderScene(scene, camera, config), args.out);
-  std::printf("wrote %s\n", args.out.string().c_str());
+  if (!args.common.quiet)
+    std::printf("wrote %s\n", args.out.string().c_str());
 }
 
 CLI::Option* addVec3(CLI::App* app, const char* name, std::vector<double>& v, const char* help) {
@@ -116,8 +119,9 @@ void registerSceneCommand(CLI::App& app) {
   check->callback([args] { runCheck(*args); });
 
   auto* random = scene->add_subcommand("random", "Write a seeded random valid structure");
-  random->add_option("--out", args->out, "Scene YAML to write")->required();
+  random->add_option("--out", args->out, "Scene YAML to write")->required()->check(outputFile());
   addSeedOption(random, args->common);
+  addQuietOption(random, args->common);
   random->add_option("--objects", args->random.objects, "Number of objects")->capture_default_str();
   addVec3(random, "--size", args->size, "Box the structure fits in, X,Y,Z metres (1.4,1.4,1.2)");
   random->add_option("--classes", args->classes, "Relative weights of classes 1..6, W1,...,W6")
@@ -132,14 +136,15 @@ void registerSceneCommand(CLI::App& app) {
 
   auto* exp = scene->add_subcommand("export", "Write the assembled scene as binary glTF");
   exp->add_option("SCENE", args->scene, "Scene YAML")->required();
-  exp->add_option("--out", args->out, "Output .glb")->required();
+  exp->add_option("--out", args->out, "Output .glb")->required()->check(outputFile());
   exp->add_flag("--no-tank", args->no_tank, "Leave out the floor and walls");
   addModelsOption(exp, *args);
+  addQuietOption(exp, args->common);
   exp->callback([args] { runExport(*args); });
 
   auto* render = scene->add_subcommand("render", "Ray-trace a shaded picture, objects by class");
   render->add_option("SCENE", args->scene, "Scene YAML")->required();
-  render->add_option("--out", args->out, "Output .png")->required();
+  render->add_option("--out", args->out, "Output .png")->required()->check(outputFile());
   addVec3(render, "--from", args->from,
           "Eye position X,Y,Z in metres (default: three-quarter view)");
   addVec3(render, "--look-at", args->look_at, "Point at the image centre X,Y,Z");
@@ -151,6 +156,7 @@ void registerSceneCommand(CLI::App& app) {
       ->capture_default_str();
   addThreadsOption(render, args->common);
   addModelsOption(render, *args);
+  addQuietOption(render, args->common);
   render->callback([args] { runRender(*args); });
 }
 

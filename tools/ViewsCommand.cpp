@@ -24,7 +24,8 @@ void runViews(const ViewsArgs& a) {
   auto progress = makeProgress(a.common, "views", 1);
   const auto db = buildViewDatabase(o, profile, a.out, *progress);
   progress->finish();
-  std::printf("wrote %s: %zu views of %zu classes (%s mode%s, level %d, %.2f m, %.1f mm voxels)\n",
+  if (!a.common.quiet)
+    std::printf("wrote %s: %zu views of %zu classes (%s mode%s, level %d, %.2f m, %.1f mm voxels)\n",
               a.out.string().c_str(), db.views.size(), db.config.classes.size(), o.mode.c_str(),
               o.crops ? ", cut like crops" : "", o.level, o.distance_m, o.resolution_m * 1e3);
 }
@@ -35,7 +36,7 @@ void registerViewsCommand(CLI::App& app) {
   auto a = std::make_shared<ViewsArgs>();
   auto* cmd = app.add_subcommand(
       "views", "Build a recognition database: partial views of every model and their descriptors");
-  cmd->add_option("--out", a->out, "Database folder (a killed build resumes into it)")->required();
+  cmd->add_option("--out", a->out, "Database folder (a killed build resumes into it)")->required()->check(outputFolder());
   cmd->add_option("--models", a->db.models, "Model catalog folder")->capture_default_str();
   cmd->add_option("--mode", a->db.mode,
                   "ideal (noiseless, no refraction, like CAD renders) or scanner (full model)")

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   pipescan::tools::registerRecognizeCommand(app);
   pipescan::tools::registerClosedLoopCommand(app);
   pipescan::tools::registerBenchCommand(app);
+  pipescan::tools::hardenOptions(app);
 
   // CLI11 would only say "a subcommand is required": name the word it did not know.
   if (argc > 1 && argv[1][0] != '-') {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <set>
 #include <stdexcept>
+#include <string>
 
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
@@ -39,11 +40,40 @@ Rgb Image::at(int x, int y) const {
 }
 
 void Image::fillRect(int x0, int y0, int w, int h, Rgb c) {
-  for (int y = y0; y < y0 + h; ++y)
-    for (int x = x0; x < x0 + w; ++x) set(x, y, c);
+  // Only the part inside the picture is visited (a huge rectangle costs nothing).
+  const long long xa = std::max<long long>(x0, 0), ya = std::max<long long>(y0, 0);
+  const long long xb = std::min<long long>(static_cast<long long>(x0) + w, width);
+  const long long yb = std::min<long long>(static_cast<long long>(y0) + h, height);
+  for (long long y = ya; y < yb; ++y)
+    for (long long x = xa; x < xb; ++x) set(static_cast<int>(x), static_cast<int>(y), c);
 }
 
 void Image::drawLine(double x0, double y0, double x1, double y1, Rgb c, int thickness) {
+  if (!std::isfinite(x0) || !std::isfinite(y0) || !std::isfinite(x1) || !std::isfinite(y1)) return;
+  // A segment reaching far outside (a navigation estimate of 1e300 m once took forever here)
+  // is first clipped to the picture plus a margin (Liang-Barsky); those inside stay as drawn.
+  const double margin = thickness + 2.0, lo_x = -margin, lo_y = -margin, hi_x = width + margin,
+               hi_y = height + margin;
+  auto inside = [&](double x, double y) { return x >= lo_x && x <= hi_x && y >= lo_y && y <= hi_y; };
+  if (!inside(x0, y0) || !inside(x1, y1)) {
+    double t0 = 0.0, t1 = 1.0;
+    const double dx = x1 - x0, dy = y1 - y0;
+    const double p[4] = {-dx, dx, -dy, dy}, q[4] = {x0 - lo_x, hi_x - x0, y0 - lo_y, hi_y - y0};
+    for (int k = 0; k < 4; ++k) {
+      if (p[k] == 0.0) {
+        if (q[k] < 0.0) return;
+        continue;
+      }
+      const double r = q[k] / p[k];
+      if (p[k] < 0.0)
+        t0 = std::max(t0, r);
+      else
+        t1 = std::min(t1, r);
+    }
+    if (t0 > t1) return;
+    const double cx0 = x0 + t0 * dx, cy0 = y0 + t0 * dy, cx1 = x0 + t1 * dx, cy1 = y0 + t1 * dy;
+    x0 = cx0, y0 = cy0, x1 = cx1, y1 = cy1;
+  }
   // Squares stamped at unit steps along the longer axis.
   const int steps = static_cast<int>(std::ceil(std::max(std::abs(x1 - x0), std::abs(y1 - y0))));
   const int half = thickness / 2;
@@ -87,11 +117,17 @@ std::size_t Image::distinctColors() const {
 
 void writePng(const Image& image, const std::filesystem::path& path) {
   PIPESCAN_CHECK_EQ(image.rgb.size(), static_cast<std::size_t>(image.width) * image.height * 3);
-  AtomicFile file(path);
-  if (!stbi_write_png(file.tempPath().c_str(), image.width, image.height, 3, image.rgb.data(),
-                      image.width * 3))
-    throw std::runtime_error(str(path.string(), ": cannot write PNG"));
-  file.commit();
+  // stb's own file writer ignores what fwrite and fclose return (a full disk left a truncated
+  // PNG and success): encode in memory, then write it checked.
+  std::string encoded;
+  auto append = [](void* context, void* data, int size) {
+    static_cast<std::string*>(context)->append(static_cast<const char*>(data),
+                                               static_cast<std::size_t>(size));
+  };
+  if (!stbi_write_png_to_func(append, &encoded, image.width, image.height, 3, image.rgb.data(),
+                              image.width * 3))
+    throw std::runtime_error(str(path.string(), ": cannot encode PNG"));
+  writeFileAtomic(path, encoded);
 }
 
 }  // namespace pipescan::core

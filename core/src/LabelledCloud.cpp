@@ -6,6 +6,8 @@
 #include <pcl/io/ply_io.h>
 
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include "pipescan/core/AtomicFile.hpp"
@@ -57,14 +59,45 @@ pcl::PCLPointCloud2 toCloud2(const LabelledCloud& cloud) {
   return c;
 }
 
+// The length of a binary PLY file as its header declares it (0 if the header is not whole).
+std::uintmax_t plyLength(const std::string& head) {
+  const std::size_t end = head.find("end_header\n");
+  if (end == std::string::npos) return 0;
+  std::istringstream lines(head.substr(0, end));
+  std::uintmax_t total = end + 11, count = 0, bytes_per = 0;
+  std::string line;
+  while (std::getline(lines, line)) {
+    std::istringstream words(line);
+    std::string word, type;
+    words >> word >> type;
+    if (word == "element") {
+      total += count * bytes_per;
+      words >> count;
+      bytes_per = 0;
+    } else if (word == "property") {
+      bytes_per += type == "double" || type == "float64"                      ? 8
+                   : type == "short" || type == "ushort" || type == "int16" ||
+                           type == "uint16"                                    ? 2
+                   : type == "char" || type == "uchar" || type == "int8" || type == "uint8" ? 1
+                                                                                          : 4;
+    }
+  }
+  return total + count * bytes_per;
+}
+
 }  // namespace
 
 void writePcd(const LabelledCloud& cloud, const std::filesystem::path& path) {
-  AtomicFile file(path);
-  pcl::PCDWriter writer;
-  if (writer.writeBinary(file.tempPath().string(), toCloud2(cloud)) != 0)
-    throw std::runtime_error(str(path.string(), ": cannot write PCD"));
-  file.commit();
+  // PCL's header, then the points as PCL's writeBinary lays them (the blob as it is), written
+  // by writeFileAtomic: writeBinary maps the file into memory, and a full disk then kills the
+  // process with SIGBUS instead of returning an error.
+  const pcl::PCLPointCloud2 c = toCloud2(cloud);
+  const std::string header =
+      pcl::PCDWriter().generateHeaderBinary(c, Eigen::Vector4f::Zero(),
+                                            Eigen::Quaternionf::Identity()) +
+      "DATA binary\n";
+  writeFileAtomic(path, {header, std::string_view(reinterpret_cast<const char*>(c.data.data()),
+                                                  c.data.size())});
 }
 
 void writePly(const LabelledCloud& cloud, const std::filesystem::path& path) {
@@ -72,11 +105,31 @@ void writePly(const LabelledCloud& cloud, const std::filesystem::path& path) {
   pcl::PLYWriter writer;
   if (writer.writeBinary(file.tempPath().string(), toCloud2(cloud)) != 0)
     throw std::runtime_error(str(path.string(), ": cannot write PLY"));
+  // PLYWriter does not check its stream: a full disk leaves a short file and success. Its
+  // header declares every element and property, so the file is whole when it is exactly as
+  // long as the header says.
+  std::string head(8192, '\0');
+  {
+    std::ifstream in(file.tempPath(), std::ios::binary);
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(in.gcount()));
+  }
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(file.tempPath(), ec);
+  if (ec || size != plyLength(head))
+    throw std::runtime_error(str(path.string(), ": cannot write PLY (the file came out short: ",
+                                 ec ? ec.message() : std::string("is the disk full?"), ")"));
   file.commit();
 }
 
+namespace {
+// Largest PCD we read: 50 times a mission scan of the paper's device (~8 MB).
+constexpr std::uintmax_t kMaxPcdBytes = std::uintmax_t(1) << 30;
+}  // namespace
+
 LabelledCloud readPcd(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) throw InputError("file not found", path.string());
+  // A folder or a device would send PCL's header reader into an endless loop.
+  const std::uintmax_t file_bytes = checkInputFile(path, kMaxPcdBytes);
   // PCL's reader prints its own lines for what InputError says below in one.
   static const bool quiet = [] {
     pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
@@ -96,6 +149,17 @@ LabelledCloud readPcd(const std::filesystem::path& path) {
                           data_index) != 0 ||
         header.fields.empty())
       throw InputError("not a PCD file (no valid header)", path.string());
+    // PCL allocates what the header declares before it reads a byte: bound it by what the file
+    // can hold (binary: the bytes themselves; ASCII: at least 2 characters per 4-byte field;
+    // LZF-compressed: LZF expands a run at most ~100 times).
+    const std::uintmax_t declared = std::uintmax_t(header.width) * header.height *
+                                    std::uintmax_t(header.point_step);
+    const std::uintmax_t body = file_bytes > data_index ? file_bytes - data_index : 0;
+    const std::uintmax_t can_hold = data_type == 0 ? 2 * body : data_type == 1 ? body : 128 * body;
+    if (declared > can_hold || declared > kMaxPcdBytes)
+      throw InputError(str("the header declares ", header.width, " x ", header.height,
+                           " points of ", header.point_step, " bytes, more than the file holds"),
+                       path.string());
   }
   if (reader.read(path.string(), c) != 0 || c.data.size() < std::size_t(c.row_step) * c.height)
     throw InputError("not a readable PCD file", path.string());

@@ -23,7 +23,13 @@ ThreadLimit::ThreadLimit(int threads) : impl_(std::make_unique<Impl>()) {
 ThreadLimit::~ThreadLimit() = default;
 
 void parallelFor(std::size_t n, const std::function<void(std::size_t)>& body) {
-  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) { body(i); });
+  // Each loop gets an isolated context: when a task of an outer loop throws (a full disk), TBB
+  // cancels that loop, and a loop nested in a sibling task would otherwise be cancelled with it
+  // and return early with part of its work silently undone (a view rendered with no points was
+  // then recorded as skipped). Isolated, a nested loop finishes or throws itself.
+  tbb::task_group_context context(tbb::task_group_context::isolated);
+  tbb::parallel_for(
+      std::size_t{0}, n, [&](std::size_t i) { body(i); }, context);
 }
 
 int hardwareThreads() {

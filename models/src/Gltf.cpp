@@ -3,6 +3,7 @@
 #include <tiny_gltf.h>
 
 #include <cstring>
+#include <sstream>
 #include <stdexcept>
 
 #include "pipescan/core/AtomicFile.hpp"
@@ -153,11 +154,12 @@ void writeGlb(const std::vector<GltfNode>& nodes, const std::filesystem::path& p
   model.scenes.push_back(scene);
   model.defaultScene = 0;
 
-  core::AtomicFile file(path);
+  // Into memory, then one checked write (the file writer's errors would go unseen).
   tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToFile(&model, file.tempPath().string(), true, true, false, true))
-    throw std::runtime_error(core::str(path.string(), ": cannot write glTF"));
-  file.commit();
+  std::ostringstream bytes;
+  if (!writer.WriteGltfSceneToStream(&model, bytes, false, true))
+    throw std::runtime_error(core::str(path.string(), ": cannot encode glTF"));
+  core::writeFileAtomic(path, bytes.str());
 }
 
 nlohmann::json readGltfNodeExtras(const std::filesystem::path& path) {

@@ -7,8 +7,11 @@
 
 #include <assimp/Importer.hpp>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include "Rounding.hpp"
+#include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/models/Builtin.hpp"
 #include "pipescan/models/Gltf.hpp"
@@ -66,9 +69,10 @@ T yamlScalar(const YAML::Node& n, const std::string& file, const char* what) {
 Metadata readSidecar(const std::filesystem::path& path) {
   const std::string file = path.string();
   if (!std::filesystem::exists(path)) throw InputError("sidecar file not found", file);
+  const std::string text = core::readFile(path);
   YAML::Node root;
   try {
-    root = YAML::LoadFile(file);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw InputError(str("YAML syntax: ", e.msg), file, e.mark.line + 1);
   }
@@ -155,7 +159,60 @@ Metadata metadataFromExtras(const nlohmann::json& extras, const std::string& fil
   return m;
 }
 
+// Largest mesh file we hand to assimp (the built-in models are under 2 MB).
+constexpr std::uintmax_t kMaxMeshBytes = std::uintmax_t(256) << 20;
+
+// Checked before assimp reads a mesh (here) and after (ValidateDataStructure, then the index
+// check in readMesh and the finiteness check in loadModel). assimp's FindInvalidData is left
+// out: it drops a mesh with a NaN vertex, and "no meshes remaining" says less than ours.
+//
+// assimp's PLY reader loops forever on a header that never ends and trusts the element counts
+// it declares: check the header's shape and that the file can hold what it declares.
+void checkPlyHeader(const std::filesystem::path& path, std::uintmax_t file_bytes) {
+  const std::string file = path.string();
+  std::string head(std::size_t(1) << 16, '\0');
+  {
+    std::ifstream in(path, std::ios::binary);
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(in.gcount()));
+  }
+  const std::size_t end = head.find("end_header");
+  if (end == std::string::npos)
+    throw InputError("PLY header has no end_header line in its first 64 kB", file);
+  std::istringstream lines(head.substr(0, end));
+  std::string line, format;
+  std::uintmax_t elements = 0;
+  int number = 0;
+  while (std::getline(lines, line)) {
+    ++number;
+    std::istringstream words(line);
+    std::string word, name;
+    words >> word;
+    if (word == "format") words >> format;
+    if (word != "element") continue;
+    long double count = -1;
+    words >> name >> count;
+    if (!words || count < 0 || count > 1e9)
+      throw InputError(str("PLY element '", name, "' has a bad count"), file, number);
+    elements += static_cast<std::uintmax_t>(count);
+  }
+  // Every element takes at least 2 characters in ASCII ("0\n") and 1 byte in binary.
+  const std::uintmax_t least = format == "ascii" ? 2 * elements : elements;
+  if (least > file_bytes)
+    throw InputError(str("PLY header declares ", elements, " elements, more than the file's ",
+                         file_bytes, " bytes can hold"),
+                     file);
+}
+
 TriangleMesh readMesh(const std::filesystem::path& path) {
+  const std::uintmax_t file_bytes = core::checkInputFile(path, kMaxMeshBytes);
+  {
+    std::ifstream in(path, std::ios::binary);
+    char magic[4] = {};
+    in.read(magic, 4);
+    if (std::string(magic, 4) == "ply\n" || std::string(magic, 4) == "ply\r")
+      checkPlyHeader(path, file_bytes);
+  }
   Assimp::Importer importer;
   // Only positions matter; dropping normals first lets welding merge what STL repeats.
   importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS,
@@ -166,7 +223,8 @@ TriangleMesh readMesh(const std::filesystem::path& path) {
   const aiScene* scene =
       importer.ReadFile(path.string(), aiProcess_RemoveComponent | aiProcess_Triangulate |
                                            aiProcess_JoinIdenticalVertices |
-                                           aiProcess_PreTransformVertices | aiProcess_SortByPType);
+                                           aiProcess_PreTransformVertices | aiProcess_SortByPType |
+                                           aiProcess_ValidateDataStructure);
   if (!scene || !scene->mRootNode)
     throw InputError(str("assimp cannot read it (", importer.GetErrorString(), ")"), path.string());
   TriangleMesh mesh;
@@ -179,6 +237,11 @@ TriangleMesh readMesh(const std::filesystem::path& path) {
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const aiFace& face = am->mFaces[f];
       if (face.mNumIndices != 3) continue;
+      for (unsigned k = 0; k < 3; ++k)
+        if (face.mIndices[k] >= am->mNumVertices)
+          throw InputError(str("mesh ", m, " face ", f, " uses vertex ", face.mIndices[k], " of ",
+                               am->mNumVertices),
+                           path.string());
       mesh.triangles.push_back(
           {offset + face.mIndices[0], offset + face.mIndices[1], offset + face.mIndices[2]});
     }

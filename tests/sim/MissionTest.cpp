@@ -285,7 +285,10 @@ TEST(Mission, KilledAndResumedEqualsUninterrupted) {
   ASSERT_TRUE(WIFSIGNALED(status)) << "the mission ended before it was killed";
   ASSERT_FALSE(fs::exists(killed / "manifest.json"));
 
-  const auto resumed = runPipescan(missionArgs(killed, "--scans 12"));
+  // Without --quiet: the summary line says how many scans were resumed.
+  std::string loud = missionArgs(killed, "--scans 12");
+  loud.replace(loud.find(" --quiet "), 9, " ");
+  const auto resumed = runPipescan(loud);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_NE(resumed.out.find("resumed"), std::string::npos);
   EXPECT_EQ(resumed.out.find("(0 resumed)"), std::string::npos) << resumed.out;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "pipescan/core/AtomicFile.hpp"
@@ -45,6 +46,23 @@ std::string viewStem(const ObjectClass& k, int index) {
   char buffer[16];
   std::snprintf(buffer, sizeof buffer, "-%03d", index);
   return k.slug + buffer;
+}
+
+// A view's record as a killed run left it, when it is whole: it parses, and a described view's
+// cloud has the size and checksum recorded.
+std::optional<json> completeView(const fs::path& json_path, const fs::path& dir) {
+  if (!fs::exists(json_path)) return std::nullopt;
+  try {
+    json j = json::parse(core::readFile(json_path));
+    if (j.contains("skipped")) return j;
+    if (!core::matchesRecord(dir / j.at("cloud").get<std::string>(),
+                             j.at("cloud_bytes").get<std::uintmax_t>(),
+                             j.at("cloud_fnv1a").get<std::string>()))
+      return std::nullopt;
+    return j;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
 }
 
 json viewJson(const DatabaseView& v) {
@@ -184,12 +202,13 @@ ViewDatabase buildDatabase(const ViewRenderer& renderer, const DatabaseConfig& c
     const ViewTask& task = tasks[n];
     const std::string stem = viewStem(*task.object, task.index);
     const fs::path json_path = dir / "views" / (stem + ".json");
-    if (fs::exists(json_path)) {  // written last: the view is complete
-      const json j = readJson(json_path);
-      if (j.contains("skipped"))
-        skipped[n] = j.at("skipped").get<std::string>();
+    // Written last, with its cloud's size and checksum: a view is kept when its record reads
+    // and its cloud matches it; anything else a killed or failed run left is done again.
+    if (const std::optional<json> j = completeView(json_path, dir)) {
+      if (j->contains("skipped"))
+        skipped[n] = j->at("skipped").get<std::string>();
       else
-        views[n] = viewFromJson(j, json_path.string());
+        views[n] = viewFromJson(*j, json_path.string());
       progress.advance();
       return;
     }
@@ -233,7 +252,11 @@ ViewDatabase buildDatabase(const ViewRenderer& renderer, const DatabaseConfig& c
       cloud.push_back(q);
     }
     core::writePcd(cloud, dir / v.cloud);
-    core::writeFileAtomic(json_path, viewJson(v).dump() + "\n");
+    json record = viewJson(v);
+    const core::FileFingerprint written = core::fingerprint(dir / v.cloud);
+    record["cloud_bytes"] = written.bytes;
+    record["cloud_fnv1a"] = written.fnv1a;
+    core::writeFileAtomic(json_path, record.dump() + "\n");
     progress.advance();
   });
 

@@ -149,6 +149,33 @@ VehicleTrajectory missionTrajectory(const MissionSpec& mission, std::uint64_t se
   return VehicleTrajectory(WaypointTrajectory(mission.waypoints), mission.station_keeping, seed);
 }
 
+namespace {
+
+bool completeScan(const fs::path& cloud_path, const fs::path& sidecar_path) {
+  try {
+    const json sidecar = json::parse(core::readFile(sidecar_path));
+    return core::matchesRecord(cloud_path, sidecar.at("cloud_bytes").get<std::uintmax_t>(),
+                               sidecar.at("cloud_fnv1a").get<std::string>());
+  } catch (const std::exception&) {
+    return false;  // missing, unreadable or from before sizes were recorded: redo it
+  }
+}
+
+// Scans of an earlier run with more of them (--scans 3, then --scans 2): the folder holds what
+// its manifest lists, nothing more.
+void removeScansFrom(const fs::path& scan_dir, std::size_t count) {
+  if (!fs::is_directory(scan_dir)) return;
+  for (const auto& entry : fs::directory_iterator(scan_dir)) {
+    const std::string name = entry.path().filename().string();
+    int index = -1;
+    if (std::sscanf(name.c_str(), "scan-%d.", &index) == 1 && index >= 0 &&
+        static_cast<std::size_t>(index) >= count)
+      fs::remove(entry.path());
+  }
+}
+
+}  // namespace
+
 MissionSummary runMission(const Scene& scene, const MissionSpec& mission,
                           const ScannerProfile& profile, const fs::path& out_dir,
                           const MissionConfig& config, core::Progress& progress) {
@@ -170,6 +197,7 @@ MissionSummary runMission(const Scene& scene, const MissionSpec& mission,
 
   core::claimOutputFolder(out_dir, key, "mission.key", {"scans"});
   const fs::path scan_dir = out_dir / "scans";
+  removeScansFrom(scan_dir, scan_times.size());
   core::writeFileAtomic(out_dir / "navigation.csv", navigationCsv(navigation));
 
   const RayScene rays(scene);
@@ -186,8 +214,9 @@ MissionSummary runMission(const Scene& scene, const MissionSpec& mission,
     const fs::path cloud_path = scan_dir / (stem + ".pcd");
     const fs::path sidecar_path = scan_dir / (stem + ".json");
     core::LabelledCloud cloud;
-    // The sidecar is written after its cloud: when it is there, the scan is complete.
-    if (fs::exists(sidecar_path) && fs::exists(cloud_path)) {
+    // The sidecar is written after its cloud and records the cloud's size and checksum: a scan
+    // is kept only when both are there and agree (a damaged one is simulated again).
+    if (completeScan(cloud_path, sidecar_path)) {
       cloud = core::readPcd(cloud_path);
       ++summary.resumed;
     } else {

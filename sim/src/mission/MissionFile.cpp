@@ -10,6 +10,12 @@
 namespace pipescan::sim {
 namespace {
 
+// Bounds on a mission: 100 times the paper's experiment in scans, a day at 10 Hz of
+// navigation (~60 MB of navigation.csv), a 10 km box around the structure.
+constexpr int kMaxStations = 10000;
+constexpr double kMaxNavigationSamples = 1e6;
+constexpr double kMaxDistanceM = 1e4;
+
 constexpr double kDeg = M_PI / 180.0;
 
 class MissionParser {
@@ -50,11 +56,19 @@ class MissionParser {
     if (v < 0) r_.fail(map[key], core::str(key, " must not be negative (got ", v, ")"));
     return v;
   }
+  // A non-negative number of at most `max` (with its unit in the message).
+  double bounded(const YAML::Node& map, const char* key, double fallback, double max,
+                 const char* unit) const {
+    const double v = nonNegative(map, key, fallback);
+    if (map[key] && v > max)
+      r_.fail(map[key], core::str(key, " must be at most ", max, " ", unit, " (got ", v, ")"));
+    return v;
+  }
   int count(const YAML::Node& map, const char* key, int fallback) const {
     if (!map[key]) return fallback;
     const double v = r_.number(map[key], key);
-    if (v < 1 || v != std::floor(v) || v > 100000)
-      r_.fail(map[key], core::str(key, " must be a whole number from 1 (got ", v, ")"));
+    if (v < 1 || v != std::floor(v) || v > kMaxStations)
+      r_.fail(map[key], core::str(key, " must be a whole number 1 to ", kMaxStations, " (got ", v, ")"));
     return static_cast<int>(v);
   }
   // A number, or a pair [a, b] (start and end, or semi-axes).
@@ -187,24 +201,32 @@ class MissionParser {
     NavigationConfig c;
     c.rate_hz = positive(n, "rate_hz", c.rate_hz);
     if (c.rate_hz > 1000) r_.fail(n["rate_hz"], "rate_hz must be at most 1000");
-    c.dvl_noise_mps = nonNegative(n, "dvl_noise_mps", c.dvl_noise_mps);
-    if (n["dvl_bias_mps"]) c.dvl_bias_mps = r_.vector(n["dvl_bias_mps"], 3, "dvl_bias_mps");
-    c.dvl_dropout_rate_per_s = nonNegative(n, "dvl_dropout_rate_per_s", c.dvl_dropout_rate_per_s);
-    c.dvl_dropout_mean_s = nonNegative(n, "dvl_dropout_mean_s", c.dvl_dropout_mean_s);
-    c.heading_noise_rad = nonNegative(n, "heading_noise_deg", c.heading_noise_rad / kDeg) * kDeg;
-    c.attitude_noise_rad = nonNegative(n, "attitude_noise_deg", c.attitude_noise_rad / kDeg) * kDeg;
-    c.depth_noise_m = nonNegative(n, "depth_noise_m", c.depth_noise_m);
-    c.jump_rate_per_s = nonNegative(n, "jump_rate_per_s", c.jump_rate_per_s);
+    c.dvl_noise_mps = bounded(n, "dvl_noise_mps", c.dvl_noise_mps, 10.0, "m/s");
+    if (n["dvl_bias_mps"]) {
+      c.dvl_bias_mps = r_.vector(n["dvl_bias_mps"], 3, "dvl_bias_mps");
+      if (c.dvl_bias_mps.cwiseAbs().maxCoeff() > 10.0)
+        r_.fail(n["dvl_bias_mps"], "dvl_bias_mps must be within +-10 m/s");
+    }
+    c.dvl_dropout_rate_per_s = bounded(n, "dvl_dropout_rate_per_s", c.dvl_dropout_rate_per_s, 100.0, "per s");
+    c.dvl_dropout_mean_s = bounded(n, "dvl_dropout_mean_s", c.dvl_dropout_mean_s, 1e5, "s");
+    c.heading_noise_rad =
+        bounded(n, "heading_noise_deg", c.heading_noise_rad / kDeg, 180.0, "deg") * kDeg;
+    c.attitude_noise_rad =
+        bounded(n, "attitude_noise_deg", c.attitude_noise_rad / kDeg, 180.0, "deg") * kDeg;
+    c.depth_noise_m = bounded(n, "depth_noise_m", c.depth_noise_m, 100.0, "m");
+    c.jump_rate_per_s = bounded(n, "jump_rate_per_s", c.jump_rate_per_s, 100.0, "per s");
     c.jump_rate_near_wall_per_s =
-        nonNegative(n, "jump_rate_near_wall_per_s", c.jump_rate_near_wall_per_s);
-    c.near_wall_m = nonNegative(n, "near_wall_m", c.near_wall_m);
-    c.jump_sigma_m = nonNegative(n, "jump_sigma_m", c.jump_sigma_m);
+        bounded(n, "jump_rate_near_wall_per_s", c.jump_rate_near_wall_per_s, 100.0, "per s");
+    c.near_wall_m = bounded(n, "near_wall_m", c.near_wall_m, 1e4, "m");
+    c.jump_sigma_m = bounded(n, "jump_sigma_m", c.jump_sigma_m, 100.0, "m");
     if (const auto& list = n["forced_jumps"]) {
       if (!list.IsSequence()) r_.fail(list, "forced_jumps must be a list");
       for (const auto& j : list) {
         r_.allowKeys(j, {"t", "offset"}, "a forced jump");
         if (!j["t"] || !j["offset"]) r_.fail(j, "a forced jump needs t and offset");
-        c.forced_jumps.push_back({r_.number(j["t"], "t"), r_.vector(j["offset"], 3, "offset")});
+        const Eigen::Vector3d offset = r_.vector(j["offset"], 3, "offset");
+        if (offset.cwiseAbs().maxCoeff() > 100.0) r_.fail(j["offset"], "offset must be within +-100 m");
+        c.forced_jumps.push_back({r_.number(j["t"], "t"), offset});
       }
     }
     return c;
@@ -242,6 +264,24 @@ MissionSpec parseMission(const std::string& yaml_text, const std::filesystem::pa
   if (m.scanTimes().empty())
     throw core::InputError("the trajectory has no scan (no waypoint with scan: true)",
                            file.string());
+  // Bounds on what the mission asks for as a whole: scans, navigation samples (kept in memory
+  // and written to navigation.csv) and where the vehicle goes (a pose reaches Embree).
+  const std::size_t scans = m.scanTimes().size();
+  if (scans > static_cast<std::size_t>(kMaxStations))
+    throw core::InputError(core::str("the trajectory has ", scans, " scans, more than ", kMaxStations),
+                           file.string());
+  const double duration_s = m.waypoints.back().t_s - m.waypoints.front().t_s;
+  const double samples = duration_s * m.navigation.rate_hz;
+  if (!(samples <= kMaxNavigationSamples))
+    throw core::InputError(
+        core::str("the mission lasts ", duration_s, " s: at rate_hz ", m.navigation.rate_hz, " that is ",
+                  samples, " navigation samples, more than ", kMaxNavigationSamples),
+        file.string());
+  for (const Waypoint& w : m.waypoints)
+    if (!(w.position_m.cwiseAbs().maxCoeff() <= kMaxDistanceM) || !(std::abs(w.t_s) <= 1e7))
+      throw core::InputError(core::str("a waypoint at t = ", w.t_s, " s lies beyond ", kMaxDistanceM,
+                                       " m or 1e7 s"),
+                             file.string());
   return m;
 }
 

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "pipescan/core/AtomicFile.hpp"
+#include "pipescan/core/OutputFolder.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Labels.hpp"
 
@@ -42,6 +43,10 @@ void writeScan(const Scan& scan, const std::filesystem::path& cloud_path, nlohma
     core::writePly(scan.points, cloud_path);
   else
     core::writePcd(scan.points, cloud_path);
+  // What the cloud's bytes were: a resumed mission redoes a scan whose cloud no longer matches.
+  const core::FileFingerprint written = core::fingerprint(cloud_path);
+  metadata["cloud_bytes"] = written.bytes;
+  metadata["cloud_fnv1a"] = written.fnv1a;
   core::writeFileAtomic(sidecar, metadata.dump(2) + "\n");
 }
 

@@ -238,7 +238,13 @@ PinholeCalibration calibratePinhole(const ScannerGeometry& g, double min_range, 
     }
     calib.planes.push_back(plane);
   }
-  PIPESCAN_CHECK_GT(camera_samples.size(), 10u);
+  // A profile whose camera sees almost none of the laser sheet (a port or a mirror placed so)
+  // cannot be calibrated: that is the profile's fault, not a broken invariant.
+  if (camera_samples.size() <= 10u)
+    throw core::InputError(core::str("the camera sees only ", camera_samples.size(),
+                                     " calibration points of the laser sheet (more than 10 needed):"
+                                     " check the ports, the mirror and the camera"),
+                           "scanner profile");
   // Camera: u - cx = fx X / (Z - cz); linear in fx, fy for a given cz; golden-section on cz.
   auto fit = [&](double cz, double& fx, double& fy) {
     double sxx = 0, sxu = 0, syy = 0, syv = 0;

@@ -12,6 +12,12 @@ using core::InputError;
 using core::str;
 
 constexpr double kDeg = M_PI / 180.0;
+// Bounds on a profile's sizes: 50 times the paper's device in each, and a scan of at most
+// 2e7 rays (40 times the paper's 4.8e5; under 1 GB of points at most).
+constexpr int kMaxLines = 20000;
+constexpr int kMaxImagePx = 16384;
+constexpr double kMaxRaysPerRow = 64.0;
+constexpr double kMaxRaysPerScan = 2e7;
 
 void readPort(const Reader& r, const YAML::Node& n, FlatPort& port, const char* what) {
   r.allowKeys(n, {"point_m", "normal", "thickness_m", "n_air", "n_glass", "n_water"}, what);
@@ -61,7 +67,17 @@ void validateProfile(const ScannerProfile& p, const std::string& source, int lin
   auto need = [&](bool ok, const std::string& reason) {
     if (!ok) throw InputError(reason, source, line);
   };
-  need(p.lines >= 1, str("lines must be at least 1 (got ", p.lines, ")"));
+  // Bounds on every size a profile sets: a scan's memory grows with lines x rows x rays_per_row
+  // (the paper's device: 400 x 1000 x 1.2), so 21 bytes (`timing: {lines: 1e9}`) once asked
+  // for more than 4 GB.
+  need(p.lines >= 1 && p.lines <= kMaxLines,
+       str("lines must be 1 to ", kMaxLines, " (got ", p.lines, ")"));
+  need(p.width_px <= kMaxImagePx && p.height_px <= kMaxImagePx,
+       str("the image may have at most ", kMaxImagePx, " x ", kMaxImagePx, " pixels"));
+  need(p.rays_per_row <= kMaxRaysPerRow, str("rays_per_row must be at most ", kMaxRaysPerRow));
+  need(double(p.lines) * p.height_px * p.rays_per_row <= kMaxRaysPerScan,
+       str("lines x height_px x rays_per_row is ", double(p.lines) * p.height_px * p.rays_per_row,
+           " rays a scan, more than ", kMaxRaysPerScan));
   need(p.scan_rate_hz > 0, "scan_rate_hz must be positive");
   need(p.width_px >= 2 && p.height_px >= 2, "the image needs at least 2 x 2 pixels");
   need(p.fx_px > 0 && p.fy_px > 0, "focal lengths must be positive");
@@ -106,8 +122,8 @@ ScannerProfile loadProfile(const std::filesystem::path& file) {
     r.allowKeys(n, {"lines", "scan_rate_hz"}, "timing");
     if (n["lines"]) {
       const double lines = r.number(n["lines"], "lines");
-      if (lines != std::floor(lines) || lines < 1)
-        r.fail(n["lines"], "lines must be a whole number >= 1");
+      if (lines != std::floor(lines) || lines < 1 || lines > kMaxLines)
+        r.fail(n["lines"], str("lines must be a whole number 1 to ", kMaxLines));
       p.lines = static_cast<int>(lines);
     }
     get(n, "scan_rate_hz", p.scan_rate_hz);
@@ -117,6 +133,9 @@ ScannerProfile loadProfile(const std::filesystem::path& file) {
     double w = p.width_px, h = p.height_px;
     get(n, "width_px", w);
     get(n, "height_px", h);
+    if (!(w >= 2 && w <= kMaxImagePx)) r.fail(n["width_px"], str("width_px must be 2 to ", kMaxImagePx));
+    if (!(h >= 2 && h <= kMaxImagePx))
+      r.fail(n["height_px"], str("height_px must be 2 to ", kMaxImagePx));
     p.width_px = static_cast<int>(w);
     p.height_px = static_cast<int>(h);
     get(n, "fx_px", p.fx_px);

@@ -92,7 +92,7 @@ void intersectBatch(const Scene& scene, const Eigen::Vector3f* o, const Eigen::V
     alignas(64) int valid[16];
     for (int k = 0; k < 16; ++k) {
       const std::size_t i = base + k;
-      const bool use = i < n && d[i].squaredNorm() > 0.0f;
+      const bool use = i < n && traceable(o[i], d[i]);
       valid[k] = use ? -1 : 0;
       const Eigen::Vector3f org = use ? o[i] : Eigen::Vector3f::Zero();
       const Eigen::Vector3f dir = use ? d[i] : Eigen::Vector3f::UnitZ();
@@ -125,7 +125,7 @@ void occludedBatch(const Scene& scene, const Eigen::Vector3f* o, const Eigen::Ve
     alignas(64) int valid[16];
     for (int k = 0; k < 16; ++k) {
       const std::size_t i = base + k;
-      const bool use = i < n && tfar[i] > tnear;
+      const bool use = i < n && tfar[i] > tnear && traceable(o[i], d[i]);
       valid[k] = use ? -1 : 0;
       const Eigen::Vector3f org = use ? o[i] : Eigen::Vector3f::Zero();
       const Eigen::Vector3f dir = use ? d[i] : Eigen::Vector3f::UnitZ();

@@ -71,8 +71,23 @@ inline RTCRayHit makeRayHit(const Eigen::Vector3f& origin, const Eigen::Vector3f
   return rh;
 }
 
+/// Farthest a ray may start from the world origin, m. Embree's BVH asserts (abort) on rays that
+/// are not finite; a ray from farther than this (a pose of 1e300 m) is a miss instead, and the
+/// options and files that set poses refuse such values before they get here.
+inline constexpr float kMaxRayCoordinate = 1e5f;
+
+/// Whether Embree may be given this ray: finite, from within kMaxRayCoordinate, a direction.
+inline bool traceable(const Eigen::Vector3f& org, const Eigen::Vector3f& dir) {
+  return org.allFinite() && dir.allFinite() && org.cwiseAbs().maxCoeff() <= kMaxRayCoordinate &&
+         dir.squaredNorm() > 0.0f;
+}
+
 /// Closest hit along a ray; geomID is RTC_INVALID_GEOMETRY_ID on a miss.
 inline RTCRayHit intersect(const Scene& scene, RTCRayHit rh) {
+  if (!traceable({rh.ray.org_x, rh.ray.org_y, rh.ray.org_z},
+                 {rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z}) ||
+      !(rh.ray.tnear <= rh.ray.tfar))
+    return rh;  // the miss it was initialised as
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   rtcIntersect1(scene.get(), &context, &rh);

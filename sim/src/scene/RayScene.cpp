@@ -84,6 +84,7 @@ bool RayScene::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& di
                         double tfar) const {
   RTCRayHit rh = embree::makeRayHit(origin.cast<float>(), dir.cast<float>(),
                                     static_cast<float>(tnear), static_cast<float>(tfar));
+  if (!embree::traceable(origin.cast<float>(), dir.cast<float>())) return false;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   rtcOccluded1(impl_->top.get(), &context, &rh.ray);

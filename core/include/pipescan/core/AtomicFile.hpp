@@ -1,6 +1,8 @@
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <initializer_list>
 #include <string_view>
 
 namespace pipescan::core {
@@ -27,10 +29,26 @@ class AtomicFile {
   bool committed_ = false;
 };
 
-/// Writes `bytes` to `path` atomically, creating parent directories.
+/// Writes `bytes` to `path` atomically, creating parent directories. Every write is checked:
+/// a full disk throws std::runtime_error "<path>: cannot write (No space left on device)" and
+/// leaves neither the temporary nor anything under `path`.
 void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes);
+/// The same with the file's bytes in pieces, written one after the other.
+void writeFileAtomic(const std::filesystem::path& path,
+                     std::initializer_list<std::string_view> pieces);
 
-/// Reads a whole file; throws InputError naming the file if it cannot be read.
-std::string readFile(const std::filesystem::path& path);
+/// Largest text input we read whole (scene, profile, trajectory, catalog, JSON, glTF): far above
+/// any real one, low enough that a wrong path (a disk image, /dev/zero) is refused, not read.
+inline constexpr std::uintmax_t kMaxInputBytes = std::uintmax_t(256) << 20;
+
+/// Throws InputError naming `path` unless it is a regular file (symbolic links followed) of at
+/// most `max_bytes`: a folder, a device, a pipe or a socket is refused before any reader (ours,
+/// PCL's, assimp's) can loop on it or read it without end. Returns the file's size.
+std::uintmax_t checkInputFile(const std::filesystem::path& path,
+                              std::uintmax_t max_bytes = kMaxInputBytes);
+
+/// Reads a whole file (checked by checkInputFile first); throws InputError naming the file if it
+/// cannot be read.
+std::string readFile(const std::filesystem::path& path, std::uintmax_t max_bytes = kMaxInputBytes);
 
 }  // namespace pipescan::core
