@@ -11,6 +11,9 @@ option(PIPESCAN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PIPESCAN_BUILD_BENCH "Build the benchmarks" ON)
 set(PIPESCAN_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
 
+# The libraries are static, and also linked into libpipescan-commands.so (tools/): PIC.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
 include(PipescanTarget)

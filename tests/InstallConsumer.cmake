@@ -5,6 +5,12 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefi
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "install into ${prefix} failed")
 endif()
+# The installed command finds its commands module (lib*/pipescan/libpipescan-commands.so).
+execute_process(COMMAND ${prefix}/bin/pipescan scan --help RESULT_VARIABLE rc OUTPUT_QUIET
+  ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the installed pipescan cannot run a module subcommand: ${err}")
+endif()
 # The installed package names system libraries by target, never by this machine's paths.
 file(GLOB targets ${prefix}/lib*/cmake/pipescan/pipescan_*Targets*.cmake)
 foreach(f IN LISTS targets)

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "Cli.hpp"
+#include "Commands.hpp"
 #include "SimViewRenderer.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/LabelledCloud.hpp"
@@ -267,7 +268,7 @@ void runBenchClosedLoop(const BenchArgs& a) {
 }  // namespace
 
 void registerBenchCommand(CLI::App& app) {
-  auto* bench = app.add_subcommand("bench", "Benchmarks with figures to report");
+  auto* bench = app.add_subcommand("bench", commandDescription("bench"));
   bench->require_subcommand(1);
   auto a = std::make_shared<BenchArgs>();
   auto* scan =

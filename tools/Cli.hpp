@@ -12,7 +12,6 @@
 
 #include "pipescan/core/Parallel.hpp"
 #include "pipescan/core/Progress.hpp"
-#include "pipescan/recognition/scan/RecognizeJob.hpp"
 #include "pipescan/sim/scanner/ScannerModel.hpp"
 #include "pipescan/sim/scanner/ScannerProfile.hpp"
 
@@ -61,12 +60,6 @@ void registerViewsCommand(CLI::App& app);
 void registerConfusionCommand(CLI::App& app);
 void registerRecognizeCommand(CLI::App& app);
 void registerClosedLoopCommand(CLI::App& app);
-
-/// The scans of `input`, a PCD file (with its sidecar, when there is one) or a mission folder;
-/// throws core::InputError naming it otherwise, or when the mission lists no scans.
-std::vector<recognition::ScanInput> scanInputs(const std::filesystem::path& input);
-/// `--descriptor cvfh|ourcvfh|all` of the scan pipeline's commands (all: CVFH and OUR-CVFH).
-std::vector<recognition::DescriptorType> pipelineDescriptors(const std::string& name);
 
 /// Seconds per stage of a run, in order.
 using StageTimes = std::vector<std::pair<std::string, double>>;

@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 
 #include "Cli.hpp"
+#include "CliScans.hpp"
+#include "Commands.hpp"
 #include "SimViewRenderer.hpp"
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
@@ -280,10 +282,7 @@ StageTimes timeDefaultClosedLoop(const std::filesystem::path& out, int threads) 
 
 void registerClosedLoopCommand(CLI::App& app) {
   auto a = std::make_shared<ClosedLoopArgs>();
-  auto* cmd = app.add_subcommand(
-      "closed-loop",
-      "Simulate a mission, recognise every scan, track the objects (IJCBB), estimate their "
-      "classes (Bayesian, semantic) and score it all against the ground truth (resumable)");
+  auto* cmd = app.add_subcommand("closed-loop", commandDescription("closed-loop"));
   cmd->add_option("SCENE", a->scene,
                   "Scene YAML (default: the test structure and the test mission)");
   cmd->add_option("--trajectory", a->trajectory,

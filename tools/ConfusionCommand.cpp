@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "Cli.hpp"
+#include "Commands.hpp"
 #include "SimViewRenderer.hpp"
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
@@ -112,8 +113,7 @@ void runConfusion(const ConfusionArgs& a) {
 
 void registerConfusionCommand(CLI::App& app) {
   auto a = std::make_shared<ConfusionArgs>();
-  auto* cmd = app.add_subcommand(
-      "confusion", "Synthetic confusion matrices: random test views classified against a database");
+  auto* cmd = app.add_subcommand("confusion", commandDescription("confusion"));
   cmd->add_option("--db", a->db, "View database folder (pipescan views)")->required();
   cmd->add_option("--out", a->out, "Output folder")->required()->check(outputFolder());
   cmd->add_option("--descriptor", a->descriptor, "cvfh, ourcvfh, vfh, esf or all")

@@ -2,6 +2,7 @@
 #include <filesystem>
 
 #include "Cli.hpp"
+#include "Commands.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Paths.hpp"
 #include "pipescan/sim/mission/Mission.hpp"
@@ -47,8 +48,7 @@ void runMissionCommand(const MissionArgs& a) {
 
 void registerMissionCommand(CLI::App& app) {
   auto a = std::make_shared<MissionArgs>();
-  auto* cmd = app.add_subcommand(
-      "mission", "Scan a structure along an AUV trajectory with navigation errors (resumable)");
+  auto* cmd = app.add_subcommand("mission", commandDescription("mission"));
   cmd->add_option("SCENE", a->scene, "Scene YAML")->required();
   cmd->add_option("--trajectory", a->trajectory, "Mission YAML: trajectory, mount, navigation")
       ->required();

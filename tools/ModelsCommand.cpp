@@ -2,6 +2,7 @@
 #include <filesystem>
 
 #include "Cli.hpp"
+#include "Commands.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/models/Catalog.hpp"
 #include "pipescan/models/ModelFile.hpp"
@@ -65,7 +66,7 @@ void runCheck(const CheckArgs& args) {
 }  // namespace
 
 void registerModelsCommand(CLI::App& app) {
-  auto* models = app.add_subcommand("models", "The CAD of the six PVC objects: generate, check");
+  auto* models = app.add_subcommand("models", commandDescription("models"));
   models->require_subcommand(1);
 
   auto generate_args = std::make_shared<GenerateArgs>();

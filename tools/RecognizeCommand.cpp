@@ -2,6 +2,8 @@
 #include <filesystem>
 
 #include "Cli.hpp"
+#include "CliScans.hpp"
+#include "Commands.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/ScanSidecar.hpp"
 #include "pipescan/recognition/scan/RecognizeJob.hpp"
@@ -46,10 +48,7 @@ void runRecognizeCommand(const RecognizeArgs& a) {
 
 void registerRecognizeCommand(CLI::App& app) {
   auto a = std::make_shared<RecognizeArgs>();
-  auto* cmd = app.add_subcommand(
-      "recognize",
-      "Run the scan pipeline (planes, pipes, semantic segmentation, recognition of every crop) on "
-      "a scan or a mission, scored against the labels when the scans carry them");
+  auto* cmd = app.add_subcommand("recognize", commandDescription("recognize"));
   cmd->add_option("input", a->input, "A PCD (x y z in the sensor frame) or a mission folder")
       ->required();
   cmd->add_option("--db", a->db, "View database folder (pipescan views)")->required();

@@ -2,6 +2,7 @@
 #include <filesystem>
 
 #include "Cli.hpp"
+#include "Commands.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Paths.hpp"
 #include "pipescan/sim/scanner/ScanOutput.hpp"
@@ -82,8 +83,7 @@ void runScan(const ScanArgs& a) {
 
 void registerScanCommand(CLI::App& app) {
   auto a = std::make_shared<ScanArgs>();
-  auto* scan = app.add_subcommand(
-      "scan", "Simulate one scan of the galvo laser scanner: labelled PCD with ground truth");
+  auto* scan = app.add_subcommand("scan", commandDescription("scan"));
   scan->add_option("SCENE", a->scene, "Scene YAML")->required();
   scan->add_option("--out", a->out,
                    "Output cloud (.pcd binary, or .ply); a .json sidecar beside it")

@@ -3,6 +3,7 @@
 #include <map>
 
 #include "Cli.hpp"
+#include "Commands.hpp"
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Labels.hpp"
@@ -109,7 +110,7 @@ CLI::Option* addVec3(CLI::App* app, const char* name, std::vector<double>& v, co
 }  // namespace
 
 void registerSceneCommand(CLI::App& app) {
-  auto* scene = app.add_subcommand("scene", "Pipe-structure scenes: check, random, export, render");
+  auto* scene = app.add_subcommand("scene", commandDescription("scene"));
   scene->require_subcommand(1);
   auto args = std::make_shared<SceneArgs>();
 

@@ -2,6 +2,7 @@
 #include <filesystem>
 
 #include "Cli.hpp"
+#include "Commands.hpp"
 #include "SimViewRenderer.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Paths.hpp"
@@ -34,8 +35,7 @@ void runViews(const ViewsArgs& a) {
 
 void registerViewsCommand(CLI::App& app) {
   auto a = std::make_shared<ViewsArgs>();
-  auto* cmd = app.add_subcommand(
-      "views", "Build a recognition database: partial views of every model and their descriptors");
+  auto* cmd = app.add_subcommand("views", commandDescription("views"));
   cmd->add_option("--out", a->out, "Database folder (a killed build resumes into it)")->required()->check(outputFolder());
   cmd->add_option("--models", a->db.models, "Model catalog folder")->capture_default_str();
   cmd->add_option("--mode", a->db.mode,

@@ -2,9 +2,12 @@
 // parses and validates its input, then calls a library; no algorithm lives here.
 
 #include <cstdio>
+#include <cstring>
 #include <exception>
 
 #include "Cli.hpp"
+#include "Commands.hpp"
+#include "CommandsLoader.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Version.hpp"
 
@@ -18,13 +21,21 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
   pipescan::tools::registerModelsCommand(app);
   pipescan::tools::registerSceneCommand(app);
-  pipescan::tools::registerScanCommand(app);
-  pipescan::tools::registerMissionCommand(app);
-  pipescan::tools::registerViewsCommand(app);
-  pipescan::tools::registerConfusionCommand(app);
-  pipescan::tools::registerRecognizeCommand(app);
-  pipescan::tools::registerClosedLoopCommand(app);
-  pipescan::tools::registerBenchCommand(app);
+  // The subcommands that need PCL come from a module loaded only when one of them runs.
+  bool module_command = false;
+  for (const auto& c : pipescan::tools::kCommands)
+    module_command =
+        module_command || (c.in_module && argc > 1 && std::strcmp(argv[1], c.name) == 0);
+  if (module_command) {
+    try {
+      pipescan::tools::registerModuleCommands(app);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "pipescan: error: %s\n", e.what());
+      return 1;
+    }
+  } else {
+    pipescan::tools::registerModuleCommandNames(app);
+  }
   pipescan::tools::hardenOptions(app);
 
   // CLI11 would only say "a subcommand is required": name the word it did not know.

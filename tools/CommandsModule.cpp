@@ -1,0 +1,17 @@
+// libpipescan-commands.so: the subcommands that need PCL, registered on the command's app once
+// it has loaded this module (Commands.hpp says why they are apart).
+
+#include "Cli.hpp"
+#include "Commands.hpp"
+
+extern "C" __attribute__((visibility("default"))) void pipescan_register_module_commands(
+    CLI::App* app) {
+  using namespace pipescan::tools;
+  registerScanCommand(*app);
+  registerMissionCommand(*app);
+  registerViewsCommand(*app);
+  registerConfusionCommand(*app);
+  registerRecognizeCommand(*app);
+  registerClosedLoopCommand(*app);
+  registerBenchCommand(*app);
+}
