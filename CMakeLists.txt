@@ -9,6 +9,7 @@ endif()
 option(PIPESCAN_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
 option(PIPESCAN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PIPESCAN_BUILD_BENCH "Build the benchmarks" ON)
+option(PIPESCAN_FUZZ "Build the fuzz targets with libFuzzer (clang; the fuzz preset)" OFF)
 set(PIPESCAN_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
 
 # The libraries are static, and also linked into libpipescan-commands.so (tools/): PIC.
@@ -45,5 +46,6 @@ endif()
 if(PIPESCAN_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+add_subdirectory(fuzz)
 
 include(PipescanInstall)

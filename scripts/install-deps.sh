@@ -7,11 +7,13 @@ set -euo pipefail
 # The single list of what the project needs. Keep it sorted; build-notes.md explains each.
 packages=(
   build-essential
+  clang
   clang-format
   cmake
   libassimp-dev
   libbenchmark-dev
   libcli11-dev
+  libclang-rt-14-dev
   libeigen3-dev
   libembree-dev
   libgmock-dev

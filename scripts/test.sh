@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
-# The README's test command: set up, build, run every test under ctest.
+# The README's test command: set up, build, run every test under ctest, then (release, the
+# default) each libFuzzer target for 10 s (scripts/fuzz.sh; a minute in all).
 # Usage: scripts/test.sh [release|debug|asan]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 preset=${1:-release}
 bash scripts/build.sh "$preset"
 ctest --preset "$preset" -j 2
+if [ "$preset" = release ]; then
+  bash scripts/fuzz.sh 10
+fi

@@ -30,5 +30,6 @@ target_include_directories(pipescan_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # whether it changed or not (that is how they vectorise); the first two flags let the compiler
 # do so and change no value. The third keeps a * b + c two roundings in every clone (the
 # AVX-512 one could fuse them): the same bits on every processor.
+# (-fallow-store-data-races is GCC's; clang, for the fuzz targets, has no such flag.)
 set_source_files_properties(src/scanner/ScanKernels.cpp PROPERTIES COMPILE_OPTIONS
-  "-fno-trapping-math;-fallow-store-data-races;-ffp-contract=off")
+  "-fno-trapping-math;$<$<CXX_COMPILER_ID:GNU>:-fallow-store-data-races>;-ffp-contract=off")

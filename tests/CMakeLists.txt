@@ -1,8 +1,13 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# LD_PRELOAD shim of the kill-at-any-instant tests (HardeningTest.cpp).
+add_library(pipescan_kill_shim MODULE support/KillAtRename.c)
+target_link_libraries(pipescan_kill_shim PRIVATE ${CMAKE_DL_LIBS})
+
 add_executable(pipescan_tests
   cli/CliTest.cpp
+  cli/HardeningTest.cpp
   core/AtomicFileTest.cpp
   core/ImageTest.cpp
   core/LabelledCloudTest.cpp
@@ -24,8 +29,9 @@ target_link_libraries(pipescan_tests PRIVATE pipescan::sim pipescan::recognition
   assimp::assimp)
 target_compile_definitions(pipescan_tests PRIVATE
   PIPESCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  PIPESCAN_EXE="$<TARGET_FILE:pipescan>")
-add_dependencies(pipescan_tests pipescan)
+  PIPESCAN_EXE="$<TARGET_FILE:pipescan>"
+  PIPESCAN_KILL_SHIM="$<TARGET_FILE:pipescan_kill_shim>")
+add_dependencies(pipescan_tests pipescan pipescan_kill_shim)
 pipescan_target_options(pipescan_tests)
 gtest_discover_tests(pipescan_tests DISCOVERY_TIMEOUT 60)
 

@@ -1,5 +1,7 @@
 #include "TestUtil.hpp"
 
+#include <gtest/gtest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -31,16 +33,38 @@ std::string readText(const std::filesystem::path& path) {
 }
 
 RunResult runPipescan(const std::string& args) {
+  return runPipescanWithEnv("", args);
+}
+
+RunResult runPipescanWithEnv(const std::string& env, const std::string& args) {
   TempDir dir;
   const auto out = dir.path() / "out", err = dir.path() / "err";
-  const std::string command = std::string(PIPESCAN_EXE) + " " + args + " >" + out.string() + " 2>" +
-                              err.string() + " </dev/null";
+  const std::string command = (env.empty() ? "" : "env " + env + " ") + std::string(PIPESCAN_EXE) +
+                              " " + args + " >" + out.string() + " 2>" + err.string() +
+                              " </dev/null";
   const int status = std::system(command.c_str());
   RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = readText(out);
   r.err = readText(err);
   return r;
+}
+
+std::map<std::string, std::string> folderBytes(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
+    if (e.is_regular_file())
+      files[std::filesystem::relative(e.path(), dir).string()] = readText(e.path());
+  return files;
+}
+
+void expectSameFolders(const std::filesystem::path& a, const std::filesystem::path& b) {
+  const auto fa = folderBytes(a), fb = folderBytes(b);
+  ASSERT_EQ(fa.size(), fb.size());
+  for (const auto& [name, bytes] : fa) {
+    ASSERT_TRUE(fb.count(name)) << name;
+    EXPECT_TRUE(bytes == fb.at(name)) << name << " differs";
+  }
 }
 
 }  // namespace pipescan::test

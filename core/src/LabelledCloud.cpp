@@ -5,10 +5,13 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
@@ -75,11 +78,10 @@ std::uintmax_t plyLength(const std::string& head) {
       words >> count;
       bytes_per = 0;
     } else if (word == "property") {
-      bytes_per += type == "double" || type == "float64"                      ? 8
-                   : type == "short" || type == "ushort" || type == "int16" ||
-                           type == "uint16"                                    ? 2
-                   : type == "char" || type == "uchar" || type == "int8" || type == "uint8" ? 1
-                                                                                          : 4;
+      bytes_per += type == "double" || type == "float64"                                        ? 8
+                   : type == "short" || type == "ushort" || type == "int16" || type == "uint16" ? 2
+                   : type == "char" || type == "uchar" || type == "int8" || type == "uint8"     ? 1
+                                                                                                : 4;
     }
   }
   return total + count * bytes_per;
@@ -92,10 +94,9 @@ void writePcd(const LabelledCloud& cloud, const std::filesystem::path& path) {
   // by writeFileAtomic: writeBinary maps the file into memory, and a full disk then kills the
   // process with SIGBUS instead of returning an error.
   const pcl::PCLPointCloud2 c = toCloud2(cloud);
-  const std::string header =
-      pcl::PCDWriter().generateHeaderBinary(c, Eigen::Vector4f::Zero(),
-                                            Eigen::Quaternionf::Identity()) +
-      "DATA binary\n";
+  const std::string header = pcl::PCDWriter().generateHeaderBinary(c, Eigen::Vector4f::Zero(),
+                                                                   Eigen::Quaternionf::Identity()) +
+                             "DATA binary\n";
   writeFileAtomic(path, {header, std::string_view(reinterpret_cast<const char*>(c.data.data()),
                                                   c.data.size())});
 }
@@ -116,20 +117,86 @@ void writePly(const LabelledCloud& cloud, const std::filesystem::path& path) {
   }
   std::error_code ec;
   const std::uintmax_t size = std::filesystem::file_size(file.tempPath(), ec);
-  if (ec || size != plyLength(head))
-    throw std::runtime_error(str(path.string(), ": cannot write PLY (the file came out short: ",
-                                 ec ? ec.message() : std::string("is the disk full?"), ")"));
+  if (ec || size != plyLength(head)) {
+    // PLYWriter keeps errno to itself: a folder with no space left says why.
+    const auto space = std::filesystem::space(file.tempPath().parent_path(), ec);
+    const std::string reason = !ec && space.available == 0 ? std::strerror(ENOSPC)
+                                                           : std::string("the file came out short");
+    throw std::runtime_error(str(path.string(), ": cannot write PLY (", reason, ")"));
+  }
   file.commit();
 }
 
 namespace {
-// Largest PCD we read: 50 times a mission scan of the paper's device (~8 MB).
+
+// Largest PCD we read: about 150 times a mission scan of the paper's device (~7 MB).
 constexpr std::uintmax_t kMaxPcdBytes = std::uintmax_t(1) << 30;
+
+// The points' bytes a PCD header declares (SIZE x COUNT summed, times POINTS or WIDTH x
+// HEIGHT), against what the file can hold: binary, the bytes themselves; ASCII, at least 2
+// characters per 4-byte field; LZF-compressed, at most ~100 times its size. Only these lines
+// are read (PCL parses the header itself afterwards).
+void checkDeclaredSize(const std::filesystem::path& path, std::uintmax_t file_bytes) {
+  std::string head(std::size_t(1) << 16, '\0');
+  {
+    std::ifstream in(path, std::ios::binary);
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(in.gcount()));
+  }
+  std::istringstream lines(head);
+  std::string line, data;
+  std::uintmax_t point_step = 0, width = 1, height = 1, points = 0, offset = 0;
+  std::vector<std::uintmax_t> sizes, counts;
+  auto number = [&](std::istringstream& words) {
+    long double v = -1;
+    words >> v;
+    if (!words || v < 0 || v > 1e15)
+      throw InputError(str("the PCD header has a bad number in '", line.substr(0, 60), "'"),
+                       path.string());
+    return static_cast<std::uintmax_t>(v);
+  };
+  while (data.empty() && std::getline(lines, line)) {
+    offset += line.size() + 1;
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    if (key == "SIZE" || key == "COUNT") {
+      auto& list = key == "SIZE" ? sizes : counts;
+      while (words >> std::ws && !words.eof()) list.push_back(number(words));
+    } else if (key == "WIDTH") {
+      width = number(words);
+    } else if (key == "HEIGHT") {
+      height = number(words);
+    } else if (key == "POINTS") {
+      points = number(words);
+    } else if (key == "DATA") {
+      words >> data;
+    }
+  }
+  if (data.empty()) return;  // no DATA line in the first 64 kB: PCL's reader refuses it
+  for (std::size_t i = 0; i < sizes.size(); ++i)
+    point_step +=
+        sizes[i] * (i < counts.size() ? std::min<std::uintmax_t>(counts[i], 1u << 20) : 1);
+  const long double declared =
+      std::max(static_cast<long double>(points), static_cast<long double>(width) * height) *
+      point_step;
+  const std::uintmax_t body = file_bytes > offset ? file_bytes - offset : 0;
+  const long double can_hold = data == "ascii"    ? 2.0L * body
+                               : data == "binary" ? body
+                                                  : 128.0L * body;
+  if (declared > can_hold || declared > static_cast<long double>(kMaxPcdBytes))
+    throw InputError(str("the header declares ", static_cast<double>(declared),
+                         " bytes of points, more than the file's ", body, " can hold"),
+                     path.string());
+}
+
 }  // namespace
 
 LabelledCloud readPcd(const std::filesystem::path& path) {
-  // A folder or a device would send PCL's header reader into an endless loop.
+  // A folder or a device would send PCL's header reader into an endless loop, and PCL
+  // allocates what the header declares before it reads a point: both are checked first.
   const std::uintmax_t file_bytes = checkInputFile(path, kMaxPcdBytes);
+  checkDeclaredSize(path, file_bytes);
   // PCL's reader prints its own lines for what InputError says below in one.
   static const bool quiet = [] {
     pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
@@ -149,17 +216,6 @@ LabelledCloud readPcd(const std::filesystem::path& path) {
                           data_index) != 0 ||
         header.fields.empty())
       throw InputError("not a PCD file (no valid header)", path.string());
-    // PCL allocates what the header declares before it reads a byte: bound it by what the file
-    // can hold (binary: the bytes themselves; ASCII: at least 2 characters per 4-byte field;
-    // LZF-compressed: LZF expands a run at most ~100 times).
-    const std::uintmax_t declared = std::uintmax_t(header.width) * header.height *
-                                    std::uintmax_t(header.point_step);
-    const std::uintmax_t body = file_bytes > data_index ? file_bytes - data_index : 0;
-    const std::uintmax_t can_hold = data_type == 0 ? 2 * body : data_type == 1 ? body : 128 * body;
-    if (declared > can_hold || declared > kMaxPcdBytes)
-      throw InputError(str("the header declares ", header.width, " x ", header.height,
-                           " points of ", header.point_step, " bytes, more than the file holds"),
-                       path.string());
   }
   if (reader.read(path.string(), c) != 0 || c.data.size() < std::size_t(c.row_step) * c.height)
     throw InputError("not a readable PCD file", path.string());

@@ -66,7 +66,18 @@ T yamlScalar(const YAML::Node& n, const std::string& file, const char* what) {
   }
 }
 
+Metadata parseSidecar(const std::filesystem::path& path);
+
+// yaml-cpp's own exceptions (a bad conversion deep in a port) end as file:line: reason too.
 Metadata readSidecar(const std::filesystem::path& path) {
+  try {
+    return parseSidecar(path);
+  } catch (const YAML::Exception& e) {
+    throw InputError(str("YAML: ", e.msg), path.string(), e.mark.is_null() ? 0 : e.mark.line + 1);
+  }
+}
+
+Metadata parseSidecar(const std::filesystem::path& path) {
   const std::string file = path.string();
   if (!std::filesystem::exists(path)) throw InputError("sidecar file not found", file);
   const std::string text = core::readFile(path);
@@ -204,6 +215,23 @@ void checkPlyHeader(const std::filesystem::path& path, std::uintmax_t file_bytes
                      file);
 }
 
+// Every face has vertices, and only vertices its mesh has.
+void checkFaces(const aiScene& scene, const std::filesystem::path& path) {
+  for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
+    const aiMesh* am = scene.mMeshes[m];
+    for (unsigned f = 0; f < am->mNumFaces; ++f) {
+      const aiFace& face = am->mFaces[f];
+      if (face.mNumIndices == 0 || !face.mIndices)
+        throw InputError(str("mesh ", m, " face ", f, " has no vertices"), path.string());
+      for (unsigned k = 0; k < face.mNumIndices; ++k)
+        if (face.mIndices[k] >= am->mNumVertices)
+          throw InputError(str("mesh ", m, " face ", f, " uses vertex ", face.mIndices[k], " of ",
+                               am->mNumVertices),
+                           path.string());
+    }
+  }
+}
+
 TriangleMesh readMesh(const std::filesystem::path& path) {
   const std::uintmax_t file_bytes = core::checkInputFile(path, kMaxMeshBytes);
   {
@@ -218,15 +246,21 @@ TriangleMesh readMesh(const std::filesystem::path& path) {
   importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS,
                               aiComponent_NORMALS | aiComponent_TANGENTS_AND_BITANGENTS |
                                   aiComponent_COLORS | aiComponent_TEXCOORDS);
-  // Welding makes edge topology checkable on formats that repeat vertices (STL); pre-transform
-  // flattens the node hierarchy into the file's own frame.
-  const aiScene* scene =
-      importer.ReadFile(path.string(), aiProcess_RemoveComponent | aiProcess_Triangulate |
-                                           aiProcess_JoinIdenticalVertices |
-                                           aiProcess_PreTransformVertices | aiProcess_SortByPType |
-                                           aiProcess_ValidateDataStructure);
+  // Read and validated first (assimp's ValidateDataStructure, then our own check), and only
+  // then post-processed: Triangulate asserts (abort) on a face without indices, which a PLY
+  // with fewer face lines than it declares gives and the validation lets through.
+  const aiScene* scene = importer.ReadFile(path.string(), aiProcess_ValidateDataStructure);
   if (!scene || !scene->mRootNode)
     throw InputError(str("assimp cannot read it (", importer.GetErrorString(), ")"), path.string());
+  checkFaces(*scene, path);
+  // Welding makes edge topology checkable on formats that repeat vertices (STL); pre-transform
+  // flattens the node hierarchy into the file's own frame.
+  scene = importer.ApplyPostProcessing(aiProcess_RemoveComponent | aiProcess_Triangulate |
+                                       aiProcess_JoinIdenticalVertices |
+                                       aiProcess_PreTransformVertices | aiProcess_SortByPType);
+  if (!scene || !scene->mRootNode)
+    throw InputError(str("assimp cannot read it (", importer.GetErrorString(), ")"), path.string());
+  checkFaces(*scene, path);  // and again after assimp's steps, before we index with them
   TriangleMesh mesh;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh* am = scene->mMeshes[m];
@@ -237,11 +271,6 @@ TriangleMesh readMesh(const std::filesystem::path& path) {
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const aiFace& face = am->mFaces[f];
       if (face.mNumIndices != 3) continue;
-      for (unsigned k = 0; k < 3; ++k)
-        if (face.mIndices[k] >= am->mNumVertices)
-          throw InputError(str("mesh ", m, " face ", f, " uses vertex ", face.mIndices[k], " of ",
-                               am->mNumVertices),
-                           path.string());
       mesh.triangles.push_back(
           {offset + face.mIndices[0], offset + face.mIndices[1], offset + face.mIndices[2]});
     }

@@ -11,6 +11,17 @@
 
 namespace pipescan::sim {
 
+// yaml-cpp's own exceptions (a bad conversion, a key that is a mapping) as InputError with the
+// file and line: whatever a parser did not check itself still ends as file:line: reason.
+template <typename F>
+auto translateYamlErrors(const std::string& file, F&& parse) -> decltype(parse()) {
+  try {
+    return parse();
+  } catch (const YAML::Exception& e) {
+    throw core::InputError(core::str("YAML: ", e.msg), file, e.mark.is_null() ? 0 : e.mark.line + 1);
+  }
+}
+
 // Reads typed values out of YAML nodes; every error carries the file and the node's line.
 class Reader {
  public:
@@ -24,6 +35,7 @@ class Reader {
                  const char* what) const {
     if (!map.IsMap()) fail(map, core::str(what, " must be a mapping"));
     for (const auto& kv : map) {
+      if (!kv.first.IsScalar()) fail(kv.first, core::str("a key of ", what, " must be a word"));
       const auto key = kv.first.as<std::string>();
       bool ok = false;
       for (const char* k : keys) ok = ok || key == k;

@@ -198,22 +198,6 @@ std::string missionArgs(const fs::path& out, const std::string& extra = "") {
          " --models " + (sourceDir() / "models").string() + " --quiet " + extra;
 }
 
-std::map<std::string, std::string> folderBytes(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file()) files[fs::relative(e.path(), dir).string()] = readText(e.path());
-  return files;
-}
-
-void expectSameFolders(const fs::path& a, const fs::path& b) {
-  const auto fa = folderBytes(a), fb = folderBytes(b);
-  ASSERT_EQ(fa.size(), fb.size());
-  for (const auto& [name, bytes] : fa) {
-    ASSERT_TRUE(fb.count(name)) << name;
-    EXPECT_TRUE(bytes == fb.at(name)) << name << " differs";
-  }
-}
-
 // The default mission's first 16 scans (each scan has its own random streams, so the rest
 // are the same code on other stations) and its whole navigation log.
 TEST(Mission, SameSeedSameBytesWithAnyThreadCount) {

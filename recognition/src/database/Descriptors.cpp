@@ -1,5 +1,6 @@
 #include "pipescan/recognition/database/Descriptors.hpp"
 
+#include <cmath>
 #include <pcl/console/print.h>
 #include <pcl/features/cvfh.h>
 #include <pcl/features/our_cvfh.h>
@@ -86,8 +87,24 @@ std::size_t descriptorBins(DescriptorType type) {
   return kInfo[static_cast<std::size_t>(type)].bins;
 }
 
+void validateDescriptors(const DescriptorConfig& c, const std::string& source) {
+  auto need = [&](bool ok, const char* what) {
+    if (!ok) throw core::InputError(core::str("descriptors: ", what), source);
+  };
+  auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v > lo && v <= hi; };
+  need(in(c.eps_angle_rad, 0.0, M_PI), "eps_angle_rad must be in (0, pi]");
+  need(in(c.curvature_threshold, 0.0, 1.0), "curvature_threshold must be in (0, 1]");
+  need(in(c.cluster_tolerance_m, 0.0, 1.0), "cluster_tolerance_m must be in (0, 1] m");
+  need(in(c.normal_radius_m, 0.0, 1.0), "normal_radius_m must be in (0, 1] m");
+  need(c.min_points >= 3 && c.min_points <= 1000000, "min_points must be 3 to 1000000");
+  need(in(c.axis_ratio, 0.0, 1.0), "axis_ratio must be in (0, 1]");
+  need(in(c.min_axis_value, 0.0, 1.0), "min_axis_value must be in (0, 1]");
+  need(in(c.refine_clusters, 0.0, 1e6), "refine_clusters must be positive");
+}
+
 Descriptors describe(const PreparedCloud& cloud, DescriptorType type,
                      const DescriptorConfig& config, const std::string& source) {
+  validateDescriptors(config, source);
   PIPESCAN_CHECK_EQ(cloud.points.size(), cloud.normals.size());
   PIPESCAN_CHECK_EQ(cloud.points.size(), cloud.curvature.size());
   checkPoints(cloud.points, source);

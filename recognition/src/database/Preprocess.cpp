@@ -25,10 +25,23 @@ void checkPoints(const Points& points, const std::string& source) {
       throw core::InputError(core::str("point ", i, " is not finite (NaN or infinite)"), source);
 }
 
+void validatePreprocess(const PreprocessConfig& c, const std::string& source) {
+  auto need = [&](bool ok, const char* what) {
+    if (!ok) throw core::InputError(core::str("preprocess: ", what), source);
+  };
+  need(std::isfinite(c.voxel_m) && c.voxel_m >= 1e-4 && c.voxel_m <= 1.0,
+       "voxel_m must be 0.0001 to 1 m");
+  need(c.outlier_neighbours >= 1 && c.outlier_neighbours <= 1000,
+       "outlier_neighbours must be 1 to 1000");
+  need(std::isfinite(c.outlier_sigma) && c.outlier_sigma > 0, "outlier_sigma must be positive");
+  need(std::isfinite(c.normal_radius_m) && c.normal_radius_m > 0 && c.normal_radius_m <= 1.0,
+       "normal_radius_m must be in (0, 1] m");
+}
+
 PreparedCloud preprocess(const Points& points, const PreprocessConfig& config,
                          const std::string& source) {
   checkPoints(points, source);
-  PIPESCAN_CHECK(config.voxel_m > 0);
+  validatePreprocess(config, source);
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   cloud->reserve(points.size());
   for (const auto& p : points) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));

@@ -305,7 +305,14 @@ ViewDatabase loadDatabase(const fs::path& dir) {
     db.config.distance_m = config.at("distance_m").get<double>();
     db.config.crop_views = config.value("crop_views", false);
     db.config.preprocess = config.at("preprocess").get<PreprocessConfig>();
+    validatePreprocess(db.config.preprocess, manifest_path.string());
     db.config.descriptors = config.at("descriptors").get<DescriptorConfig>();
+    validateDescriptors(db.config.descriptors, manifest_path.string());
+    if (!(db.config.level >= 0 && db.config.level <= 3) ||
+        !(std::isfinite(db.config.distance_m) && db.config.distance_m > 0 &&
+          db.config.distance_m <= 100))
+      throw core::InputError("level must be 0 to 3 and distance_m in (0, 100] m",
+                             manifest_path.string());
     db.renderer = manifest.at("inputs").at("renderer").get<std::string>();
     for (const auto& file : manifest.at("views")) {
       const fs::path path = dir / file.get<std::string>();
@@ -325,7 +332,8 @@ ViewDatabase loadDatabase(const fs::path& dir) {
 }
 
 PreprocessConfig atResolution(PreprocessConfig config, double voxel_m) {
-  PIPESCAN_CHECK(voxel_m > 0);
+  if (!(std::isfinite(voxel_m) && voxel_m > 0))
+    throw core::InputError(core::str("the resolution must be a positive voxel size (got ", voxel_m, " m)"));
   config.normal_radius_m *= voxel_m / config.voxel_m;
   config.voxel_m = voxel_m;
   return config;

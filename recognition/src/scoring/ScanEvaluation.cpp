@@ -125,9 +125,9 @@ ScanEvaluation evaluateScan(const core::LabelledCloud& cloud,
   for (const auto& [instance, n] : object_points) {
     TrueObject t{instance, static_cast<int>(object_class[instance]), object_sum[instance] / n,
                  n >= config.min_object_points, core::Connectivity::kOneOrNone};
-    const auto it = std::find_if(truth.begin(), truth.end(), [&](const core::ObjectInView& o) {
-      return o.instance == static_cast<int>(instance);
-    });
+    const int id = static_cast<int>(instance);  // (a structured binding: not capturable in C++17)
+    const auto it = std::find_if(truth.begin(), truth.end(),
+                                 [&](const core::ObjectInView& o) { return o.instance == id; });
     if (it != truth.end()) {
       t.origin = it->T_scanner_object.translation();
       t.group = it->group;

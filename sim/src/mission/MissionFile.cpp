@@ -259,7 +259,8 @@ Eigen::Isometry3d forwardLookingMount(const Eigen::Vector3d& position_m, double 
 }
 
 MissionSpec parseMission(const std::string& yaml_text, const std::filesystem::path& file) {
-  MissionSpec m = MissionParser(file).parse(yaml_text);
+  MissionSpec m = translateYamlErrors(file.string(),
+                                      [&] { return MissionParser(file).parse(yaml_text); });
   m.file = file;
   if (m.scanTimes().empty())
     throw core::InputError("the trajectory has no scan (no waypoint with scan: true)",

@@ -104,7 +104,9 @@ ObjectViewRenderer::~ObjectViewRenderer() = default;
 
 ObjectView ObjectViewRenderer::render(int class_id, const Eigen::Vector3d& direction,
                                       double distance_m, std::uint64_t stream) const {
-  PIPESCAN_CHECK(distance_m > 0);
+  // The distance comes from options and database manifests: bad values are input errors.
+  if (!(std::isfinite(distance_m) && distance_m > 0 && distance_m <= 100))
+    throw core::InputError(core::str("a view distance must be in (0, 100] m (got ", distance_m, ")"));
   PIPESCAN_CHECK(direction.norm() > 0.5);
   const Impl& m = *impl_;
   const Impl::Lone& lone = m.find(class_id);

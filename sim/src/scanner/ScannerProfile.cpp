@@ -100,7 +100,16 @@ void validateProfile(const ScannerProfile& p, const std::string& source, int lin
   }
 }
 
+namespace {
+ScannerProfile parseProfileFile(const std::filesystem::path& file);
+}  // namespace
+
 ScannerProfile loadProfile(const std::filesystem::path& file) {
+  return translateYamlErrors(file.string(), [&] { return parseProfileFile(file); });
+}
+
+namespace {
+ScannerProfile parseProfileFile(const std::filesystem::path& file) {
   const std::string source = file.string();
   if (!std::filesystem::exists(file)) throw InputError("profile file not found", source);
   YAML::Node root;
@@ -185,6 +194,7 @@ ScannerProfile loadProfile(const std::filesystem::path& file) {
   validateProfile(p, source);
   return p;
 }
+}  // namespace
 
 nlohmann::json profileJson(const ScannerProfile& p) {
   auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json{v.x(), v.y(), v.z()}; };

@@ -316,7 +316,8 @@ std::shared_ptr<const models::Model> ModelLibrary::fileModel(
 
 Scene parseScene(const std::string& yaml_text, const std::filesystem::path& file,
                  ModelLibrary& library) {
-  return SceneParser(file, library).parse(yaml_text);
+  return translateYamlErrors(file.string(),
+                             [&] { return SceneParser(file, library).parse(yaml_text); });
 }
 
 Scene loadScene(const std::filesystem::path& file, const std::filesystem::path& models_dir) {

@@ -45,6 +45,9 @@ struct DescriptorConfig {
   bool normalize_bins = true;  ///< histograms independent of the point count
 };
 
+/// Throws core::InputError naming `source` unless every field is finite and in range.
+void validateDescriptors(const DescriptorConfig& config, const std::string& source);
+
 /// Describes a preprocessed view in the sensor frame. Deterministic: the same cloud gives the
 /// same histograms, on any thread (ESF's sampling uses a fixed per-call stream, not rand()).
 /// Throws core::InputError naming `source` when the estimator returns nothing.

@@ -19,6 +19,10 @@ struct PreprocessConfig {
   double normal_radius_m = 0.025;  ///< normal estimation radius (about 3.5 voxels)
 };
 
+/// Throws core::InputError naming `source` unless every field is finite and in range (a voxel
+/// or radius of 0 once reached PCL, whose normal estimation then crashed).
+void validatePreprocess(const PreprocessConfig& config, const std::string& source);
+
 /// A preprocessed view: voxel-filtered points with unit normals turned toward the sensor and
 /// their surface curvature (what CVFH splits smooth regions by). Points whose normal could
 /// not be estimated are dropped.

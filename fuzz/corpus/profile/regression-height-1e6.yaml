@@ -1,0 +1,1 @@
+camera: {height_px: 1e6}

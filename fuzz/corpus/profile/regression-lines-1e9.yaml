@@ -1,0 +1,1 @@
+timing: {lines: 1e9}

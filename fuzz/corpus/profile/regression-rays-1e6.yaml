@@ -1,0 +1,1 @@
+laser: {rays_per_row: 1e6}
