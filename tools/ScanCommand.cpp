@@ -69,10 +69,20 @@ void runScan(const ScanArgs& a) {
       {"velocity_mps", a.velocity.empty() ? std::vector<double>{0, 0, 0} : a.velocity},
       {"yaw_rate_deg_s", a.yaw_rate_deg_s}};
   sim::writeScan(scan, a.out, meta);
-  if (!a.png.empty())
-    core::writePng(
-        sim::renderScan(scan, a.color == "error" ? sim::ScanColor::kError : sim::ScanColor::kLabel),
-        a.png);
+  if (!a.png.empty()) {
+    // The cloud, its sidecar and the picture are one output: a picture that cannot be written
+    // (a full disk) takes the other two with it.
+    try {
+      core::writePng(sim::renderScan(scan, a.color == "error" ? sim::ScanColor::kError
+                                                              : sim::ScanColor::kLabel),
+                     a.png);
+    } catch (...) {
+      std::error_code ignored;
+      std::filesystem::remove(a.out, ignored);
+      std::filesystem::remove(std::filesystem::path(a.out).replace_extension(".json"), ignored);
+      throw;
+    }
+  }
   progress->finish();
   if (!a.common.quiet)
     std::printf("wrote %s: %zu points from %zu laser rays over %d lines\n", a.out.string().c_str(),

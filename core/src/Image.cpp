@@ -51,28 +51,31 @@ void Image::fillRect(int x0, int y0, int w, int h, Rgb c) {
 void Image::drawLine(double x0, double y0, double x1, double y1, Rgb c, int thickness) {
   if (!std::isfinite(x0) || !std::isfinite(y0) || !std::isfinite(x1) || !std::isfinite(y1)) return;
   // A segment reaching far outside (a navigation estimate of 1e300 m once took forever here)
-  // is first clipped to the picture plus a margin (Liang-Barsky); those inside stay as drawn.
+  // is first clipped to the picture plus a margin (Cohen-Sutherland: each end outside moves
+  // onto the edge it crosses, its other coordinate from the slope, which keeps its precision
+  // however far the end was); segments inside are drawn as they are.
   const double margin = thickness + 2.0, lo_x = -margin, lo_y = -margin, hi_x = width + margin,
                hi_y = height + margin;
-  auto inside = [&](double x, double y) { return x >= lo_x && x <= hi_x && y >= lo_y && y <= hi_y; };
-  if (!inside(x0, y0) || !inside(x1, y1)) {
-    double t0 = 0.0, t1 = 1.0;
-    const double dx = x1 - x0, dy = y1 - y0;
-    const double p[4] = {-dx, dx, -dy, dy}, q[4] = {x0 - lo_x, hi_x - x0, y0 - lo_y, hi_y - y0};
-    for (int k = 0; k < 4; ++k) {
-      if (p[k] == 0.0) {
-        if (q[k] < 0.0) return;
-        continue;
-      }
-      const double r = q[k] / p[k];
-      if (p[k] < 0.0)
-        t0 = std::max(t0, r);
-      else
-        t1 = std::min(t1, r);
+  auto outcode = [&](double x, double y) {
+    return (x < lo_x ? 1 : 0) | (x > hi_x ? 2 : 0) | (y < lo_y ? 4 : 0) | (y > hi_y ? 8 : 0);
+  };
+  for (int a = outcode(x0, y0), b = outcode(x1, y1); a | b;
+       a = outcode(x0, y0), b = outcode(x1, y1)) {
+    if (a & b) return;  // wholly on one outer side
+    const int out = a ? a : b;
+    double x = 0, y = 0;
+    if (out & 1 || out & 2) {
+      x = out & 1 ? lo_x : hi_x;
+      y = y0 + (y1 - y0) * ((x - x0) / (x1 - x0));
+    } else {
+      y = out & 4 ? lo_y : hi_y;
+      x = x0 + (x1 - x0) * ((y - y0) / (y1 - y0));
     }
-    if (t0 > t1) return;
-    const double cx0 = x0 + t0 * dx, cy0 = y0 + t0 * dy, cx1 = x0 + t1 * dx, cy1 = y0 + t1 * dy;
-    x0 = cx0, y0 = cy0, x1 = cx1, y1 = cy1;
+    if (!std::isfinite(x) || !std::isfinite(y)) return;
+    if (out == a)
+      x0 = x, y0 = y;
+    else
+      x1 = x, y1 = y;
   }
   // Squares stamped at unit steps along the longer axis.
   const int steps = static_cast<int>(std::ceil(std::max(std::abs(x1 - x0), std::abs(y1 - y0))));

@@ -79,7 +79,7 @@ Metadata readSidecar(const std::filesystem::path& path) {
 
 Metadata parseSidecar(const std::filesystem::path& path) {
   const std::string file = path.string();
-  if (!std::filesystem::exists(path)) throw InputError("sidecar file not found", file);
+  core::checkInputFile(path);  // a regular file within the size limit, named in the error
   const std::string text = core::readFile(path);
   YAML::Node root;
   try {
@@ -319,7 +319,7 @@ void validatePorts(const Model& model, const std::string& source, const LoadConf
 Model loadModel(const std::filesystem::path& mesh_file,
                 const std::optional<std::filesystem::path>& sidecar, const LoadConfig& config) {
   const std::string file = mesh_file.string();
-  if (!std::filesystem::exists(mesh_file)) throw InputError("file not found", file);
+  core::checkInputFile(mesh_file);  // a regular file within the size limit, named in the error
   Metadata meta;
   if (sidecar)
     meta = readSidecar(*sidecar);

@@ -42,6 +42,12 @@ TEST(LabelledCloud, PcdRoundTripKeepsEveryFieldBitForBit) {
   EXPECT_NE(header.find("FIELDS x y z intensity label instance line t gx gy gz"),
             std::string::npos);
   EXPECT_NE(header.find("TYPE F F F F U U U F F F F"), std::string::npos) << header;
+  // PCL's header then exactly the points (PCL's own writer maps the file, padded it with a
+  // page of zeros, and died of SIGBUS on a full disk): nothing after the last point.
+  const std::size_t data = readText(path).find("DATA binary\n");
+  ASSERT_NE(data, std::string::npos);
+  EXPECT_EQ(std::filesystem::file_size(path),
+            data + 12 + cloud.size() * sizeof(core::LabelledPoint));
 }
 
 TEST(LabelledCloud, PlyIsWrittenWithTheSameFields) {

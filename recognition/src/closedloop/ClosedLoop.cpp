@@ -8,6 +8,7 @@
 
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/Format.hpp"
 #include "pipescan/core/JsonFile.hpp"
 #include "pipescan/core/Version.hpp"
 #include "pipescan/recognition/closedloop/ClosedLoopFigures.hpp"
@@ -77,14 +78,11 @@ std::vector<Observation> readObservations(const fs::path& file,
 
 namespace {
 
+using core::fixed;
+
 constexpr Association kAssociations[] = {Association::kIjcbb, Association::kIcnn,
                                          Association::kTruth};
 
-std::string fixed(double v, int decimals) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
-  return buffer;
-}
 
 json classScoresJson(const ClassScores& s) {
   json per_class = json::object();

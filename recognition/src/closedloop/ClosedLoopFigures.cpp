@@ -6,10 +6,13 @@
 #include <limits>
 
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/Format.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
 
 namespace pipescan::recognition {
 namespace {
+
+using core::fixed;
 
 constexpr core::Rgb kInk{40, 40, 40};
 constexpr core::Rgb kGrid{220, 224, 230};
@@ -19,11 +22,6 @@ constexpr core::Rgb kPalette[] = {{0, 114, 178},  {213, 94, 0},   {0, 158, 115},
                                   {150, 60, 160}, {0, 90, 60}};
 constexpr core::Rgb kMethodColours[] = {{170, 170, 170}, {86, 180, 233}, {0, 114, 178}};
 
-std::string fixed(double v, int decimals) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
-  return buffer;
-}
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/Format.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
 
 namespace pipescan::recognition {
@@ -23,9 +24,7 @@ core::Rgb heat(double percent) {
 }
 
 std::string number(double v, int decimals) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
-  return buffer;
+  return core::fixed(v, decimals);
 }
 
 std::string stem(const ConfusionMatrix& m) {

@@ -150,9 +150,11 @@ class MissionParser {
       if (!w["t"] || !w["position"]) r_.fail(w, "a waypoint needs t and position");
       Waypoint p;
       p.t_s = r_.number(w["t"], "t");
-      if (!out.empty() && !(p.t_s > out.back().t_s))
-        r_.fail(w["t"],
-                core::str("waypoint times must increase (", p.t_s, " after ", out.back().t_s, ")"));
+      // At least 1 ms apart: closer waypoints ask for speeds beyond any vehicle (1e-320 s
+      // apart once gave infinite velocities and NaN poses).
+      if (!out.empty() && !(p.t_s >= out.back().t_s + 1e-3))
+        r_.fail(w["t"], core::str("waypoint times must increase by at least 0.001 s (", p.t_s,
+                                  " after ", out.back().t_s, ")"));
       p.position_m = r_.vector(w["position"], 3, "position");
       const Eigen::Vector3d rpy = w["rpy_deg"]
                                       ? Eigen::Vector3d(r_.vector(w["rpy_deg"], 3, "rpy_deg"))

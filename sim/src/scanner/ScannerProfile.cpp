@@ -111,7 +111,7 @@ ScannerProfile loadProfile(const std::filesystem::path& file) {
 namespace {
 ScannerProfile parseProfileFile(const std::filesystem::path& file) {
   const std::string source = file.string();
-  if (!std::filesystem::exists(file)) throw InputError("profile file not found", source);
+  core::checkInputFile(file);  // a regular file within the size limit, named in the error
   YAML::Node root;
   try {
     root = YAML::Load(core::readFile(file));

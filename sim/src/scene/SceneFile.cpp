@@ -321,7 +321,7 @@ Scene parseScene(const std::string& yaml_text, const std::filesystem::path& file
 }
 
 Scene loadScene(const std::filesystem::path& file, const std::filesystem::path& models_dir) {
-  if (!std::filesystem::exists(file)) throw InputError("scene file not found", file.string());
+  core::checkInputFile(file);  // a regular file within the size limit, named in the error
   ModelLibrary library(models_dir);
   return parseScene(core::readFile(file), file, library);
 }
