@@ -90,7 +90,8 @@ void runConfusion(const ConfusionArgs& a) {
       std::filesystem::create_directories(dir);
       for (const auto& m : matrices) {
         recognition::writeConfusion(m, dir);
-        if (!sweep) std::printf("%s\n", recognition::confusionTable(m).c_str());
+        if (!sweep && !a.common.quiet)
+          std::printf("%s\n", recognition::confusionTable(m).c_str());
       }
       results.push_back({n, r, std::move(matrices)});
     }
@@ -103,7 +104,7 @@ void runConfusion(const ConfusionArgs& a) {
                          recognition::descriptorName(m.descriptor), ",", m.meanDiagonal(), "\n");
     core::writeFileAtomic(a.out / "recall-sweep.csv", csv);
     core::writePng(recognition::renderRecallPlot(results), a.out / "recall-sweep.png");
-    std::printf("%s", csv.c_str());
+    if (!a.common.quiet) std::printf("%s", csv.c_str());
   }
   if (!a.common.quiet)
     std::printf("wrote %s\n", a.out.string().c_str());
@@ -140,12 +141,18 @@ void registerConfusionCommand(CLI::App& app) {
       ->delimiter(',');
   cmd->add_flag("--unmatched", a->unmatched,
                 "Keep the database views clean (default: the test noise is added to them too)");
-  cmd->add_option("--normal-radius", a->normal_radius_m, "Normal estimation radius, m");
-  cmd->add_option("--curvature", a->curvature, "CVFH/OUR-CVFH curvature threshold");
-  cmd->add_option("--eps-angle", a->eps_angle_deg, "CVFH/OUR-CVFH smooth-region angle, degrees");
+  // Unset they keep the database's settings; set, they must be in range (0 was once ignored).
+  cmd->add_option("--normal-radius", a->normal_radius_m, "Normal estimation radius, m")
+      ->check(CLI::Range(1e-4, 1.0));
+  cmd->add_option("--curvature", a->curvature, "CVFH/OUR-CVFH curvature threshold")
+      ->check(CLI::Range(1e-6, 1.0));
+  cmd->add_option("--eps-angle", a->eps_angle_deg, "CVFH/OUR-CVFH smooth-region angle, degrees")
+      ->check(CLI::Range(1e-3, 180.0));
   cmd->add_option("--cluster-tolerance", a->cluster_tolerance_m,
-                  "Smooth-region neighbour distance, m");
-  cmd->add_option("--min-points", a->min_points, "Smallest smooth region, points");
+                  "Smooth-region neighbour distance, m")
+      ->check(CLI::Range(1e-4, 1.0));
+  cmd->add_option("--min-points", a->min_points, "Smallest smooth region, points")
+      ->check(CLI::Range(3, 1000000));
   cmd->add_option("--models", a->models, "Model catalog folder")->capture_default_str();
   cmd->add_option("--profile", a->profile, "Scanner profile YAML (as the database was built)");
   addSeedOption(cmd, a->common);

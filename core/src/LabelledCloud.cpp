@@ -173,7 +173,8 @@ void checkDeclaredSize(const std::filesystem::path& path, std::uintmax_t file_by
       words >> data;
     }
   }
-  if (data.empty()) return;  // no DATA line in the first 64 kB: PCL's reader refuses it
+  // PCL would refuse it too, but only after allocating what WIDTH and POINTS declare.
+  if (data.empty()) throw InputError("not a PCD file (no DATA line in its first 64 kB)", path.string());
   for (std::size_t i = 0; i < sizes.size(); ++i)
     point_step +=
         sizes[i] * (i < counts.size() ? std::min<std::uintmax_t>(counts[i], 1u << 20) : 1);
