@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -132,10 +134,11 @@ namespace {
 // Largest PCD we read: about 150 times a mission scan of the paper's device (~7 MB).
 constexpr std::uintmax_t kMaxPcdBytes = std::uintmax_t(1) << 30;
 
-// The points' bytes a PCD header declares (SIZE x COUNT summed, times POINTS or WIDTH x
-// HEIGHT), against what the file can hold: binary, the bytes themselves; ASCII, at least 2
-// characters per 4-byte field; LZF-compressed, at most ~100 times its size. Only these lines
-// are read (PCL parses the header itself afterwards).
+// The points' bytes a PCD header can make PCL allocate (SIZE x COUNT summed over the fields,
+// times POINTS or WIDTH x HEIGHT), against what the file can hold: binary, its bytes; LZF-
+// compressed, ~100 times them; anything else is read as ASCII, at least 2 characters per
+// 4-byte field. PCL matches keys by prefix and reads on after odd lines, so the bound takes
+// the largest value any such line of the first 64 kB gives (PCL parses the header itself).
 void checkDeclaredSize(const std::filesystem::path& path, std::uintmax_t file_bytes) {
   std::string head(std::size_t(1) << 16, '\0');
   {
@@ -145,49 +148,62 @@ void checkDeclaredSize(const std::filesystem::path& path, std::uintmax_t file_by
   }
   std::istringstream lines(head);
   std::string line, data;
-  std::uintmax_t point_step = 0, width = 1, height = 1, points = 0, offset = 0;
-  std::vector<std::uintmax_t> sizes, counts;
-  auto number = [&](std::istringstream& words) {
-    long double v = -1;
-    words >> v;
-    if (!words || v < 0 || v > 1e15)
-      throw InputError(str("the PCD header has a bad number in '", line.substr(0, 60), "'"),
-                       path.string());
-    return static_cast<std::uintmax_t>(v);
+  long double width = 0, height = 1, points = 0;
+  std::size_t fields = 0;
+  std::vector<long double> sizes, counts;
+  auto numbers = [](std::istringstream& words) {
+    std::vector<long double> out;
+    std::string word;
+    while (words >> word) {
+      char* end = nullptr;
+      const long double v = std::strtold(word.c_str(), &end);
+      out.push_back(end != word.c_str() && std::isfinite(static_cast<double>(v)) && v > 0 ? v : 0);
+    }
+    return out;
   };
-  while (data.empty() && std::getline(lines, line)) {
-    offset += line.size() + 1;
+  auto largest = [](const std::vector<long double>& v) {
+    return v.empty() ? 0.0L : *std::max_element(v.begin(), v.end());
+  };
+  bool any_data = false;
+  while (std::getline(lines, line)) {
     std::istringstream words(line);
     std::string key;
     words >> key;
-    if (key == "SIZE" || key == "COUNT") {
-      auto& list = key == "SIZE" ? sizes : counts;
-      while (words >> std::ws && !words.eof()) list.push_back(number(words));
-    } else if (key == "WIDTH") {
-      width = number(words);
-    } else if (key == "HEIGHT") {
-      height = number(words);
-    } else if (key == "POINTS") {
-      points = number(words);
-    } else if (key == "DATA") {
+    auto is = [&](const char* prefix) { return key.rfind(prefix, 0) == 0; };
+    if (is("FIELDS")) {
+      std::size_t n = 0;
+      for (std::string w; words >> w;) ++n;
+      fields = std::max(fields, n);
+    } else if (is("SIZE") || is("COUNT")) {
+      auto& list = is("SIZE") ? sizes : counts;
+      const auto v = numbers(words);
+      if (v.size() > list.size()) list.resize(v.size(), 0);
+      for (std::size_t i = 0; i < v.size(); ++i) list[i] = std::max(list[i], v[i]);
+    } else if (is("WIDTH")) {
+      width = std::max(width, largest(numbers(words)));
+    } else if (is("HEIGHT")) {
+      height = std::max(height, largest(numbers(words)));
+    } else if (is("POINTS")) {
+      points = std::max(points, largest(numbers(words)));
+    } else if (is("DATA") && !any_data) {
+      any_data = true;
       words >> data;
     }
   }
-  // PCL would refuse it too, but only after allocating what WIDTH and POINTS declare.
-  if (data.empty()) throw InputError("not a PCD file (no DATA line in its first 64 kB)", path.string());
-  for (std::size_t i = 0; i < sizes.size(); ++i)
-    point_step +=
-        sizes[i] * (i < counts.size() ? std::min<std::uintmax_t>(counts[i], 1u << 20) : 1);
-  const long double declared =
-      std::max(static_cast<long double>(points), static_cast<long double>(width) * height) *
-      point_step;
-  const std::uintmax_t body = file_bytes > offset ? file_bytes - offset : 0;
-  const long double can_hold = data == "ascii"    ? 2.0L * body
-                               : data == "binary" ? body
-                                                  : 128.0L * body;
+  // PCL refuses a header without DATA too, but only after allocating what it declares.
+  if (!any_data)
+    throw InputError("not a PCD file (no DATA line in its first 64 kB)", path.string());
+  long double point_step = 0;
+  for (std::size_t i = 0; i < std::max({fields, sizes.size(), counts.size()}); ++i)
+    point_step += (i < sizes.size() && sizes[i] > 0 ? sizes[i] : 8.0L) *
+                  (i < counts.size() && counts[i] > 0 ? counts[i] : 1.0L);
+  const long double declared = std::max(points, width * height) * point_step;
+  const long double can_hold = data == "binary"              ? file_bytes
+                               : data == "binary_compressed" ? 128.0L * file_bytes
+                                                             : 2.0L * file_bytes;
   if (declared > can_hold || declared > static_cast<long double>(kMaxPcdBytes))
     throw InputError(str("the header declares ", static_cast<double>(declared),
-                         " bytes of points, more than the file's ", body, " can hold"),
+                         " bytes of points, more than the file's ", file_bytes, " can hold"),
                      path.string());
 }
 
