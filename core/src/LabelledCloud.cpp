@@ -229,13 +229,27 @@ LabelledCloud readPcd(const std::filesystem::path& path) {
     int version = 0, data_type = 0;
     unsigned int data_index = 0;
     pcl::PCLPointCloud2 header;
-    if (reader.readHeader(path.string(), header, origin, orientation, version, data_type,
-                          data_index) != 0 ||
-        header.fields.empty())
-      throw InputError("not a PCD file (no valid header)", path.string());
+    // PCL's reader throws on some malformed headers (std::out_of_range from a FIELDS line
+    // longer than its SIZE line): what it says goes into the input error.
+    try {
+      if (reader.readHeader(path.string(), header, origin, orientation, version, data_type,
+                            data_index) != 0 ||
+          header.fields.empty())
+        throw InputError("not a PCD file (no valid header)", path.string());
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw InputError(str("not a PCD file (PCL: ", e.what(), ")"), path.string());
+    }
   }
-  if (reader.read(path.string(), c) != 0 || c.data.size() < std::size_t(c.row_step) * c.height)
-    throw InputError("not a readable PCD file", path.string());
+  try {
+    if (reader.read(path.string(), c) != 0 || c.data.size() < std::size_t(c.row_step) * c.height)
+      throw InputError("not a readable PCD file", path.string());
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(str("not a readable PCD file (PCL: ", e.what(), ")"), path.string());
+  }
   auto find = [&](const char* name) -> const pcl::PCLPointField* {
     for (const auto& f : c.fields)
       if (f.name == name) return &f;

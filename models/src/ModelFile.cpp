@@ -187,7 +187,16 @@ void checkPlyHeader(const std::filesystem::path& path, std::uintmax_t file_bytes
     in.read(head.data(), static_cast<std::streamsize>(head.size()));
     head.resize(static_cast<std::size_t>(in.gcount()));
   }
-  const std::size_t end = head.find("end_header");
+  // The line itself, as assimp wants it: "end_header)" once kept its reader looking for ever.
+  std::size_t end = std::string::npos;
+  for (std::size_t at = head.find("\nend_header"); at != std::string::npos;
+       at = head.find("\nend_header", at + 1)) {
+    const std::size_t after = at + 11;
+    if (after < head.size() && (head[after] == '\n' || head[after] == '\r')) {
+      end = at + 1;
+      break;
+    }
+  }
   if (end == std::string::npos)
     throw InputError("PLY header has no end_header line in its first 64 kB", file);
   std::istringstream lines(head.substr(0, end));
