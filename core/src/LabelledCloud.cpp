@@ -266,6 +266,12 @@ LabelledCloud readPcd(const std::filesystem::path& path) {
     if (!(is_float && f.datatype == pcl::PCLPointField::FLOAT32) &&
         !(is_uint && f.datatype == pcl::PCLPointField::UINT32))
       throw InputError(str("PCD field '", f.name, "' has an unexpected type"), path.string());
+    // The header's SIZE line can make a field overrun its point or the data (a fuzz finding).
+    if (std::uintmax_t(src->offset) + 4 > c.point_step ||
+        (!cloud.empty() && std::uintmax_t(cloud.size() - 1) * c.point_step + src->offset + 4 >
+                               c.data.size()))
+      throw InputError(str("PCD field '", f.name, "' lies outside its points (check SIZE)"),
+                       path.string());
     for (std::size_t i = 0; i < cloud.size(); ++i)
       std::memcpy(reinterpret_cast<char*>(&cloud[i]) + f.offset,
                   c.data.data() + i * c.point_step + src->offset, 4);
