@@ -6,7 +6,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <assimp/Importer.hpp>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -203,17 +205,39 @@ void checkPlyHeader(const std::filesystem::path& path, std::uintmax_t file_bytes
   std::string line, format;
   std::uintmax_t elements = 0;
   int number = 0;
+  // Every line one of PLY's own, element lines exactly "element <name> <count>": assimp
+  // matches keywords loosely and then trusts what it read ("element 888...face 4" once made it
+  // allocate without bound).
+  auto identifier = [](const std::string& w) {
+    if (w.empty() || !(std::isalpha(static_cast<unsigned char>(w[0])) || w[0] == '_')) return false;
+    for (char ch : w)
+      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_')) return false;
+    return true;
+  };
   while (std::getline(lines, line)) {
     ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream words(line);
-    std::string word, name;
+    std::string word, name, count_word, extra;
     words >> word;
-    if (word == "format") words >> format;
-    if (word != "element") continue;
-    long double count = -1;
-    words >> name >> count;
-    if (!words || count < 0 || count > 1e9)
-      throw InputError(str("PLY element '", name, "' has a bad count"), file, number);
+    if (word == "ply" || word == "comment" || word == "obj_info" || word == "property" ||
+        (word.empty() && line.find_first_not_of(" \t") == std::string::npos))
+      continue;
+    if (word == "format") {
+      words >> format;
+      continue;
+    }
+    if (word != "element")
+      throw InputError(str("PLY header line is not a PLY keyword line: '", line.substr(0, 40), "'"),
+                       file, number);
+    words >> name >> count_word >> extra;
+    char* stop = nullptr;
+    const double count = std::strtod(count_word.c_str(), &stop);
+    if (!identifier(name) || count_word.empty() || *stop != '\0' || !extra.empty() ||
+        !(count >= 0 && count <= 1e9) || count != std::floor(count))
+      throw InputError(str("PLY element line must be 'element <name> <count>': '",
+                           line.substr(0, 40), "'"),
+                       file, number);
     elements += static_cast<std::uintmax_t>(count);
   }
   // Every element takes at least 2 characters in ASCII ("0\n") and 1 byte in binary.
