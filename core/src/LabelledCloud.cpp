@@ -134,12 +134,13 @@ namespace {
 // Largest PCD we read: about 150 times a mission scan of the paper's device (~7 MB).
 constexpr std::uintmax_t kMaxPcdBytes = std::uintmax_t(1) << 30;
 
-// The points' bytes a PCD header can make PCL allocate (SIZE x COUNT summed over the fields,
-// times POINTS or WIDTH x HEIGHT), against what the file can hold: binary, its bytes; LZF-
-// compressed, ~100 times them; anything else is read as ASCII, at least 2 characters per
-// 4-byte field. PCL matches keys by prefix and reads on after odd lines, so the bound takes
-// the largest value any such line of the first 64 kB gives (PCL parses the header itself).
-void checkDeclaredSize(const std::filesystem::path& path, std::uintmax_t file_bytes) {
+// The header checked before PCL reads it: only PCD's own lines, each well formed (SIZE, TYPE
+// and COUNT one per field, sizes 1/2/4/8, types I/U/F, POINTS = WIDTH x HEIGHT, DATA ascii,
+// binary or binary_compressed), and no more points than the file can hold: binary, its bytes;
+// LZF-compressed, ~100 times them; ASCII, 2 characters per 4-byte field. PCL's own reader
+// allocates what a header declares before reading a point, and the fuzzers found headers that
+// made it allocate 12 GB, throw, or corrupt the heap. PCL parses the header itself afterwards.
+void checkHeader(const std::filesystem::path& path, std::uintmax_t file_bytes) {
   std::string head(std::size_t(1) << 16, '\0');
   {
     std::ifstream in(path, std::ios::binary);
@@ -148,56 +149,68 @@ void checkDeclaredSize(const std::filesystem::path& path, std::uintmax_t file_by
   }
   std::istringstream lines(head);
   std::string line, data;
-  long double width = 0, height = 1, points = 0;
-  std::size_t fields = 0;
-  std::vector<long double> sizes, counts;
-  auto numbers = [](std::istringstream& words) {
-    std::vector<long double> out;
-    std::string word;
-    while (words >> word) {
-      char* end = nullptr;
-      const long double v = std::strtold(word.c_str(), &end);
-      out.push_back(end != word.c_str() && std::isfinite(static_cast<double>(v)) && v > 0 ? v : 0);
-    }
-    return out;
+  int number = 0;
+  auto fail = [&](const std::string& why) {
+    throw InputError(str("not a PCD file we read: ", why), path.string(), number);
   };
-  auto largest = [](const std::vector<long double>& v) {
-    return v.empty() ? 0.0L : *std::max_element(v.begin(), v.end());
+  auto whole = [&](const std::string& word, double max) {
+    char* end = nullptr;
+    const double v = std::strtod(word.c_str(), &end);
+    if (word.empty() || *end != '\0' || !(v >= 0 && v <= max) || v != std::floor(v))
+      fail(str("'", word.substr(0, 20), "' is not a whole number up to ", max));
+    return v;
   };
-  bool any_data = false;
-  while (std::getline(lines, line)) {
+  std::vector<std::string> fields, types;
+  std::vector<double> sizes, counts;
+  double width = -1, height = -1, points = -1;
+  while (data.empty() && std::getline(lines, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
     std::istringstream words(line);
-    std::string key;
+    std::string key, word;
     words >> key;
-    auto is = [&](const char* prefix) { return key.rfind(prefix, 0) == 0; };
-    if (is("FIELDS")) {
-      std::size_t n = 0;
-      for (std::string w; words >> w;) ++n;
-      fields = std::max(fields, n);
-    } else if (is("SIZE") || is("COUNT")) {
-      auto& list = is("SIZE") ? sizes : counts;
-      const auto v = numbers(words);
-      if (v.size() > list.size()) list.resize(v.size(), 0);
-      for (std::size_t i = 0; i < v.size(); ++i) list[i] = std::max(list[i], v[i]);
-    } else if (is("WIDTH")) {
-      width = std::max(width, largest(numbers(words)));
-    } else if (is("HEIGHT")) {
-      height = std::max(height, largest(numbers(words)));
-    } else if (is("POINTS")) {
-      points = std::max(points, largest(numbers(words)));
-    } else if (is("DATA") && !any_data) {
-      any_data = true;
-      words >> data;
+    std::vector<std::string> rest;
+    while (words >> word) rest.push_back(word);
+    if (key == "VERSION" || key == "VIEWPOINT") continue;
+    if (key == "FIELDS") {
+      fields = rest;
+    } else if (key == "SIZE") {
+      for (const auto& w : rest) sizes.push_back(whole(w, 8));
+    } else if (key == "TYPE") {
+      types = rest;
+    } else if (key == "COUNT") {
+      for (const auto& w : rest) counts.push_back(whole(w, 1e6));
+    } else if (key == "WIDTH" && rest.size() == 1) {
+      width = whole(rest[0], 1e12);
+    } else if (key == "HEIGHT" && rest.size() == 1) {
+      height = whole(rest[0], 1e12);
+    } else if (key == "POINTS" && rest.size() == 1) {
+      points = whole(rest[0], 1e12);
+    } else if (key == "DATA" && rest.size() == 1) {
+      data = rest[0];
+    } else {
+      fail(str("'", line.substr(0, 40), "' is not a PCD header line"));
     }
   }
-  // PCL refuses a header without DATA too, but only after allocating what it declares.
-  if (!any_data)
-    throw InputError("not a PCD file (no DATA line in its first 64 kB)", path.string());
-  long double point_step = 0;
-  for (std::size_t i = 0; i < std::max({fields, sizes.size(), counts.size()}); ++i)
-    point_step += (i < sizes.size() && sizes[i] > 0 ? sizes[i] : 8.0L) *
-                  (i < counts.size() && counts[i] > 0 ? counts[i] : 1.0L);
-  const long double declared = std::max(points, width * height) * point_step;
+  if (data.empty()) fail("no DATA line in its first 64 kB");
+  if (data != "ascii" && data != "binary" && data != "binary_compressed")
+    fail(str("DATA ", data.substr(0, 20), " (ascii, binary or binary_compressed)"));
+  if (fields.empty() || sizes.size() != fields.size() || types.size() != fields.size() ||
+      (!counts.empty() && counts.size() != fields.size()))
+    fail("FIELDS, SIZE, TYPE and COUNT must list the same number of fields");
+  double point_step = 0;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    const double size = sizes[i], count = counts.empty() ? 1.0 : counts[i];
+    if (!(size == 1 || size == 2 || size == 4 || size == 8) || count < 1 ||
+        (types[i] != "I" && types[i] != "U" && types[i] != "F"))
+      fail(str("field '", fields[i].substr(0, 20), "' has SIZE ", size, ", TYPE ",
+               types[i].substr(0, 4), ", COUNT ", count));
+    point_step += size * count;
+  }
+  if (width < 0 || height < 0) fail("no WIDTH or HEIGHT line");
+  if (points >= 0 && points != width * height) fail("POINTS is not WIDTH x HEIGHT");
+  const long double declared = static_cast<long double>(width) * height * point_step;
   const long double can_hold = data == "binary"              ? file_bytes
                                : data == "binary_compressed" ? 128.0L * file_bytes
                                                              : 2.0L * file_bytes;
@@ -213,7 +226,7 @@ LabelledCloud readPcd(const std::filesystem::path& path) {
   // A folder or a device would send PCL's header reader into an endless loop, and PCL
   // allocates what the header declares before it reads a point: both are checked first.
   const std::uintmax_t file_bytes = checkInputFile(path, kMaxPcdBytes);
-  checkDeclaredSize(path, file_bytes);
+  checkHeader(path, file_bytes);
   // PCL's reader prints its own lines for what InputError says below in one.
   static const bool quiet = [] {
     pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
@@ -268,8 +281,8 @@ LabelledCloud readPcd(const std::filesystem::path& path) {
       throw InputError(str("PCD field '", f.name, "' has an unexpected type"), path.string());
     // The header's SIZE line can make a field overrun its point or the data (a fuzz finding).
     if (std::uintmax_t(src->offset) + 4 > c.point_step ||
-        (!cloud.empty() && std::uintmax_t(cloud.size() - 1) * c.point_step + src->offset + 4 >
-                               c.data.size()))
+        (!cloud.empty() &&
+         std::uintmax_t(cloud.size() - 1) * c.point_step + src->offset + 4 > c.data.size()))
       throw InputError(str("PCD field '", f.name, "' lies outside its points (check SIZE)"),
                        path.string());
     for (std::size_t i = 0; i < cloud.size(); ++i)

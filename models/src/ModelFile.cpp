@@ -220,6 +220,8 @@ void checkPlyHeader(const std::filesystem::path& path, std::uintmax_t file_bytes
     std::istringstream words(line);
     std::string word, name, count_word, extra;
     words >> word;
+    if (number == 1 && line != "ply")
+      throw InputError("a PLY file starts with a line 'ply'", file, 1);
     if (word == "ply" || word == "comment" || word == "obj_info" || word == "property" ||
         (word.empty() && line.find_first_not_of(" \t") == std::string::npos))
       continue;
@@ -235,9 +237,9 @@ void checkPlyHeader(const std::filesystem::path& path, std::uintmax_t file_bytes
     const double count = std::strtod(count_word.c_str(), &stop);
     if (!identifier(name) || count_word.empty() || *stop != '\0' || !extra.empty() ||
         !(count >= 0 && count <= 1e9) || count != std::floor(count))
-      throw InputError(str("PLY element line must be 'element <name> <count>': '",
-                           line.substr(0, 40), "'"),
-                       file, number);
+      throw InputError(
+          str("PLY element line must be 'element <name> <count>': '", line.substr(0, 40), "'"),
+          file, number);
     elements += static_cast<std::uintmax_t>(count);
   }
   // Every element takes at least 2 characters in ASCII ("0\n") and 1 byte in binary.
@@ -269,10 +271,12 @@ TriangleMesh readMesh(const std::filesystem::path& path) {
   const std::uintmax_t file_bytes = core::checkInputFile(path, kMaxMeshBytes);
   {
     std::ifstream in(path, std::ios::binary);
-    char magic[4] = {};
-    in.read(magic, 4);
-    if (std::string(magic, 4) == "ply\n" || std::string(magic, 4) == "ply\r")
-      checkPlyHeader(path, file_bytes);
+    char magic[3] = {};
+    in.read(magic, 3);
+    // Whatever assimp would read as PLY: by its extension, or by its first word ("ply*" too).
+    std::string ext = path.extension().string();
+    for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    if (ext == ".ply" || std::string(magic, 3) == "ply") checkPlyHeader(path, file_bytes);
   }
   Assimp::Importer importer;
   // Only positions matter; dropping normals first lets welding merge what STL repeats.
