@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "Rounding.hpp"
 #include "pipescan/core/AtomicFile.hpp"
@@ -222,7 +223,29 @@ void checkPlyHeader(const std::filesystem::path& path, std::uintmax_t file_bytes
     words >> word;
     if (number == 1 && line != "ply")
       throw InputError("a PLY file starts with a line 'ply'", file, 1);
-    if (word == "ply" || word == "comment" || word == "obj_info" || word == "property" ||
+    if (word == "property") {
+      // "property <type> <name>" or "property list <count type> <type> <name>", PLY's types
+      // only: a property named "x\xb2" once made assimp ask for 30 GB.
+      static const char* kTypes[] = {"char",  "uchar",  "short",   "ushort", "int",   "uint",
+                                     "float", "double", "int8",    "uint8",  "int16", "uint16",
+                                     "int32", "uint32", "float32", "float64"};
+      auto type = [](const std::string& t) {
+        for (const char* k : kTypes)
+          if (t == k) return true;
+        return false;
+      };
+      std::vector<std::string> rest;
+      for (std::string w; words >> w;) rest.push_back(w);
+      const bool ok = (rest.size() == 2 && type(rest[0]) && identifier(rest[1])) ||
+                      (rest.size() == 4 && rest[0] == "list" && type(rest[1]) && type(rest[2]) &&
+                       identifier(rest[3]));
+      if (!ok)
+        throw InputError(
+            str("PLY property line must be 'property <type> <name>': '", line.substr(0, 40), "'"),
+            file, number);
+      continue;
+    }
+    if (word == "ply" || word == "comment" || word == "obj_info" ||
         (word.empty() && line.find_first_not_of(" \t") == std::string::npos))
       continue;
     if (word == "format") {
