@@ -31,7 +31,7 @@ for t in "${targets[@]}"; do
   echo "fuzz.sh: $t for $seconds s" >&2
   # -timeout: an input taking 10 s is a hang; -rss_limit_mb: 2 GB is a memory bomb.
   if ! build/fuzz/fuzz/fuzz_$t -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-      -max_len=65536 -print_final_stats=1 -artifact_prefix="$findings/" \
+      -seed=1 -max_len=65536 -print_final_stats=1 -artifact_prefix="$findings/" \
       "$corpus" "fuzz/corpus/$t" 2> "build/fuzz/$t.log"; then
     echo "fuzz.sh: $t found a problem: $(ls "$findings" | head -3 | tr '\n' ' ')(log: build/fuzz/$t.log)" >&2
     tail -40 "build/fuzz/$t.log" >&2

@@ -316,7 +316,8 @@ ViewDatabase loadDatabase(const fs::path& dir) {
     db.renderer = manifest.at("inputs").at("renderer").get<std::string>();
     for (const auto& file : manifest.at("views")) {
       const fs::path path = dir / file.get<std::string>();
-      if (!fs::exists(path))
+      std::error_code ec;  // (a name too long throws from the plain exists(): a CI fuzz finding)
+      if (!fs::exists(path, ec))
         throw core::InputError("view listed in the manifest is missing", path.string());
       db.views.push_back(viewFromJson(readJson(path), path.string()));
     }
