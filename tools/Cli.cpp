@@ -116,6 +116,19 @@ void addScannerOptions(CLI::App* app, ScannerOptions& options) {
       ->capture_default_str();
 }
 
+void addDeskewOption(CLI::App* app, std::string& deskew) {
+  app->add_option("--deskew", deskew,
+                  "Assemble each scan's lines with no motion, the navigation estimate or the truth")
+      ->check(CLI::IsMember({"none", "navigation", "truth"}))
+      ->capture_default_str();
+}
+
+sim::Deskew parseDeskew(const std::string& deskew) {
+  return deskew == "truth"        ? sim::Deskew::kTruth
+         : deskew == "navigation" ? sim::Deskew::kPose
+                                  : sim::Deskew::kNone;
+}
+
 sim::ScannerProfile loadProfileOrDefault(const std::filesystem::path& file) {
   if (!file.empty()) return sim::loadProfile(file);
   const sim::ScannerProfile profile;

@@ -12,6 +12,7 @@
 
 #include "pipescan/core/Parallel.hpp"
 #include "pipescan/core/Progress.hpp"
+#include "pipescan/sim/scanner/Scanner.hpp"
 #include "pipescan/sim/scanner/ScannerModel.hpp"
 #include "pipescan/sim/scanner/ScannerProfile.hpp"
 
@@ -46,6 +47,9 @@ sim::ScannerProfile loadProfileOrDefault(const std::filesystem::path& file);
 /// The profile named by --profile (validated), or the built-in one.
 sim::ScannerProfile scannerProfile(const ScannerOptions& options);
 sim::ReconstructionModel reconstructionModel(const ScannerOptions& options);
+/// --deskew none|navigation|truth: how a mission assembles each scan's lines.
+void addDeskewOption(CLI::App* app, std::string& deskew);
+sim::Deskew parseDeskew(const std::string& deskew);
 
 /// A progress line on stderr, shown only when stderr is a terminal and --quiet is off.
 std::unique_ptr<core::Progress> makeProgress(const CommonOptions& options, std::string label,
@@ -59,6 +63,7 @@ void registerMissionCommand(CLI::App& app);
 void registerViewsCommand(CLI::App& app);
 void registerConfusionCommand(CLI::App& app);
 void registerRecognizeCommand(CLI::App& app);
+void registerMergeCommand(CLI::App& app);
 void registerClosedLoopCommand(CLI::App& app);
 
 /// Seconds per stage of a run, in order.

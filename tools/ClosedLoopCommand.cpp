@@ -28,7 +28,8 @@ struct ClosedLoopArgs {
   CommonOptions common;
   fs::path scene, trajectory, out, db, confusion;
   fs::path models = core::dataDir() / "models";
-  std::string descriptor = "all", association = "ijcbb", setup = "improved";
+  ScannerOptions scanner;
+  std::string descriptor = "all", association = "ijcbb", setup = "improved", deskew = "none";
   int calibration_structures = 6;
   int calibration_scans = 30;
   int max_scans = -1;
@@ -43,6 +44,18 @@ std::vector<recognition::ObservationModel> loadModels(const fs::path& dir,
     out.push_back(recognition::loadObservationModel(
         dir / core::str(prefix, recognition::descriptorName(t), ".json")));
   return out;
+}
+
+// The mission's scanning as the options ask (the scored mission and the calibration ones).
+sim::MissionConfig missionConfig(const ClosedLoopArgs& a, std::uint64_t seed) {
+  sim::MissionConfig config;
+  config.seed = seed;
+  config.models_dir = a.models;
+  config.deskew = parseDeskew(a.deskew);
+  config.noise_scale = a.scanner.noise_scale;
+  config.reconstruction = reconstructionModel(a.scanner);
+  config.profile_file = a.scanner.profile.string();
+  return config;
 }
 
 // The isolated-view SYN matrices of `db` (the paper's P(Z|X)), made once into `dir`.
@@ -89,10 +102,8 @@ std::vector<recognition::ObservationModel> cropModels(const recognition::ViewDat
     const std::string yaml = sim::randomSceneYaml(seed, {}, a.models);
     core::writeFileAtomic(here / "scene.yaml", yaml);
     const sim::Scene scene = sim::loadScene(here / "scene.yaml", a.models);
-    sim::MissionConfig mission;
-    mission.seed = seed;
+    sim::MissionConfig mission = missionConfig(a, seed);
     mission.max_scans = a.calibration_scans;
-    mission.models_dir = a.models;
     sim::runMission(scene, orbit, profile, here / "mission", mission, progress);
     recognition::RecognizeJob job = base;
     job.scans = scanInputs(here / "mission");
@@ -151,12 +162,16 @@ recognition::ClosedLoopResult runClosedLoopStages(const ClosedLoopArgs& a, Stage
   if (!a.db.empty()) given_db = recognition::loadDatabase(a.db);
   std::vector<recognition::ObservationModel> given_syn;
   if (!a.confusion.empty()) given_syn = loadModels(a.confusion, types, "observation-");
-  const sim::ScannerProfile profile = loadProfileOrDefault({});
+  const sim::ScannerProfile profile = scannerProfile(a.scanner);
+  const std::string profile_text =
+      a.scanner.profile.empty() ? "" : core::readFile(a.scanner.profile);
 
-  const std::string key = core::hex64(core::fnv1a(core::str(
-      core::readFile(scene_file), "\n", core::readFile(trajectory_file), "\nseed ", a.common.seed,
-      " setup ", a.setup, " descriptor ", a.descriptor, " db ", a.db.string(), " calibration ",
-      a.calibration_structures, "x", a.calibration_scans, " scans ", a.max_scans)));
+  const std::string key = core::hex64(core::fnv1a(
+      core::str(core::readFile(scene_file), "\n", core::readFile(trajectory_file), "\nseed ",
+                a.common.seed, " setup ", a.setup, " descriptor ", a.descriptor, " db ",
+                a.db.string(), " calibration ", a.calibration_structures, "x", a.calibration_scans,
+                " scans ", a.max_scans, " noise ", a.scanner.noise_scale, " deskew ", a.deskew,
+                " reconstruction ", a.scanner.reconstruction, "\nprofile ", profile_text)));
   core::claimOutputFolder(a.out, key, "closed-loop.key", {});
   auto progress = makeProgress(a.common, "closed-loop", 1);
 
@@ -171,9 +186,7 @@ recognition::ClosedLoopResult runClosedLoopStages(const ClosedLoopArgs& a, Stage
           : buildViewDatabase(views, profile, a.out / (paper ? "views" : "views-crops"), *progress);
   clock.lap("view database");
   // 2. The mission.
-  sim::MissionConfig mission_config;
-  mission_config.seed = a.common.seed;
-  mission_config.models_dir = a.models;
+  sim::MissionConfig mission_config = missionConfig(a, a.common.seed);
   mission_config.max_scans = a.max_scans;
   sim::runMission(scene, mission, profile, a.out / "mission", mission_config, *progress);
   clock.lap("mission");
@@ -236,6 +249,26 @@ recognition::ClosedLoopResult runClosedLoopStages(const ClosedLoopArgs& a, Stage
   loop.notes = {
       core::str("Database: ", paper ? "ideal views (the paper's set-up)" : "views cut like crops",
                 ", ", db.views.size(), " views. Made by `pipescan closed-loop`.")};
+  const std::string db_mode =
+      nlohmann::json::parse(db.renderer).value("mode", std::string("unknown"));
+  loop.settings = {
+      {"scene", scene.name.empty() ? scene_file.stem().string() : scene.name},
+      {"scene_file", scene_file.filename().string()},
+      {"scene_fnv1a", core::hex64(core::fnv1a(core::readFile(scene_file)))},
+      {"objects", std::to_string(scene.objects.size())},
+      {"trajectory", trajectory_file.filename().string()},
+      {"seed", std::to_string(a.common.seed)},
+      {"setup", a.setup},
+      {"descriptor", a.descriptor},
+      {"association", a.association},
+      {"noise_scale", core::str(a.scanner.noise_scale)},
+      {"deskew", a.deskew},
+      {"reconstruction", a.scanner.reconstruction},
+      {"profile", a.scanner.profile.empty() ? "built-in" : a.scanner.profile.filename().string()},
+      {"database",
+       core::str(db_mode, db.config.crop_views ? "-crops" : "", "-level", db.config.level)},
+      {"database_views", std::to_string(db.views.size())},
+      {"scans_limit", a.max_scans < 0 ? "all" : std::to_string(a.max_scans)}};
   const auto r = recognition::runClosedLoop(loop);
   clock.lap("tracking, estimation, report");
   return r;
@@ -246,8 +279,8 @@ void runClosedLoopCommand(const ClosedLoopArgs& a) {
   if (a.common.quiet) return;
   const auto types = pipelineDescriptors(a.descriptor);
   if (!a.common.quiet)
-    std::printf("wrote %s: %d scans, %d observations, %d false detections\n", a.out.string().c_str(),
-              r.scans, r.observations, r.false_detections);
+    std::printf("wrote %s: %d scans, %d observations, %d false detections\n",
+                a.out.string().c_str(), r.scans, r.observations, r.false_detections);
   const char* names[] = {"ijcbb", "icnn", "truth"};
   for (std::size_t t = 0; t < r.tracking_scores.size(); ++t)
     std::printf(
@@ -288,7 +321,9 @@ void registerClosedLoopCommand(CLI::App& app) {
   cmd->add_option("--trajectory", a->trajectory,
                   "Mission YAML (default with a SCENE: scenes/random-orbit.yaml, an orbit "
                   "around the tank's axis, where random structures stand)");
-  cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")->required()->check(outputFolder());
+  cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")
+      ->required()
+      ->check(outputFolder());
   cmd->add_option("--db", a->db, "View database (default: built into the output folder)");
   cmd->add_option("--confusion", a->confusion,
                   "Folder with `pipescan confusion`'s observation-<d>.json (the SYN P(Z|X)); "
@@ -316,6 +351,8 @@ void registerClosedLoopCommand(CLI::App& app) {
   cmd->add_option("--scans", a->max_scans, "Only the mission's first N scans (default: all)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--models", a->models, "Model catalog folder")->capture_default_str();
+  addScannerOptions(cmd, a->scanner);
+  addDeskewOption(cmd, a->deskew);
   cmd->add_flag("--png", a->png, "Also a picture per scan like the paper's Figure 6");
   addSeedOption(cmd, a->common);
   addThreadsOption(cmd, a->common);

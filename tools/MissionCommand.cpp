@@ -27,9 +27,7 @@ void runMissionCommand(const MissionArgs& a) {
   const sim::MissionSpec mission = sim::loadMission(a.trajectory);
   const sim::ScannerProfile profile = scannerProfile(a.scanner);
   sim::MissionConfig config;
-  config.deskew = a.deskew == "truth"        ? sim::Deskew::kTruth
-                  : a.deskew == "navigation" ? sim::Deskew::kPose
-                                             : sim::Deskew::kNone;
+  config.deskew = parseDeskew(a.deskew);
   config.reconstruction = reconstructionModel(a.scanner);
   config.noise_scale = a.scanner.noise_scale;
   config.seed = a.common.seed;
@@ -40,8 +38,9 @@ void runMissionCommand(const MissionArgs& a) {
   const sim::MissionSummary s = sim::runMission(scene, mission, profile, a.out, config, *progress);
   progress->finish();
   if (!a.common.quiet)
-    std::printf("wrote %s: %d scans (%d resumed), %zu points, %.1f MB of PCD, %zu navigation jumps\n",
-              a.out.string().c_str(), s.scans, s.resumed, s.points, s.cloud_bytes / 1e6, s.jumps);
+    std::printf(
+        "wrote %s: %d scans (%d resumed), %zu points, %.1f MB of PCD, %zu navigation jumps\n",
+        a.out.string().c_str(), s.scans, s.resumed, s.points, s.cloud_bytes / 1e6, s.jumps);
 }
 
 }  // namespace
@@ -52,11 +51,10 @@ void registerMissionCommand(CLI::App& app) {
   cmd->add_option("SCENE", a->scene, "Scene YAML")->required();
   cmd->add_option("--trajectory", a->trajectory, "Mission YAML: trajectory, mount, navigation")
       ->required();
-  cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")->required()->check(outputFolder());
-  cmd->add_option("--deskew", a->deskew,
-                  "Assemble each scan's lines with no motion, the navigation estimate or the truth")
-      ->check(CLI::IsMember({"none", "navigation", "truth"}))
-      ->capture_default_str();
+  cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")
+      ->required()
+      ->check(outputFolder());
+  addDeskewOption(cmd, a->deskew);
   addScannerOptions(cmd, a->scanner);
   cmd->add_option("--scans", a->max_scans, "Only the first N scans (default: all)")
       ->check(CLI::Range(0, 1000000));

@@ -83,7 +83,6 @@ using core::fixed;
 constexpr Association kAssociations[] = {Association::kIjcbb, Association::kIcnn,
                                          Association::kTruth};
 
-
 json classScoresJson(const ClassScores& s) {
   json per_class = json::object();
   for (int c = 0; c < 6; ++c)
@@ -116,6 +115,16 @@ json trackingJson(const TrackingScores& s) {
           {"fragmentation", s.fragmentation},
           {"median_scan_position_error_m", s.median_position_error_m},
           {"max_scan_position_error_m", s.max_position_error_m}};
+}
+
+json rangeJson(const std::vector<RangeBin>& bins) {
+  json out = json::array();
+  for (const RangeBin& b : bins)
+    out.push_back({{"from_m", b.from_m},
+                   {"to_m", std::isfinite(b.to_m) ? json(b.to_m) : json(nullptr)},
+                   {"observations", b.observations},
+                   {"correct", b.correct}});
+  return out;
 }
 
 const char* kMethodNames[] = {"descriptor", "bayesian", "semantic"};
@@ -295,7 +304,10 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
       const EstimatedClasses& e = estimates[s].back();
       r.scores[s].push_back({scoreClasses(observations, e.descriptor),
                              scoreClasses(observations, e.bayesian),
-                             scoreClasses(observations, e.semantic)});
+                             scoreClasses(observations, e.semantic),
+                             {scoreByRange(observations, e.descriptor, job.range_edges_m),
+                              scoreByRange(observations, e.bayesian, job.range_edges_m),
+                              scoreByRange(observations, e.semantic, job.range_edges_m)}});
     }
   }
 
@@ -327,8 +339,10 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
     json per_descriptor = json::object();
     for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
       json methods = json::object();
-      for (int k = 0; k < 3; ++k)
+      for (int k = 0; k < 3; ++k) {
         methods[kMethodNames[k]] = classScoresJson(method(r.scores[s][d], k));
+        methods[kMethodNames[k]]["by_range"] = rangeJson(r.scores[s][d].by_range[k]);
+      }
       json P = json::array();
       for (const auto& row : job.setups[s].models[d].P) P.push_back(row);
       methods["observation_model"] = {{"source", job.setups[s].models[d].source}, {"P", P}};
@@ -356,7 +370,10 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
         {{"instance", r.objects[o].first}, {"class_id", r.objects[o].second}, {"semantic", given}});
   }
   const IjcbbConfig& ij = job.tracking.ijcbb;
-  const json metrics = {{"scans", r.scans},
+  json settings = json::object();
+  for (const auto& [k, v] : job.settings) settings[k] = v;
+  const json metrics = {{"settings", settings},
+                        {"scans", r.scans},
                         {"observations", r.observations},
                         {"false_detections", r.false_detections},
                         {"association", associationName(job.association)},

@@ -1,6 +1,7 @@
 #include "pipescan/recognition/scoring/ClosedLoopScore.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -8,6 +9,29 @@
 #include "pipescan/core/Median.hpp"
 
 namespace pipescan::recognition {
+
+std::vector<RangeBin> scoreByRange(const std::vector<std::vector<Observation>>& scans,
+                                   const std::vector<std::vector<int>>& given,
+                                   const std::vector<double>& edges_m) {
+  PIPESCAN_CHECK_EQ(scans.size(), given.size());
+  PIPESCAN_CHECK(std::is_sorted(edges_m.begin(), edges_m.end()));
+  std::vector<RangeBin> bins(edges_m.size() + 1);
+  for (std::size_t b = 0; b < bins.size(); ++b) {
+    bins[b].from_m = b == 0 ? 0.0 : edges_m[b - 1];
+    bins[b].to_m = b < edges_m.size() ? edges_m[b] : std::numeric_limits<double>::infinity();
+  }
+  for (std::size_t k = 0; k < scans.size(); ++k)
+    for (std::size_t i = 0; i < scans[k].size(); ++i) {
+      const Observation& o = scans[k][i];
+      if (o.class_id == 0) continue;  // false detections have no range to be right at
+      const double range = o.position.norm();
+      const std::size_t b =
+          std::upper_bound(edges_m.begin(), edges_m.end(), range) - edges_m.begin();
+      ++bins[b].observations;
+      bins[b].correct += given[k][i] == o.class_id;
+    }
+  return bins;
+}
 
 ClassScores scoreClasses(const std::vector<std::vector<Observation>>& scans,
                          const std::vector<std::vector<int>>& given) {

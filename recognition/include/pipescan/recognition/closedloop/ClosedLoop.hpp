@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -35,10 +36,17 @@ struct ClosedLoopJob {
   std::filesystem::path out;            ///< metrics.json, report.md, figures
   std::string title;                    ///< the report's first line
   std::vector<std::string> notes;       ///< lines the report prints under the title
+  /// What the run was (scene, seed, noise scale, ...): metrics.json's `settings`;
+  /// `pipescan merge` makes them a sweep table's columns.
+  std::vector<std::pair<std::string, std::string>> settings;
+  /// Range bins of metrics.json's `by_range`, m.
+  std::vector<double> range_edges_m = {2.0, 2.5, 3.0, 3.5, 4.0};
 };
 
 struct MethodScores {
   ClassScores descriptor, bayesian, semantic;
+  /// Per method (descriptor, Bayesian, semantic): observations and correct ones by range.
+  std::array<std::vector<RangeBin>, 3> by_range;
 };
 
 struct ClosedLoopResult {

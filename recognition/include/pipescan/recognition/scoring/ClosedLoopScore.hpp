@@ -28,6 +28,18 @@ struct ClassScores {
 ClassScores scoreClasses(const std::vector<std::vector<Observation>>& scans,
                          const std::vector<std::vector<int>>& given);
 
+/// Observations of true objects by range (the object's distance from the scanner in its own
+/// scan) and how many of them a method gave their true class.
+struct RangeBin {
+  double from_m = 0, to_m = 0;  ///< [from, to); the last bin's `to_m` is infinity
+  int observations = 0, correct = 0;
+};
+
+/// Bins `given[scan][object]` by range, edges in metres ({2, 3} makes [0,2), [2,3), [3,inf)).
+std::vector<RangeBin> scoreByRange(const std::vector<std::vector<Observation>>& scans,
+                                   const std::vector<std::vector<int>>& given,
+                                   const std::vector<double>& edges_m);
+
 /// How well an association tracked the objects.
 struct TrackingScores {
   /// Pairings between consecutive scans: observations of true objects in scans k-1 and k put
