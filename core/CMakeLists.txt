@@ -2,6 +2,7 @@ configure_file(src/Version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/Version.cpp @ONLY)
 pipescan_add_library(core
   SOURCES
     src/AtomicFile.cpp
+    src/Chart.cpp
     src/Connectivity.cpp
     src/Error.cpp
     src/Image.cpp

@@ -24,6 +24,8 @@ pipescan_add_library(recognition
     src/scan/ViewCrop.cpp
     src/scoring/ClosedLoopScore.cpp
     src/scoring/ScanEvaluation.cpp
+    src/sweep/SweepMerge.cpp
+    src/sweep/SweepReport.cpp
     src/tracking/Ijcbb.cpp
     src/tracking/ObjectTracking.cpp
   PUBLIC_DEPS pipescan::core Eigen3::Eigen

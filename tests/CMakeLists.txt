@@ -19,6 +19,7 @@ add_executable(pipescan_tests
   recognition/RecognitionTest.cpp
   recognition/ScanPipelineTest.cpp
   recognition/ClosedLoopTest.cpp
+  recognition/SweepTest.cpp
   sim/MissionTest.cpp
   sim/ScanKernelsBaseline.cpp
   sim/ScanKernelsTest.cpp

@@ -34,6 +34,10 @@ inline constexpr CommandInfo kCommands[] = {
      "Simulate a mission, recognise every scan, track the objects (IJCBB), estimate their "
      "classes (Bayesian, semantic) and score it all against the ground truth (resumable)",
      true},
+    {"merge",
+     "Merge closed-loop runs (a sweep's cells) into one table, plots and a report, the same "
+     "bytes whatever order they ran in",
+     true},
     {"bench", "Benchmarks with figures to report", true},
 };
 

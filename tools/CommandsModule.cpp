@@ -13,5 +13,6 @@ extern "C" __attribute__((visibility("default"))) void pipescan_register_module_
   registerConfusionCommand(*app);
   registerRecognizeCommand(*app);
   registerClosedLoopCommand(*app);
+  registerMergeCommand(*app);
   registerBenchCommand(*app);
 }

@@ -21,9 +21,10 @@ TEST(Cli, HelpListsSubcommandsAndExitsZero) {
 }
 
 TEST(Cli, EverySubcommandHasHelp) {
-  for (const char* sub : {"models", "models generate", "models check", "scene", "scene check",
-                          "scene random", "scene export", "scene render", "scan", "mission",
-                          "recognize", "bench", "bench scan", "bench mission", "bench recognition"}) {
+  for (const char* sub :
+       {"models", "models generate", "models check", "scene", "scene check", "scene random",
+        "scene export", "scene render", "scan", "mission", "recognize", "bench", "bench scan",
+        "bench mission", "bench recognition"}) {
     const auto r = runPipescan(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << ": " << r.out;
@@ -58,6 +59,25 @@ TEST(Cli, MissingInputFileNamesTheFile) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(lineCount(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("/nonexistent/valve.stl"), std::string::npos) << r.err;
+}
+
+TEST(Cli, MergeOfAFolderThatIsNoCellNamesItsMetrics) {
+  TempDir dir;
+  const auto r =
+      runPipescan("merge " + dir.path().string() + " --out " + (dir.path() / "merged").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(lineCount(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find((dir.path() / "metrics.json").string()), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "merged"));
+}
+
+TEST(Cli, ClosedLoopRefusesAnUnknownDeskewAndANegativeNoiseScale) {
+  for (const char* bad : {"--deskew sideways", "--noise-scale -1"}) {
+    const auto r = runPipescan(std::string("closed-loop --out x ") + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.err.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos)
+        << r.err;
+  }
 }
 
 TEST(Cli, InvalidSceneGivesFileLineReasonAndExit2) {
