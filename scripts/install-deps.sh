@@ -24,9 +24,12 @@ packages=(
   libtbb-dev
   libtinygltf-dev
   libyaml-cpp-dev
+  munge
   ninja-build
   nlohmann-json3-dev
   pkg-config
+  slurm-wlm
+  snakemake
 )
 
 missing=()
