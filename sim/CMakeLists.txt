@@ -16,6 +16,7 @@ pipescan_add_library(sim
     src/scanner/Scanner.cpp
     src/scanner/ScannerModel.cpp
     src/scanner/ScannerProfile.cpp
+    src/scanner/SingleScan.cpp
     src/mission/Mission.cpp
     src/mission/MissionFile.cpp
     src/mission/MissionPictures.cpp

@@ -7,6 +7,7 @@
 #include "pipescan/core/Paths.hpp"
 #include "pipescan/sim/scanner/ScanOutput.hpp"
 #include "pipescan/sim/scanner/Scanner.hpp"
+#include "pipescan/sim/scanner/SingleScan.hpp"
 
 namespace pipescan::tools {
 namespace {
@@ -35,28 +36,22 @@ void runScan(const ScanArgs& a) {
   const sim::Scene scene = sim::loadScene(a.scene, a.models);
   const sim::ScannerProfile profile = scannerProfile(a.scanner);
   const auto model = reconstructionModel(a.scanner);
-  // Default view: 3 m from the structure's centre, from the -y side and above.
-  const auto box = scene.structureBounds();
-  const Eigen::Vector3d target =
-      a.look_at.empty() ? Eigen::Vector3d(box.center()) : vec3(a.look_at);
-  const Eigen::Vector3d eye =
-      a.from.empty() ? Eigen::Vector3d(target + Eigen::Vector3d(0.8, -2.75, 1.0)) : vec3(a.from);
-  if ((eye - target).norm() < 1e-6)
-    throw core::InputError("--from and --look-at are the same point");
+  sim::SingleScanRequest request;
+  if (!a.from.empty()) request.from_m = vec3(a.from);
+  if (!a.look_at.empty()) request.look_at_m = vec3(a.look_at);
+  if (!a.velocity.empty()) request.velocity_mps = vec3(a.velocity);
+  request.yaw_rate_rad_s = a.yaw_rate_deg_s * kDeg;
+  request.config.noise_scale = a.scanner.noise_scale;
+  request.config.reconstruction = model;
+  request.config.deskew = parseDeskew(a.deskew);
+  request.config.seed = a.common.seed;
+  sim::singleScanPose(scene, request);  // a bad pose stops the run before the assembly
 
   auto progress = makeProgress(a.common, "scan", 3);
   const sim::RayScene rays(scene);
   const sim::Scanner scanner(profile, scene.water, model);
   progress->advance();
-  const sim::ConstantMotion motion(sim::lookAtScanner(eye, target),
-                                   a.velocity.empty() ? Eigen::Vector3d::Zero() : vec3(a.velocity),
-                                   a.yaw_rate_deg_s * kDeg);
-  sim::ScanConfig config;
-  config.noise_scale = a.scanner.noise_scale;
-  config.reconstruction = model;
-  config.deskew = a.deskew == "truth" ? sim::Deskew::kTruth : sim::Deskew::kNone;
-  config.seed = a.common.seed;
-  const sim::Scan scan = scanner.scan(rays, motion, Eigen::Isometry3d::Identity(), 0.0, config);
+  const sim::Scan scan = sim::singleScan(scene, rays, scanner, request);
   progress->advance();
   nlohmann::json meta = {
       {"scene", a.scene.string()},
@@ -86,7 +81,7 @@ void runScan(const ScanArgs& a) {
   progress->finish();
   if (!a.common.quiet)
     std::printf("wrote %s: %zu points from %zu laser rays over %d lines\n", a.out.string().c_str(),
-              scan.points.size(), scan.laser_rays, profile.lines);
+                scan.points.size(), scan.laser_rays, profile.lines);
 }
 
 }  // namespace
