@@ -8,6 +8,7 @@ pipescan_add_library(core
     src/Image.cpp
     src/JsonFile.cpp
     src/LabelledCloud.cpp
+    src/NavigationLog.cpp
     src/Labels.cpp
     src/Parallel.cpp
     src/OutputFolder.cpp

@@ -4,8 +4,9 @@
 # executable never calls) out of the executable's list of libraries to load.
 add_library(pipescan_commands MODULE CommandsModule.cpp Cli.cpp CliScans.cpp BenchCommand.cpp
   ConfusionCommand.cpp MissionCommand.cpp RecognizeCommand.cpp ClosedLoopCommand.cpp
-  MergeCommand.cpp ViewsCommand.cpp ScanCommand.cpp)
-target_link_libraries(pipescan_commands PRIVATE pipescan::sim pipescan::recognition CLI11::CLI11)
+  ExportCommand.cpp MergeCommand.cpp ViewsCommand.cpp ScanCommand.cpp)
+target_link_libraries(pipescan_commands PRIVATE pipescan::sim pipescan::recognition pipescan::ros
+  CLI11::CLI11)
 # Only the entry point is exported; the static libraries' copies inside stay its own.
 set_target_properties(pipescan_commands PROPERTIES OUTPUT_NAME pipescan-commands
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

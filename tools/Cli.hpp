@@ -64,6 +64,7 @@ void registerViewsCommand(CLI::App& app);
 void registerConfusionCommand(CLI::App& app);
 void registerRecognizeCommand(CLI::App& app);
 void registerMergeCommand(CLI::App& app);
+void registerExportCommand(CLI::App& app);
 void registerClosedLoopCommand(CLI::App& app);
 
 /// Seconds per stage of a run, in order.

@@ -38,6 +38,8 @@ inline constexpr CommandInfo kCommands[] = {
      "Merge closed-loop runs (a sweep's cells) into one table, plots and a report, the same "
      "bytes whatever order they ran in",
      true},
+    {"export", "Export a mission for other tools: rosbag (ROS 1 bag of clouds, odometry, tf)",
+     true},
     {"bench", "Benchmarks with figures to report", true},
 };
 

@@ -14,5 +14,6 @@ extern "C" __attribute__((visibility("default"))) void pipescan_register_module_
   registerRecognizeCommand(*app);
   registerClosedLoopCommand(*app);
   registerMergeCommand(*app);
+  registerExportCommand(*app);
   registerBenchCommand(*app);
 }
