@@ -28,6 +28,13 @@ find_package(assimp REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io features filters search kdtree sample_consensus segmentation)
+# The Python module is built for Debian's python3 (its numpy, pytest and rosbag), not for
+# another python3 earlier on PATH.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.10 REQUIRED CONFIG)
 # core reads and writes PCD/PLY through PCL's io library; linking PCL by file keeps its CMake
 # config (VTK, MPI) out of what consumers of pipescan must find.
 include(cmake/PipescanSystemLibraries.cmake)
@@ -37,7 +44,9 @@ add_subdirectory(core)
 add_subdirectory(models)
 add_subdirectory(sim)
 add_subdirectory(recognition)
+add_subdirectory(ros)
 add_subdirectory(tools)
+add_subdirectory(tools/python)
 
 if(PIPESCAN_BUILD_TESTS)
   enable_testing()

@@ -12,22 +12,32 @@ packages=(
   cmake
   libassimp-dev
   libbenchmark-dev
-  libcli11-dev
   libclang-rt-14-dev
+  libcli11-dev
   libeigen3-dev
   libembree-dev
+  libgeometry-msgs-dev
   libgmock-dev
   libgtest-dev
   liblz4-dev
+  libnav-msgs-dev
   libpcl-dev
+  librosbag-storage-dev
+  libsensor-msgs-dev
   libstb-dev
   libtbb-dev
+  libtf2-msgs-dev
   libtinygltf-dev
   libyaml-cpp-dev
   munge
   ninja-build
   nlohmann-json3-dev
   pkg-config
+  pybind11-dev
+  python3-dev
+  python3-numpy
+  python3-pytest
+  python3-rosbag
   slurm-wlm
   snakemake
 )

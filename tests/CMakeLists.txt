@@ -48,3 +48,12 @@ add_test(NAME Install.ConsumerFindsPackage
     -DGENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/InstallConsumer.cmake)
 set_tests_properties(Install.ConsumerFindsPackage PROPERTIES TIMEOUT 600)
+
+# The Python module against the command (pytest, Debian's python3-pytest); not under the
+# sanitizers, whose runtime a Python interpreter does not load.
+if(NOT PIPESCAN_SANITIZE)
+  add_test(NAME Python.Pytest
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tools/python/tests)
+  set_tests_properties(Python.Pytest PROPERTIES TIMEOUT 600
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PIPESCAN_EXE=$<TARGET_FILE:pipescan>")
+endif()

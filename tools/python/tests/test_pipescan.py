@@ -1,0 +1,135 @@
+"""The Python module against the command (issue 19): run by ctest (Python.Pytest) with
+PYTHONPATH at the build's python/ folder and PIPESCAN_EXE naming the command."""
+import collections
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import pipescan
+
+EXE = os.environ.get("PIPESCAN_EXE", "pipescan")
+SCENE = pipescan.data_file("scenes/test-structure.yaml")
+MISSION = pipescan.data_file("scenes/test-mission.yaml")
+CLOUD_FIELDS = ["x", "y", "z", "intensity", "label", "instance", "line", "t"]
+
+
+def run(*args):
+    return subprocess.run([EXE, *args], check=True, capture_output=True, text=True)
+
+
+def test_a_scan_from_python_is_the_commands_scan_point_for_point(tmp_path):
+    pose = ["--from", "0.9,-2.4,1.7", "--look-at", "0.05,0,0.5"]
+    run("scan", SCENE, "--out", str(tmp_path / "cli.pcd"), "--seed", "7", "--velocity",
+        "0.1,0,0", "--quiet", *pose)
+    scene = pipescan.load_scene(SCENE)
+    cloud, info = pipescan.scan(scene, from_=(0.9, -2.4, 1.7), look_at=(0.05, 0, 0.5),
+                                velocity=(0.1, 0, 0), seed=7)
+    cli = pipescan.read_pcd(str(tmp_path / "cli.pcd"))
+    assert len(cloud) > 10000
+    assert cloud.dtype == pipescan.point_dtype
+    assert np.array_equal(cloud, cli)  # every field of every point, bit for bit
+    assert info["T_world_scanner_true"].shape == (4, 4)
+
+
+def test_numpy_round_trips_through_a_pcd(tmp_path):
+    rng = np.random.default_rng(3)
+    cloud = np.zeros(1000, dtype=pipescan.point_dtype)
+    for f in ("x", "y", "z", "intensity", "t", "gx", "gy", "gz"):
+        cloud[f] = rng.normal(size=1000).astype(np.float32)
+    for f in ("label", "instance", "line"):
+        cloud[f] = rng.integers(0, 2**31, size=1000)
+    pipescan.write_pcd(str(tmp_path / "a.pcd"), cloud)
+    assert np.array_equal(pipescan.read_pcd(str(tmp_path / "a.pcd")), cloud)
+    # A plain x y z array is taken too, the other fields 0.
+    xyz = np.zeros(5, dtype=[("x", "f8"), ("y", "f8"), ("z", "f8")])
+    xyz["z"] = 2.0
+    pipescan.write_pcd(str(tmp_path / "b.pcd"), xyz)
+    back = pipescan.read_pcd(str(tmp_path / "b.pcd"))
+    assert np.all(back["z"] == 2.0) and np.all(back["label"] == 0)
+
+
+def test_bad_input_raises_the_commands_one_line_message(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("objects:\n  - {id: a, model: gate-valve, position: [0, 0, 1]}\n")
+    with pytest.raises(pipescan.InputError) as e:
+        pipescan.load_scene(str(bad))
+    assert "bad.yaml:2: unknown model 'gate-valve'" in str(e.value)
+    assert isinstance(e.value, ValueError)
+    scene = pipescan.load_scene(SCENE)
+    with pytest.raises(pipescan.InputError, match="same point"):
+        pipescan.scan(scene, from_=(1, 1, 1), look_at=(1, 1, 1))
+    with pytest.raises(pipescan.InputError, match="deskew"):
+        pipescan.scan(scene, deskew="sideways")
+    with pytest.raises(pipescan.InputError, match="x, y and z"):
+        pipescan.write_pcd(str(tmp_path / "c.pcd"), np.zeros(3))
+
+
+def test_ijcbb_pairs_objects_seen_after_a_known_motion():
+    world = np.array([[0, 0, 0], [1.0, 0, 0], [0, 0.7, 0], [0.4, 1.3, 0.5]])
+    c, s = np.cos(0.1), np.sin(0.1)
+    T = np.array([[c, -s, 0, 0.3], [s, c, 0, -0.2], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+    measured = (np.linalg.inv(T) @ np.c_[world, np.ones(4)].T).T[:, :3]
+    r = pipescan.ijcbb(measured[::-1], world)
+    assert r["pairing"] == [3, 2, 1, 0]
+    assert np.allclose(r["T_features_measurements"], T, atol=1e-9)
+
+
+def test_a_mission_bag_holds_every_scan_pose_and_frame(tmp_path):
+    rosbag = pytest.importorskip("rosbag")
+    scene = pipescan.load_scene(SCENE)
+    summary = pipescan.run_mission(scene, MISSION, str(tmp_path / "m"), seed=2, scans=3)
+    assert summary["scans"] == 3
+    run("export", "rosbag", str(tmp_path / "m"), "--out", str(tmp_path / "m.bag"), "--quiet")
+    scans = list(pipescan.mission_scans(str(tmp_path / "m")))
+    nav_rows = sum(1 for _ in open(tmp_path / "m" / "navigation.csv")) - 1
+    counts = collections.Counter()
+    clouds = []
+    with rosbag.Bag(str(tmp_path / "m.bag")) as bag:
+        for topic, msg, t in bag.read_messages():
+            counts[topic] += 1
+            if topic == "/pipescan/scan":
+                clouds.append(msg)
+                assert msg.header.frame_id == "scanner"
+                assert [f.name for f in msg.fields] == CLOUD_FIELDS
+            elif topic == "/tf_static":
+                tf = msg.transforms[0]
+                assert (tf.header.frame_id, tf.child_frame_id) == ("body", "scanner")
+            elif topic == "/tf":
+                tf = msg.transforms[0]
+                assert (tf.header.frame_id, tf.child_frame_id) == ("world", "body")
+            elif topic.startswith("/pipescan/odometry/"):
+                assert (msg.header.frame_id, msg.child_frame_id) == ("world", "body")
+            assert t == msg.header.stamp if hasattr(msg, "header") else True
+    assert counts["/pipescan/scan"] == 3
+    assert counts["/pipescan/odometry/true"] == nav_rows
+    assert counts["/pipescan/odometry/navigation"] == nav_rows
+    assert counts["/tf"] == nav_rows + 3  # every sample and every scan's start
+    assert counts["/tf_static"] == 1
+    # One cloud equal to its PCD, field by field; stamped with its scan's start (+1 s offset).
+    cloud, meta = scans[1]
+    msg = clouds[1]
+    assert abs(msg.header.stamp.to_sec() - (meta["t_start_s"] + 1.0)) < 1e-6
+    dtype = np.dtype({"names": CLOUD_FIELDS,
+                      "formats": ["<f4"] * 4 + ["<u4"] * 3 + ["<f4"],
+                      "offsets": [f.offset for f in msg.fields], "itemsize": msg.point_step})
+    got = np.frombuffer(msg.data, dtype=dtype)
+    assert len(got) == len(cloud) == msg.width
+    for f in CLOUD_FIELDS:
+        assert np.array_equal(got[f], cloud[f]), f
+
+
+def test_the_training_set_example_writes_fixed_size_crops_with_class_and_pose(tmp_path):
+    example = os.path.join(os.path.dirname(__file__), "..", "examples", "training_set.py")
+    out = str(tmp_path / "train")
+    subprocess.run([os.sys.executable, example, "--seed", "4", "--scans", "2", "--points", "256",
+                    "--out", out], check=True, capture_output=True)
+    data = np.load(out + ".npz")
+    n = len(data["class_id"])
+    assert n > 0
+    assert data["points"].shape == (n, 256, 3) and data["points"].dtype == np.float32
+    assert data["T_scanner_object"].shape == (n, 4, 4)
+    assert set(data["class_id"]) <= set(range(1, 7))
+    # Crops are centred on their object and within the crop radius (0.2 m).
+    assert np.all(np.linalg.norm(data["points"], axis=2) < 0.2 + 1e-6)
