@@ -80,6 +80,17 @@ TEST(Cli, ClosedLoopRefusesAnUnknownDeskewAndANegativeNoiseScale) {
   }
 }
 
+TEST(Cli, ExportRosbagOfAFolderThatIsNoMissionNamesItsManifest) {
+  TempDir dir;
+  const auto bag = dir.path() / "m.bag";
+  const auto r = runPipescan("export rosbag " + dir.path().string() + " --out " + bag.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(lineCount(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("manifest.json"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(bag));
+  EXPECT_EQ(runPipescan("export").exit_code, 2);  // a subcommand is required
+}
+
 TEST(Cli, InvalidSceneGivesFileLineReasonAndExit2) {
   TempDir dir;
   const auto scene = dir.path() / "bad.yaml";
