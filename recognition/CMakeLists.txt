@@ -22,6 +22,7 @@ pipescan_add_library(recognition
     src/scan/ScanPipeline.cpp
     src/scan/Segmentation.cpp
     src/scan/ViewCrop.cpp
+    src/SerialKdTree.cpp
     src/scoring/ClosedLoopScore.cpp
     src/scoring/ScanEvaluation.cpp
     src/sweep/SweepMerge.cpp

@@ -18,6 +18,7 @@ add_executable(pipescan_tests
   recognition/ChiSquareTest.cpp
   recognition/RecognitionTest.cpp
   recognition/ScanPipelineTest.cpp
+  recognition/SerialKdTreeTest.cpp
   recognition/ClosedLoopTest.cpp
   recognition/SweepTest.cpp
   sim/MissionTest.cpp
@@ -27,7 +28,10 @@ add_executable(pipescan_tests
   sim/SceneTest.cpp
   TestUtil.cpp)
 target_link_libraries(pipescan_tests PRIVATE pipescan::sim pipescan::recognition GTest::gtest_main
-  assimp::assimp)
+  assimp::assimp pipescan::sys_pcl_features pipescan::sys_pcl_search pipescan::sys_pcl_kdtree
+  pipescan::sys_pcl_common)
+# SerialKdTreeTest compares the recognition library's KD-tree with PCL's own.
+target_include_directories(pipescan_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(pipescan_tests PRIVATE
   PIPESCAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PIPESCAN_EXE="$<TARGET_FILE:pipescan>"

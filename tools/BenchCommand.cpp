@@ -110,7 +110,7 @@ void runBenchPipeline(const BenchArgs& a) {
     planes.push_back(r.times.planes_s);
     pipes.push_back(r.times.pipes_s);
     segmentation.push_back(r.times.segmentation_s);
-    describe.push_back(r.times.preprocess_s + r.times.describe_s + r.times.classify_s);
+    describe.push_back(r.times.crops_s);
   }
   const auto start = std::chrono::steady_clock::now();
   core::parallelFor(scans.size(),

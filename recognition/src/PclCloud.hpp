@@ -7,8 +7,11 @@
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
+#include <algorithm>
 #include <vector>
 
+#include "SerialKdTree.hpp"
+#include "pipescan/core/Parallel.hpp"
 #include "pipescan/recognition/database/Preprocess.hpp"
 
 namespace pipescan::recognition::pclcloud {
@@ -38,12 +41,26 @@ inline Cloud::Ptr voxelGrid(const Cloud::Ptr& cloud, double leaf_m) {
 inline Normals normalsOf(const Cloud::Ptr& cloud, double radius_m) {
   Normals normals;
   if (cloud->empty()) return normals;
-  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
-  ne.setInputCloud(cloud);
-  ne.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
-  ne.setRadiusSearch(radius_m);
-  ne.setViewPoint(0.0f, 0.0f, 0.0f);
-  ne.compute(normals);
+  // One KD-tree, blocks of points estimated side by side (each normal depends only on its
+  // neighbours, so the result is PCL's single-threaded one whatever the threads).
+  auto tree = std::make_shared<SerialKdTree>();
+  tree->setInputCloud(cloud);
+  normals.resize(cloud->size());
+  const std::size_t block = 2048;
+  core::parallelFor((cloud->size() + block - 1) / block, [&](std::size_t b) {
+    auto indices = std::make_shared<pcl::Indices>();
+    for (std::size_t i = b * block; i < std::min(cloud->size(), (b + 1) * block); ++i)
+      indices->push_back(static_cast<pcl::index_t>(i));
+    pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+    ne.setInputCloud(cloud);
+    ne.setIndices(indices);
+    ne.setSearchMethod(tree);  // already on `cloud`: Feature::initCompute keeps it
+    ne.setRadiusSearch(radius_m);
+    ne.setViewPoint(0.0f, 0.0f, 0.0f);
+    Normals part;
+    ne.compute(part);
+    for (std::size_t k = 0; k < indices->size(); ++k) normals[(*indices)[k]] = part[k];
+  });
   return normals;
 }
 

@@ -1,6 +1,5 @@
 #include "pipescan/recognition/database/Descriptors.hpp"
 
-#include <cmath>
 #include <pcl/console/print.h>
 #include <pcl/features/cvfh.h>
 #include <pcl/features/our_cvfh.h>
@@ -8,7 +7,10 @@
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
+#include <cmath>
+
 #include "../PclConsole.hpp"
+#include "../SerialKdTree.hpp"
 #include "pipescan/core/Error.hpp"
 
 namespace pipescan::recognition {
@@ -21,8 +23,7 @@ using Signatures = pcl::PointCloud<pcl::VFHSignature308>;
 struct PclView {
   CloudXYZ::Ptr points = std::make_shared<CloudXYZ>();
   CloudNormal::Ptr normals = std::make_shared<CloudNormal>();
-  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree =
-      std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+  pclcloud::SerialKdTree::Ptr tree = std::make_shared<pclcloud::SerialKdTree>();
 };
 
 PclView toPcl(const PreparedCloud& c) {

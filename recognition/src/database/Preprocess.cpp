@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "../SerialKdTree.hpp"
 #include "pipescan/core/Error.hpp"
 
 namespace pipescan::recognition {
@@ -68,7 +69,7 @@ PreparedCloud preprocess(const Points& points, const PreprocessConfig& config,
   if (!kept->empty()) {
     pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
     ne.setInputCloud(kept);
-    ne.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+    ne.setSearchMethod(std::make_shared<pclcloud::SerialKdTree>());
     ne.setRadiusSearch(config.normal_radius_m);
     ne.setViewPoint(0.0f, 0.0f, 0.0f);  // the sensor
     ne.compute(normals);

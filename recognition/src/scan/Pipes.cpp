@@ -16,6 +16,7 @@
 #include "../PclCloud.hpp"
 #include "../PclConsole.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/Parallel.hpp"
 
 namespace pipescan::recognition {
 namespace {
@@ -70,7 +71,7 @@ void ransacRunsIn(Cloud::Ptr cloud, Normals::Ptr normals, const PipeConfig& conf
   for (int round = 0; round < config.max_pipes && cloud->size() >= min_inliers; ++round) {
     // A cylinder's second sample drawn near its first: two points of one pipe, not of two
     // surfaces across the scan (most random pairs would give radii outside the limits).
-    auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+    auto tree = std::make_shared<pclcloud::SerialKdTree>();
     tree->setInputCloud(cloud);
     sac.setSamplesMaxDist(config.sample_distance_m, tree);
     sac.setInputCloud(cloud);
@@ -124,16 +125,23 @@ std::vector<Run> ransacRuns(const Cloud::Ptr& cloud, const Normals::Ptr& normals
     chunks[{static_cast<int>(c.x()), static_cast<int>(c.y()), static_cast<int>(c.z())}].push_back(
         i);
   }
-  for (const auto& [key, members] : chunks) {
-    if (members.size() < static_cast<std::size_t>(config.chunk_min_inliers)) continue;
+  // The chunks are independent (PCL's RANSAC draws from a fixed seed per call), so they run
+  // side by side and their runs are joined in the chunks' order: the same runs on any threads.
+  std::vector<const std::vector<std::size_t>*> busy;
+  for (const auto& [key, members] : chunks)
+    if (members.size() >= static_cast<std::size_t>(config.chunk_min_inliers))
+      busy.push_back(&members);
+  std::vector<std::vector<Run>> per_chunk(busy.size());
+  core::parallelFor(busy.size(), [&](std::size_t c) {
     auto part = std::make_shared<Cloud>();
     auto part_normals = std::make_shared<Normals>();
-    for (std::size_t i : members) {
+    for (std::size_t i : *busy[c]) {
       part->push_back((*cloud)[i]);
       part_normals->push_back((*normals)[i]);
     }
-    ransacRunsIn(part, part_normals, config, runs);
-  }
+    ransacRunsIn(part, part_normals, config, per_chunk[c]);
+  });
+  for (auto& r : per_chunk) runs.insert(runs.end(), r.begin(), r.end());
   return runs;
 }
 
@@ -240,11 +248,15 @@ void absorbInterior(std::vector<Pipe>& pipes, const Points& points,
   std::vector<char> held(points.size(), 0);
   for (const Pipe& p : pipes)
     for (std::size_t i : p.inliers) held[i] = 1;
-  for (Pipe& pipe : pipes) {
+  // Each pipe's band is found side by side against the points no pipe held before; the
+  // points are then handed out pipe after pipe, so a point in two bands goes to the first
+  // pipe, as a plain loop over the pipes would give it.
+  std::vector<std::vector<std::size_t>> band(pipes.size());
+  core::parallelFor(pipes.size(), [&](std::size_t k) {
+    const Pipe& pipe = pipes[k];
     const float t0 = pipe.direction.dot(pipe.ends[0] - pipe.point) + margin;
     const float t1 = pipe.direction.dot(pipe.ends[1] - pipe.point) - margin;
-    if (t1 <= t0) continue;
-    bool grew = false;
+    if (t1 <= t0) return;
     for (std::size_t i : candidates) {
       if (held[i]) continue;
       const Eigen::Vector3f d = points[i] - pipe.point;
@@ -252,11 +264,18 @@ void absorbInterior(std::vector<Pipe>& pipes, const Points& points,
       if (t < t0 || t > t1) continue;
       const float e = (d - t * pipe.direction).norm() - radius;
       if (e < -inner || e > outer) continue;
-      pipe.inliers.push_back(i);
+      band[k].push_back(i);
+    }
+  });
+  for (std::size_t k = 0; k < pipes.size(); ++k) {
+    bool grew = false;
+    for (std::size_t i : band[k]) {
+      if (held[i]) continue;
+      pipes[k].inliers.push_back(i);
       held[i] = 1;
       grew = true;
     }
-    if (grew) std::sort(pipe.inliers.begin(), pipe.inliers.end());
+    if (grew) std::sort(pipes[k].inliers.begin(), pipes[k].inliers.end());
   }
 }
 
@@ -381,22 +400,29 @@ PipeResult detectPipes(const Points& points, const std::vector<std::size_t>& can
   const auto radius = static_cast<float>(config.radius_m);
   const float reach = 0.0f;
   std::vector<int> owner(candidates.size(), -1);
-  std::vector<float> residual(candidates.size(), std::numeric_limits<float>::infinity());
-  for (std::size_t r = 0; r < runs.size(); ++r) {
-    const Axis& a = runs[r].axis;
-    for (std::size_t k = 0; k < candidates.size(); ++k) {
-      const Eigen::Vector3f d = points[candidates[k]] - a.point;
-      const float t = a.direction.dot(d);
-      if (t < runs[r].t0 - reach || t > runs[r].t1 + reach) continue;
-      const float signed_e = (d - t * a.direction).norm() - radius;
-      if (signed_e < -inner || signed_e > outer) continue;
-      const float e = std::abs(signed_e);
-      if (e < residual[k]) {
-        residual[k] = e;
-        owner[k] = static_cast<int>(r);
+  // Blocks of points side by side; within a point the runs are tried in order, so a tie goes
+  // to the first run whatever the threads.
+  const std::size_t block = 4096;
+  core::parallelFor((candidates.size() + block - 1) / block, [&](std::size_t b) {
+    const std::size_t end = std::min(candidates.size(), (b + 1) * block);
+    for (std::size_t k = b * block; k < end; ++k) {
+      float residual = std::numeric_limits<float>::infinity();
+      const Eigen::Vector3f& p = points[candidates[k]];
+      for (std::size_t r = 0; r < runs.size(); ++r) {
+        const Axis& a = runs[r].axis;
+        const Eigen::Vector3f d = p - a.point;
+        const float t = a.direction.dot(d);
+        if (t < runs[r].t0 - reach || t > runs[r].t1 + reach) continue;
+        const float signed_e = (d - t * a.direction).norm() - radius;
+        if (signed_e < -inner || signed_e > outer) continue;
+        const float e = std::abs(signed_e);
+        if (e < residual) {
+          residual = e;
+          owner[k] = static_cast<int>(r);
+        }
       }
     }
-  }
+  });
   std::vector<Pipe> pipes(runs.size());
   for (std::size_t k = 0; k < candidates.size(); ++k)
     if (owner[k] >= 0) pipes[owner[k]].inliers.push_back(candidates[k]);

@@ -7,11 +7,13 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "../PclCloud.hpp"
 #include "../PclConsole.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/Parallel.hpp"
 
 namespace pipescan::recognition {
 namespace {
@@ -78,21 +80,27 @@ PlaneResult segmentPlanes(const Points& points, const PlaneConfig& config) {
   const float band = static_cast<float>(config.distance_threshold_m);
   const float reach2 = static_cast<float>(config.support_radius_m * config.support_radius_m);
   for (std::size_t k = 0; k < out.planes.size(); ++k) {
-    pcl::search::KdTree<pcl::PointXYZ> tree;
+    pclcloud::SerialKdTree tree;
     tree.setInputCloud(supports[k]);
     const Eigen::Vector4f& c = out.planes[k].coefficients;
-    std::vector<int> index(1);
-    std::vector<float> distance2(1);
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      if (out.plane_of[i] >= 0) continue;
-      const Eigen::Vector3f& p = points[i];
-      if (std::abs(c.head<3>().dot(p) + c[3]) >= band) continue;
-      if (tree.nearestKSearch(pcl::PointXYZ(p.x(), p.y(), p.z()), 1, index, distance2) < 1 ||
-          distance2[0] > reach2)
-        continue;
-      out.plane_of[i] = static_cast<std::int8_t>(k);
-      ++out.planes[k].points;
-    }
+    // Blocks of points side by side (a point's answer depends on it and the plane only).
+    const std::size_t block = 4096;
+    std::vector<std::size_t> taken((points.size() + block - 1) / block, 0);
+    core::parallelFor(taken.size(), [&](std::size_t b) {
+      std::vector<int> index(1);
+      std::vector<float> distance2(1);
+      for (std::size_t i = b * block; i < std::min(points.size(), (b + 1) * block); ++i) {
+        if (out.plane_of[i] >= 0) continue;
+        const Eigen::Vector3f& p = points[i];
+        if (std::abs(c.head<3>().dot(p) + c[3]) >= band) continue;
+        if (tree.nearestKSearch(pcl::PointXYZ(p.x(), p.y(), p.z()), 1, index, distance2) < 1 ||
+            distance2[0] > reach2)
+          continue;
+        out.plane_of[i] = static_cast<std::int8_t>(k);
+        ++taken[b];
+      }
+    });
+    for (std::size_t n : taken) out.planes[k].points += n;
   }
   for (std::size_t i = 0; i < points.size(); ++i)
     if (out.plane_of[i] < 0) out.remaining.push_back(i);

@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/Parallel.hpp"
 
 namespace pipescan::recognition {
 namespace {
@@ -34,8 +35,12 @@ ScanRecognition recognizeScan(const Points& points, const ViewDatabase& db,
   const auto candidates =
       segmentObjects(points, out.planes.remaining, out.pipes.pipes, config.segmentation);  // §2.4
   out.times.segmentation_s = clock.lap();
-  for (const ObjectCandidate& c : candidates) {  // §2.5
-    RecognisedObject r;
+  // §2.5: the crops are independent, so they are described side by side; each result has its
+  // slot, so the output does not depend on the threads.
+  out.objects.resize(candidates.size());
+  core::parallelFor(candidates.size(), [&](std::size_t k) {
+    const ObjectCandidate& c = candidates[k];
+    RecognisedObject& r = out.objects[k];
     r.candidate = c;
     Points crop;
     crop.reserve(c.crop.size());
@@ -43,23 +48,17 @@ ScanRecognition recognizeScan(const Points& points, const ViewDatabase& db,
     try {
       if (crop.empty()) throw core::InputError("the crop has no points");
       const PreparedCloud prepared = preprocess(crop, db.config.preprocess);
-      out.times.preprocess_s += clock.lap();
       r.prepared_points = prepared.points.size();
-      std::vector<Descriptors> described;
       for (DescriptorType t : config.descriptors)
-        described.push_back(describe(prepared, t, db.config.descriptors));
-      out.times.describe_s += clock.lap();
-      for (std::size_t k = 0; k < described.size(); ++k)
-        r.classes.push_back(classify(described[k], db, config.descriptors[k], config.classify));
-      out.times.classify_s += clock.lap();
+        r.classes.push_back(
+            classify(describe(prepared, t, db.config.descriptors), db, t, config.classify));
     } catch (const core::InputError& e) {
       // A crop too small to describe is an answer about this candidate, not a failed scan.
       r.classes.clear();
       r.not_described = e.reason();
-      clock.lap();
     }
-    out.objects.push_back(std::move(r));
-  }
+  });
+  out.times.crops_s = clock.lap();
   return out;
 }
 

@@ -290,7 +290,7 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
     // returns hundreds of neighbours; among 1 cm voxels a few tens), and each point takes the
     // surface of its nearest voxel.
     const auto voxels = pclcloud::voxelGrid(cloud, config.cluster_voxel_m);
-    auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+    auto tree = std::make_shared<pclcloud::SerialKdTree>();
     tree->setInputCloud(voxels);
     pcl::EuclideanClusterExtraction<pcl::PointXYZ> ece;
     ece.setClusterTolerance(config.cluster_tolerance_m);

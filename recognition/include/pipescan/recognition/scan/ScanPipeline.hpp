@@ -31,10 +31,10 @@ struct RecognisedObject {
   std::string not_described;  ///< why, when it was not
 };
 
-/// Seconds per stage (for `pipescan bench pipeline`; never written into data files).
+/// Wall-clock seconds per stage (for `pipescan bench pipeline`; never written into data files).
 struct PipelineTimes {
-  double planes_s = 0, pipes_s = 0, segmentation_s = 0, preprocess_s = 0, describe_s = 0,
-         classify_s = 0;
+  double planes_s = 0, pipes_s = 0, segmentation_s = 0;
+  double crops_s = 0;  ///< every crop preprocessed, described and classified (in parallel)
 };
 
 struct ScanRecognition {
