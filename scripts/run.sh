@@ -7,7 +7,7 @@ bash scripts/build.sh release
 pipescan=build/release/tools/pipescan
 scene=scenes/test-structure.yaml
 # Fresh outputs: a folder left by an older version would be refused as another job's.
-rm -rf out/mission out/views out/views-crops out/confusion out/recognize out/closed-loop \
+rm -rf out/mission out/views out/views-crops out/views-scanner-crops out/confusion out/recognize out/closed-loop \
   out/closed-loop-paper
 mkdir -p out
 "$pipescan" models generate --out out/models
@@ -17,7 +17,7 @@ mkdir -p out
 "$pipescan" scan "$scene" --seed 1 --out out/scan.pcd --png out/scan.png
 "$pipescan" scan "$scene" --seed 1 --yaw-rate 1 --out out/scan-yaw.pcd --png out/scan-yaw-error.png --color error
 # The closed loop (issue 16), twice: the paper's set-up (ideal database, the isolated-view SYN
-# P(Z|X)), then the improved one (database cut like crops, P(Z|X) measured on crops of random
+# P(Z|X)), then the improved one (scanner views cut like crops, P(Z|X) measured on crops of random
 # structures, unrecognisable views left out), which also scores the paper's SYN P(Z|X) on its
 # crops so that each step shows on its own.
 "$pipescan" closed-loop --setup paper --seed 1 --out out/closed-loop-paper

@@ -175,15 +175,18 @@ recognition::ClosedLoopResult runClosedLoopStages(const ClosedLoopArgs& a, Stage
   core::claimOutputFolder(a.out, key, "closed-loop.key", {});
   auto progress = makeProgress(a.common, "closed-loop", 1);
 
-  // 1. The database: given, or the paper's ideal views, or views cut like crops.
+  // 1. The database: given, or the paper's ideal views, or views cut like crops. The crops'
+  // views are rendered by the scanner model (noise, refraction, threshold), as the mission's
+  // crops are: against ideal views cut like crops, CVFH of the crops rose on the default
+  // mission and four random structures by 1.4 to 12 points (recognition/README.md).
   ViewDatabaseOptions views{a.models};
-  views.mode = "ideal";
+  views.mode = paper ? "ideal" : "scanner";
   views.crops = !paper;
   views.seed = a.common.seed;
   const recognition::ViewDatabase db =
-      given_db
-          ? *given_db
-          : buildViewDatabase(views, profile, a.out / (paper ? "views" : "views-crops"), *progress);
+      given_db ? *given_db
+               : buildViewDatabase(views, profile,
+                                   a.out / (paper ? "views" : "views-scanner-crops"), *progress);
   clock.lap("view database");
   // 2. The mission.
   sim::MissionConfig mission_config = missionConfig(a, a.common.seed);
@@ -246,9 +249,9 @@ recognition::ClosedLoopResult runClosedLoopStages(const ClosedLoopArgs& a, Stage
   loop.out = a.out;
   loop.title = core::str("Closed loop: ", scene_file.filename().string(), " with ",
                          trajectory_file.filename().string(), ", seed ", a.common.seed);
-  loop.notes = {
-      core::str("Database: ", paper ? "ideal views (the paper's set-up)" : "views cut like crops",
-                ", ", db.views.size(), " views. Made by `pipescan closed-loop`.")};
+  loop.notes = {core::str(
+      "Database: ", paper ? "ideal views (the paper's set-up)" : "scanner views cut like crops",
+      ", ", db.views.size(), " views. Made by `pipescan closed-loop`.")};
   const std::string db_mode =
       nlohmann::json::parse(db.renderer).value("mode", std::string("unknown"));
   loop.settings = {
@@ -335,9 +338,10 @@ void registerClosedLoopCommand(CLI::App& app) {
                   "What feeds the estimation: ijcbb, icnn (dead reckoning) or truth (labels)")
       ->check(CLI::IsMember({"ijcbb", "icnn", "truth"}))
       ->capture_default_str();
-  cmd->add_option("--setup", a->setup,
-                  "paper: ideal database and the SYN P(Z|X); improved: database cut like crops, "
-                  "P(Z|X) measured on crops of random structures, unrecognisable views left out")
+  cmd->add_option(
+         "--setup", a->setup,
+         "paper: ideal database and the SYN P(Z|X); improved: scanner views cut like crops, "
+         "P(Z|X) measured on crops of random structures, unrecognisable views left out")
       ->check(CLI::IsMember({"paper", "improved"}))
       ->capture_default_str();
   cmd->add_option("--calibration-structures", a->calibration_structures,

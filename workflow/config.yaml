@@ -10,7 +10,7 @@ scans: 30                   # scans of each orbit (the whole lap); 0 or null: al
 seeds: [1]                  # the mission's and the recognition's seed
 noise_scale: [0.5, 1.0, 2.0]
 deskew: [none]              # none, navigation, truth
-database: [ideal]           # ideal, scanner, crops (views cut like crops)
+database: [ideal]           # ideal, scanner, crops, scanner-crops (views cut like crops)
 descriptor: [all]           # cvfh, ourcvfh, all
 association: [ijcbb]        # ijcbb, icnn, truth
 setup: [paper]              # paper, improved (improved calibrates P(Z|X) in every cell: slow)
