@@ -11,6 +11,7 @@ add_executable(pipescan_tests
   core/AtomicFileTest.cpp
   core/ImageTest.cpp
   core/LabelledCloudTest.cpp
+  core/ParallelTest.cpp
   core/RandomTest.cpp
   models/BuiltinTest.cpp
   models/ModelFileTest.cpp

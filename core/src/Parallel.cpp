@@ -3,6 +3,7 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <thread>
 
 #include "pipescan/core/Error.hpp"
@@ -30,6 +31,15 @@ void parallelFor(std::size_t n, const std::function<void(std::size_t)>& body) {
   tbb::task_group_context context(tbb::task_group_context::isolated);
   tbb::parallel_for(
       std::size_t{0}, n, [&](std::size_t i) { body(i); }, context);
+}
+
+void parallelForRanges(std::size_t n, std::size_t block,
+                       const std::function<void(std::size_t, std::size_t)>& body) {
+  PIPESCAN_CHECK_GT(block, std::size_t{0});
+  parallelFor((n + block - 1) / block, [&](std::size_t k) {
+    const std::size_t begin = k * block;
+    body(begin, std::min(n, begin + block));
+  });
 }
 
 int hardwareThreads() {

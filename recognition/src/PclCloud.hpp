@@ -46,11 +46,9 @@ inline Normals normalsOf(const Cloud::Ptr& cloud, double radius_m) {
   auto tree = std::make_shared<SerialKdTree>();
   tree->setInputCloud(cloud);
   normals.resize(cloud->size());
-  const std::size_t block = 2048;
-  core::parallelFor((cloud->size() + block - 1) / block, [&](std::size_t b) {
+  core::parallelForRanges(cloud->size(), 2048, [&](std::size_t begin, std::size_t end) {
     auto indices = std::make_shared<pcl::Indices>();
-    for (std::size_t i = b * block; i < std::min(cloud->size(), (b + 1) * block); ++i)
-      indices->push_back(static_cast<pcl::index_t>(i));
+    for (std::size_t i = begin; i < end; ++i) indices->push_back(static_cast<pcl::index_t>(i));
     pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
     ne.setInputCloud(cloud);
     ne.setIndices(indices);

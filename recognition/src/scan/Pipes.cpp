@@ -402,10 +402,8 @@ PipeResult detectPipes(const Points& points, const std::vector<std::size_t>& can
   std::vector<int> owner(candidates.size(), -1);
   // Blocks of points side by side; within a point the runs are tried in order, so a tie goes
   // to the first run whatever the threads.
-  const std::size_t block = 4096;
-  core::parallelFor((candidates.size() + block - 1) / block, [&](std::size_t b) {
-    const std::size_t end = std::min(candidates.size(), (b + 1) * block);
-    for (std::size_t k = b * block; k < end; ++k) {
+  core::parallelForRanges(candidates.size(), 4096, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t k = begin; k < end; ++k) {
       float residual = std::numeric_limits<float>::infinity();
       const Eigen::Vector3f& p = points[candidates[k]];
       for (std::size_t r = 0; r < runs.size(); ++r) {

@@ -86,10 +86,10 @@ PlaneResult segmentPlanes(const Points& points, const PlaneConfig& config) {
     // Blocks of points side by side (a point's answer depends on it and the plane only).
     const std::size_t block = 4096;
     std::vector<std::size_t> taken((points.size() + block - 1) / block, 0);
-    core::parallelFor(taken.size(), [&](std::size_t b) {
+    core::parallelForRanges(points.size(), block, [&](std::size_t begin, std::size_t end) {
       std::vector<int> index(1);
       std::vector<float> distance2(1);
-      for (std::size_t i = b * block; i < std::min(points.size(), (b + 1) * block); ++i) {
+      for (std::size_t i = begin; i < end; ++i) {
         if (out.plane_of[i] >= 0) continue;
         const Eigen::Vector3f& p = points[i];
         if (std::abs(c.head<3>().dot(p) + c[3]) >= band) continue;
@@ -97,7 +97,7 @@ PlaneResult segmentPlanes(const Points& points, const PlaneConfig& config) {
             distance2[0] > reach2)
           continue;
         out.plane_of[i] = static_cast<std::int8_t>(k);
-        ++taken[b];
+        ++taken[begin / block];
       }
     });
     for (std::size_t n : taken) out.planes[k].points += n;
