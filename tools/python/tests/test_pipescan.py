@@ -133,3 +133,33 @@ def test_the_training_set_example_writes_fixed_size_crops_with_class_and_pose(tm
     assert set(data["class_id"]) <= set(range(1, 7))
     # Crops are centred on their object and within the crop radius (0.2 m).
     assert np.all(np.linalg.norm(data["points"], axis=2) < 0.2 + 1e-6)
+
+
+def test_a_long_call_lets_other_python_threads_run(tmp_path):
+    # With the GIL held for the whole mission, the other thread would stand still for all of it
+    # (its longest pause about the call's length); released, it pauses only when the scheduler
+    # gives its core to the scanner's threads (milliseconds).
+    import threading
+    import time
+    scene = pipescan.load_scene(SCENE)
+    running, gaps = True, []
+
+    def ticker():
+        last = time.perf_counter()
+        while running:
+            now = time.perf_counter()
+            gaps.append(now - last)
+            last = now
+
+    thread = threading.Thread(target=ticker)
+    thread.start()
+    time.sleep(0.05)
+    start = time.perf_counter()
+    before = len(gaps)
+    pipescan.run_mission(scene, MISSION, str(tmp_path / "m"), seed=3, scans=4)
+    during = gaps[before:len(gaps)]
+    call_s = time.perf_counter() - start
+    running = False
+    thread.join()
+    assert call_s > 0.1, "the mission was too short to tell"
+    assert len(during) > 100 and max(during) < call_s / 2, (max(during), call_s)
