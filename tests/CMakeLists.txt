@@ -13,6 +13,7 @@ add_executable(pipescan_tests
   core/LabelledCloudTest.cpp
   core/ParallelTest.cpp
   core/RandomTest.cpp
+  core/RpyTest.cpp
   models/BuiltinTest.cpp
   models/ModelFileTest.cpp
   models/PrimitivesTest.cpp
