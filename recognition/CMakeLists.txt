@@ -16,6 +16,9 @@ pipescan_add_library(recognition
     src/estimation/ClassEstimation.cpp
     src/estimation/ObjectEstimation.cpp
     src/estimation/ObservationModel.cpp
+    src/pose/ModelCloud.cpp
+    src/pose/ObjectPose.cpp
+    src/pose/TrackPose.cpp
     src/scan/Pipes.cpp
     src/scan/Planes.cpp
     src/scan/RecognizeJob.cpp
@@ -25,10 +28,12 @@ pipescan_add_library(recognition
     src/SerialKdTree.cpp
     src/scoring/ClosedLoopScore.cpp
     src/scoring/ScanEvaluation.cpp
+    src/scoring/TwinScore.cpp
     src/sweep/SweepMerge.cpp
     src/sweep/SweepReport.cpp
     src/tracking/Ijcbb.cpp
     src/tracking/ObjectTracking.cpp
+    src/twin/StructureTwin.cpp
   PUBLIC_DEPS pipescan::core Eigen3::Eigen
   PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json pipescan::sys_pcl_features
     pipescan::sys_pcl_filters pipescan::sys_pcl_search pipescan::sys_pcl_kdtree

@@ -22,6 +22,8 @@ add_executable(pipescan_tests
   recognition/ScanPipelineTest.cpp
   recognition/SerialKdTreeTest.cpp
   recognition/ClosedLoopTest.cpp
+  recognition/PoseTest.cpp
+  recognition/TwinTest.cpp
   recognition/SweepTest.cpp
   sim/MissionTest.cpp
   sim/ScanKernelsBaseline.cpp

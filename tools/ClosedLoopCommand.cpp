@@ -14,6 +14,7 @@
 #include "pipescan/core/ScanSidecar.hpp"
 #include "pipescan/recognition/closedloop/ClosedLoop.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
+#include "pipescan/recognition/pose/ModelCloud.hpp"
 #include "pipescan/recognition/scan/RecognizeJob.hpp"
 #include "pipescan/sim/mission/Mission.hpp"
 #include "pipescan/sim/scene/RandomScene.hpp"
@@ -34,7 +35,28 @@ struct ClosedLoopArgs {
   int calibration_scans = 30;
   int max_scans = -1;
   bool png = false;
+  fs::path twin;  ///< also write the first descriptor's rebuilt scene here
 };
+
+// The scene as built, as recognition's scoring sees it.
+recognition::TrueStructure trueStructure(const sim::Scene& scene) {
+  recognition::TrueStructure out;
+  for (const auto& o : scene.objects) {
+    recognition::TrueObject t{o.instance, o.id, o.model->class_id, o.T_world_object, {}};
+    for (const auto& p : o.model->ports) t.ports.push_back({p.name, p.position_m, p.axis});
+    out.objects.push_back(t);
+  }
+  auto portName = [&](const sim::PortRef& r) {
+    return scene.objects[r.object].model->ports[r.port].name;
+  };
+  for (const auto& p : scene.pipes) {
+    if (!p.from.valid()) continue;
+    recognition::TruePipe t{p.from.object, portName(p.from), -1, ""};
+    if (p.to.valid()) t.object_b = p.to.object, t.port_b = portName(p.to);
+    out.pipes.push_back(t);
+  }
+  return out;
+}
 
 std::vector<recognition::ObservationModel> loadModels(const fs::path& dir,
                                                       const std::vector<DescriptorType>& types,
@@ -109,6 +131,7 @@ std::vector<recognition::ObservationModel> cropModels(const recognition::ViewDat
     job.scans = scanInputs(here / "mission");
     job.out = here / "recognize";
     job.png = false;
+    job.poses = false;  // only the classes are counted here
     const auto result = recognition::runRecognize(db, job, progress);
     for (std::size_t d = 0; d < counts.size(); ++d) {
       const auto here = recognition::cropConfusionCounts(result.evaluations, d);
@@ -272,7 +295,34 @@ recognition::ClosedLoopResult runClosedLoopStages(const ClosedLoopArgs& a, Stage
        core::str(db_mode, db.config.crop_views ? "-crops" : "", "-level", db.config.level)},
       {"database_views", std::to_string(db.views.size())},
       {"scans_limit", a.max_scans < 0 ? "all" : std::to_string(a.max_scans)}};
+  // Issue 17: poses per track and the structure rebuilt, scored against the scene.
+  loop.models = recognition::buildModelClouds(db);
+  loop.environment.name =
+      core::str("twin-of-", scene.name.empty() ? scene_file.stem().string() : scene.name);
+  loop.environment.tank_size_m = scene.tank.size_m;
+  loop.environment.walls = scene.tank.walls;
+  loop.environment.refractive_index = scene.water.refractive_index;
+  loop.environment.attenuation_per_m = scene.water.attenuation_per_m;
+  loop.truth = trueStructure(scene);
+  const fs::path models_dir = a.models;
+  loop.check_scene = [models_dir](const fs::path& file) -> std::string {
+    try {
+      (void)sim::loadScene(file, models_dir);
+      return "";
+    } catch (const core::InputError& e) {
+      // Named by its file name: metrics.json must not depend on where the folder is.
+      std::string why = e.what();
+      const std::string path = file.string();
+      for (auto at = why.find(path); at != std::string::npos; at = why.find(path))
+        why.replace(at, path.size(), file.filename().string());
+      return why;
+    }
+  };
   const auto r = recognition::runClosedLoop(loop);
+  if (!a.twin.empty()) {
+    fs::path from = a.out / core::str("twin-", recognition::descriptorName(types.front()), ".yaml");
+    core::writeFileAtomic(a.twin, core::readFile(from));
+  }
   clock.lap("tracking, estimation, report");
   return r;
 }
@@ -292,6 +342,18 @@ void runClosedLoopCommand(const ClosedLoopArgs& a) {
         names[t], 100 * r.tracking_scores[t].pairing_precision, r.tracking_scores[t].pairings,
         r.tracking_scores[t].pairings_possible, r.tracking_scores[t].purity,
         r.tracking_scores[t].fragmentation);
+  for (std::size_t d = 0; d < r.twins.size(); ++d)
+    if (r.twin_scores[d]) {
+      const auto& t = *r.twin_scores[d];
+      std::printf(
+          "  rebuilt %-8s objects %d (true %d), F1 %.3f, median error %.1f mm / %.2f deg "
+          "(%d objects seen >= 5 times), pipe connections F1 %.3f (%d right of %d, %d true), "
+          "scene %s\n",
+          recognition::descriptorTitle(types[d]), t.twin_objects, t.true_objects, t.f1,
+          1000 * t.all.median_position_m, t.all.median_angle_rad * 180 / M_PI, t.all.objects,
+          t.connection_f1, t.connections_right, t.twin_connections, t.true_connections,
+          r.twin_check[d].empty() ? "valid" : r.twin_check[d].c_str());
+    }
   for (std::size_t s = 0; s < r.scores.size(); ++s)
     for (std::size_t d = 0; d < types.size(); ++d) {
       const auto& m = r.scores[s][d];
@@ -358,6 +420,10 @@ void registerClosedLoopCommand(CLI::App& app) {
   addScannerOptions(cmd, a->scanner);
   addDeskewOption(cmd, a->deskew);
   cmd->add_flag("--png", a->png, "Also a picture per scan like the paper's Figure 6");
+  cmd->add_option("--twin", a->twin,
+                  "Also write the rebuilt structure (first descriptor's) to this scene YAML "
+                  "(always in the output folder as twin-<descriptor>.yaml)")
+      ->check(outputFile());
   addSeedOption(cmd, a->common);
   addThreadsOption(cmd, a->common);
   addQuietOption(cmd, a->common);

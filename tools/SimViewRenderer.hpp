@@ -39,7 +39,11 @@ inline sim::ViewMode viewMode(const std::string& name) {
 /// The catalog's classes as the database lists them.
 inline std::vector<recognition::ObjectClass> catalogClasses(const sim::ObjectViewRenderer& sim) {
   std::vector<recognition::ObjectClass> out;
-  for (const auto& e : sim.catalog()) out.push_back({e.class_id, e.name, e.slug});
+  for (const auto& e : sim.catalog()) {
+    recognition::ObjectClass c{e.class_id, e.name, e.slug, {}};
+    for (const auto& p : e.ports) c.ports.push_back({p.name, p.position_m, p.axis});
+    out.push_back(c);
+  }
   return out;
 }
 

@@ -492,5 +492,50 @@ TEST_F(ClosedLoopCommand, BadInputsExitTwoNamingTheFileAndWriteNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// Issue 17: a noiseless mission with the scans assembled on the true motion, around a small
+// structure (a tee with a valve, an elbow and a socket on its three ports): the rebuilt scene
+// validates and matches the true one object for object, pipe for pipe.
+TEST(ClosedLoopTwin, NoiselessMissionOfASmallStructureIsRebuiltObjectForObject) {
+  TempDir dir;
+  const fs::path scene = dir.path() / "small.yaml", orbit = dir.path() / "orbit.yaml";
+  core::writeFileAtomic(
+      scene,
+      "name: small\ntank: {size: [16, 8, 5]}\nobjects:\n"
+      "  - {id: tee, model: r-tee, position: [0, 0, 0.6], rotation_deg: [90, 0, 0]}\n"
+      "  - {id: valve, model: ball-valve, attach: {port: a, to: tee.b, pipe_length: 0.3}}\n"
+      "  - {id: elbow, model: elbow, attach: {port: a, to: tee.a, pipe_length: 0.25}}\n"
+      "  - {id: socket, model: r-socket, attach: {port: a, to: tee.c, pipe_length: 0.2}}\n");
+  core::writeFileAtomic(
+      orbit,
+      "name: small-orbit\nmount: {position: [0.6, 0.0, -0.3], tilt_down_deg: 25}\n"
+      "trajectory:\n  orbit: {center: [0, 0], radius: 2.6, height: 1.9, stations: 16, "
+      "laps: 1, start_angle_deg: -90, hold_s: 2.5, transit_s: 2.0}\n");
+  const fs::path db = dir.path() / "db", out = dir.path() / "out";
+  ASSERT_EQ(runPipescan("views --mode scanner --crops --quiet --out " + db.string()).exit_code, 0);
+  const auto r = runPipescan("closed-loop " + scene.string() + " --trajectory " + orbit.string() +
+                             " --noise-scale 0 --deskew truth --db " + db.string() +
+                             " --calibration-structures 1 --calibration-scans 3"
+                             " --quiet --twin " +
+                             (dir.path() / "twin.yaml").string() + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(readText(dir.path() / "twin.yaml"), readText(out / "twin-cvfh.yaml"));
+  const auto check = runPipescan("scene check " + (out / "twin-cvfh.yaml").string());
+  EXPECT_EQ(check.exit_code, 0) << check.err;
+  const auto m = nlohmann::json::parse(readText(out / "metrics.json"));
+  const auto& s = m.at("structure").at("cvfh");
+  EXPECT_EQ(s.at("check"), "valid");
+  const auto& score = s.at("score");
+  EXPECT_EQ(score.at("found"), 4);
+  EXPECT_EQ(s.at("objects"), 4);
+  EXPECT_EQ(score.at("connections_right"), 3);
+  EXPECT_EQ(score.at("twin_connections"), 3);
+  // Each object within 2 cm and 3 degrees (a quarter of the smallest object; measured: 3.0 to
+  // 8.5 mm and 0.1 degrees once squared, the Elbow's 6 poses of its class the least sure).
+  for (const auto& o : score.at("objects")) {
+    EXPECT_LT(o.at("position_error_m").get<double>(), 0.02) << o.dump();
+    EXPECT_LT(o.at("angle_error_deg").get<double>(), 3.0) << o.dump();
+  }
+}
+
 }  // namespace
 }  // namespace pipescan

@@ -8,8 +8,8 @@
 #include "../TestUtil.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Parallel.hpp"
-#include "pipescan/recognition/database/Classifier.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
+#include "pipescan/recognition/database/Classifier.hpp"
 #include "pipescan/recognition/database/ViewDatabase.hpp"
 #include "pipescan/sim/mission/ObjectViews.hpp"
 
@@ -53,7 +53,8 @@ class ShapeRenderer final : public recognition::ViewRenderer {
 
 recognition::DatabaseConfig shapeConfig() {
   recognition::DatabaseConfig c;
-  c.classes = {{1, "Plane", "plane"}, {2, "Sphere", "sphere"}, {3, "Cylinder", "cylinder"}};
+  c.classes = {
+      {1, "Plane", "plane", {}}, {2, "Sphere", "sphere", {}}, {3, "Cylinder", "cylinder", {}}};
   c.level = 0;
   return c;
 }
@@ -110,7 +111,7 @@ TEST(Recognition, DatabaseViewRenderedAgainIsItsOwnNearestView) {
     const sim::ObjectViewRenderer& s_;
   } renderer(sim);
   recognition::DatabaseConfig config;
-  for (const auto& e : sim.catalog()) config.classes.push_back({e.class_id, e.name, e.slug});
+  for (const auto& e : sim.catalog()) config.classes.push_back({e.class_id, e.name, e.slug, {}});
   config.level = 0;
   const auto db = recognition::buildDatabase(renderer, config, dir.path() / "db");
   ASSERT_EQ(db.views.size(), 72u);

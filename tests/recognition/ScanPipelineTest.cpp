@@ -306,7 +306,7 @@ TEST(ViewCrop, ViewWithPipeStubsIsCutToTheObject) {
 
 TEST(Classify, RefusesEmptyNanAndAllZeroQueries) {
   recognition::ViewDatabase db;
-  db.config.classes = {{1, "A", "a"}};
+  db.config.classes = {{1, "A", "a", {}}};
   recognition::DatabaseView v;
   v.class_id = 1;
   v.descriptors[0] = {recognition::Histogram(308, 1.0f)};

@@ -10,6 +10,7 @@
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Format.hpp"
 #include "pipescan/core/JsonFile.hpp"
+#include "pipescan/core/PoseJson.hpp"
 #include "pipescan/core/Version.hpp"
 #include "pipescan/recognition/closedloop/ClosedLoopFigures.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
@@ -34,6 +35,18 @@ std::vector<Observation> readObservations(const fs::path& file,
       if (!group) throw core::InputError("objects: unknown group " + o.at("group").dump(), name);
       obs.group = *group;
       obs.prepared_points = o.at("prepared_points").get<std::size_t>();
+      obs.pipes = o.at("pipes").get<std::vector<int>>();
+      for (const json& p : o.value("poses", json::array())) {
+        Observation::Pose pose;
+        pose.class_id = p.at("class_id").get<int>();
+        pose.T_scanner_object = core::poseFromJson(p);
+        pose.rms_m = p.at("rms_m").get<double>();
+        pose.overlap = p.at("overlap").get<double>();
+        pose.pipe_angle_rad = p.at("pipe_angle_deg").get<double>() * M_PI / 180.0;
+        if (!pose.T_scanner_object.matrix().allFinite())
+          throw core::InputError("objects: a pose is not finite", name);
+        obs.poses.push_back(pose);
+      }
       const json& recognition = o.at("recognition");
       for (DescriptorType d : descriptors) {
         const auto it = recognition.find(descriptorName(d));
@@ -248,6 +261,212 @@ std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
   return md;
 }
 
+const ModelCloud* modelFor(const ClosedLoopJob& job, int class_id) {
+  for (const auto& m : job.models)
+    if (m.class_id == class_id) return &m;
+  return nullptr;
+}
+
+double medianOf(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const std::size_t k = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  return v[k];
+}
+
+// Issue 17: every observation's pose scored against its sidecar, each track's poses fused in
+// the map (scans placed by the association), the structure rebuilt, checked and scored.
+void rebuildStructures(const ClosedLoopJob& job, const std::vector<std::vector<Observation>>& scans,
+                       const TrackingResult& tracking,
+                       const std::vector<EstimatedClasses>& estimates,
+                       const std::vector<std::map<int, Eigen::Isometry3d>>& true_in_scan,
+                       const Eigen::Isometry3d& T_world_map_guess, ClosedLoopResult& r) {
+  for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
+    // Per observation, with its true class.
+    std::array<std::vector<double>, 6> position_errors, angle_errors;
+    for (std::size_t k = 0; k < scans.size(); ++k)
+      for (const Observation& o : scans[k]) {
+        if (o.instance < 0) continue;
+        const auto truth = true_in_scan[k].find(o.instance);
+        if (truth == true_in_scan[k].end()) continue;
+        for (const auto& pose : o.poses) {
+          if (pose.class_id != o.class_id || pose.class_id < 1 || pose.class_id > 6) continue;
+          const ModelCloud* m = modelFor(job, pose.class_id);
+          if (!m) continue;
+          position_errors[pose.class_id - 1].push_back(
+              (pose.T_scanner_object.translation() - truth->second.translation()).norm());
+          angle_errors[pose.class_id - 1].push_back(symmetricAngle(
+              truth->second.rotation(), pose.T_scanner_object.rotation(), m->symmetry));
+        }
+      }
+    std::array<std::array<double, 3>, 6> per_class{};
+    for (int c = 0; c < 6; ++c)
+      per_class[c] = {static_cast<double>(position_errors[c].size()), medianOf(position_errors[c]),
+                      medianOf(angle_errors[c])};
+    r.observation_pose_errors.push_back(per_class);
+
+    // Per track: its class at the end of the mission, its observations' poses of that class.
+    std::vector<TwinTrack> tracks(tracking.tracks.size());
+    for (std::size_t t = 0; t < tracking.tracks.size(); ++t) {
+      const Track& track = tracking.tracks[t];
+      TwinTrack& out = tracks[t];
+      out.observations = static_cast<int>(track.observations.size());
+      out.position_map = track.position_map;
+      const auto& [k_last, i_last] = track.observations.back();
+      out.class_id = estimates[d].semantic[k_last][i_last];
+      for (const auto& [k, i] : track.observations)
+        for (const auto& pose : scans[k][i].poses)
+          if (pose.class_id == out.class_id)
+            out.poses.push_back({tracking.T_map_scanner[k] * pose.T_scanner_object, pose.rms_m,
+                                 pose.overlap, pose.pipe_angle_rad});
+    }
+    // One pipe of one scan entering two tracks' objects.
+    std::vector<PipeSighting> sightings;
+    for (std::size_t k = 0; k < scans.size(); ++k) {
+      std::map<int, std::vector<int>> tracks_of_pipe;
+      for (std::size_t i = 0; i < scans[k].size(); ++i)
+        for (int p : scans[k][i].pipes) tracks_of_pipe[p].push_back(tracking.track_of[k][i]);
+      for (const auto& [pipe, on] : tracks_of_pipe)
+        for (std::size_t a = 0; a < on.size(); ++a)
+          for (std::size_t b = a + 1; b < on.size(); ++b) sightings.push_back({on[a], on[b]});
+    }
+    StructureTwin twin = buildTwin(tracks, sightings, job.classes, job.models, job.twin);
+    TwinEnvironment env = job.environment;
+    env.name = core::str(env.name, "-", descriptorName(job.descriptors[d]));
+    const fs::path yaml = job.out / core::str("twin-", descriptorName(job.descriptors[d]), ".yaml");
+    fs::create_directories(job.out);
+    core::writeFileAtomic(yaml, twinSceneYaml(twin, job.classes, env));
+    r.twin_check.push_back(job.check_scene ? job.check_scene(yaml) : std::string("not checked"));
+    r.twin_scores.push_back(
+        job.truth ? std::optional<TwinScores>(scoreTwin(twin, job.classes, job.models, *job.truth,
+                                                        T_world_map_guess, job.twin_scoring))
+                  : std::nullopt);
+    r.twins.push_back(std::move(twin));
+  }
+}
+
+json structureJson(const ClosedLoopJob& job, const ClosedLoopResult& r) {
+  json out = json::object();
+  for (std::size_t d = 0; d < r.twins.size(); ++d) {
+    const StructureTwin& t = r.twins[d];
+    json per_class = json::object();
+    for (int c = 0; c < 6; ++c)
+      if (r.observation_pose_errors[d][c][0] > 0)
+        per_class[std::to_string(c + 1)] = {
+            {"observations", static_cast<int>(r.observation_pose_errors[d][c][0])},
+            {"median_position_error_m", r.observation_pose_errors[d][c][1]},
+            {"median_angle_error_deg", r.observation_pose_errors[d][c][2] * 180 / M_PI}};
+    json j = {{"scene", core::str("twin-", descriptorName(job.descriptors[d]), ".yaml")},
+              {"check", r.twin_check[d].empty() ? json("valid") : json(r.twin_check[d])},
+              {"objects", t.objects.size()},
+              {"pipes", t.pipes.size()},
+              {"tracks_without_pose", t.tracks_without_pose},
+              {"tracks_too_close", t.tracks_too_close},
+              {"tracks_on_pipes", t.tracks_on_pipes},
+              {"connections_dropped", t.connections_dropped},
+              {"observation_poses", per_class}};
+    if (r.twin_scores[d]) {
+      const TwinScores& s = *r.twin_scores[d];
+      json classes = json::object();
+      for (const auto& c : s.by_class)
+        classes[std::to_string(c.class_id)] = {
+            {"objects", c.objects},
+            {"median_position_error_m", c.median_position_m},
+            {"median_angle_error_deg", c.median_angle_rad * 180 / M_PI}};
+      json objects = json::array();
+      for (const auto& e : s.objects)
+        objects.push_back({{"twin", t.objects[e.twin].id},
+                           {"truth", job.truth->objects[e.truth].id},
+                           {"class_id", e.class_id},
+                           {"observations", e.observations},
+                           {"position_error_m", e.position_m},
+                           {"angle_error_deg", e.angle_rad * 180 / M_PI},
+                           {"fused_position_error_m", e.fused_position_m},
+                           {"fused_angle_error_deg", e.fused_angle_rad * 180 / M_PI},
+                           {"unaligned_position_error_m", e.unaligned_position_m}});
+      j["score"] = {{"true_objects", s.true_objects},
+                    {"found", s.found},
+                    {"object_precision", s.precision},
+                    {"object_recall", s.recall},
+                    {"object_f1", s.f1},
+                    {"median_position_error_m", s.all.median_position_m},
+                    {"median_angle_error_deg", s.all.median_angle_rad * 180 / M_PI},
+                    {"objects_with_min_observations", s.all.objects},
+                    {"min_observations", job.twin_scoring.min_observations},
+                    {"median_fused_position_error_m", s.median_fused_position_m},
+                    {"median_fused_angle_error_deg", s.median_fused_angle_rad * 180 / M_PI},
+                    {"median_unaligned_position_error_m", s.median_unaligned_position_m},
+                    {"by_class", classes},
+                    {"true_connections", s.true_connections},
+                    {"twin_connections", s.twin_connections},
+                    {"connections_right", s.connections_right},
+                    {"connection_precision", s.connection_precision},
+                    {"connection_recall", s.connection_recall},
+                    {"connection_f1", s.connection_f1},
+                    {"T_world_map", core::poseJson(s.T_world_map)},
+                    {"objects", objects}};
+    }
+    out[descriptorName(job.descriptors[d])] = j;
+  }
+  return out;
+}
+
+std::string structureReport(const ClosedLoopJob& job, const ClosedLoopResult& r) {
+  if (r.twins.empty()) return "";
+  std::string md =
+      "## The structure rebuilt (issue 17)\n\nEach observation's crop posed by ICP against the "
+      "database's views of its class (first guesses from the pipes entering it and from the "
+      "matched view); each track's poses fused in the map (scans placed by the association) "
+      "modulo the model's symmetry; objects squared onto the structure's axes and pipes joined "
+      "to the ports they enter, written as a scene. Errors after the rigid alignment of the map "
+      "on the world (the map frame is the first scan's navigation frame); orientation modulo the "
+      "model's symmetry.\n\n| descriptor | scene | objects (true) | object F1 | median position "
+      "error | median orientation error | fused, before squaring | placed by the first scan only "
+      "| pipe connections right / written / true | connection F1 |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (std::size_t d = 0; d < r.twins.size(); ++d) {
+    const std::string slug = descriptorName(job.descriptors[d]);
+    const std::string check = r.twin_check[d].empty() ? "valid" : r.twin_check[d];
+    if (!r.twin_scores[d]) {
+      md += core::str("| ", descriptorTitle(job.descriptors[d]), " | twin-", slug, ".yaml (", check,
+                      ") | ", r.twins[d].objects.size(), " | - | - | - | - | - | - | - |\n");
+      continue;
+    }
+    const TwinScores& s = *r.twin_scores[d];
+    md += core::str("| ", descriptorTitle(job.descriptors[d]), " | twin-", slug, ".yaml (", check,
+                    ") | ", s.twin_objects, " (", s.true_objects, ") | ", fixed(s.f1, 3), " | ",
+                    fixed(1000 * s.all.median_position_m, 1), " mm | ",
+                    fixed(s.all.median_angle_rad * 180 / M_PI, 2), " deg | ",
+                    fixed(1000 * s.median_fused_position_m, 1), " mm / ",
+                    fixed(s.median_fused_angle_rad * 180 / M_PI, 2), " deg | ",
+                    fixed(1000 * s.median_unaligned_position_m, 1), " mm | ", s.connections_right,
+                    " / ", s.twin_connections, " / ", s.true_connections, " | ",
+                    fixed(s.connection_f1, 3), " |\n");
+  }
+  md +=
+      core::str("\nPose errors over the objects seen at least ", job.twin_scoring.min_observations,
+                " times. Per class (first descriptor):\n\n| class | objects | median position "
+                "error | median orientation error | observations posed | per observation: "
+                "position / orientation |\n|---|---|---|---|---|---|\n");
+  if (r.twin_scores[0])
+    for (const auto& c : r.twin_scores[0]->by_class) {
+      const auto& o = r.observation_pose_errors[0][c.class_id - 1];
+      md += core::str("| ", className(job, c.class_id), " | ", c.objects, " | ",
+                      fixed(1000 * c.median_position_m, 1), " mm | ",
+                      fixed(c.median_angle_rad * 180 / M_PI, 2), " deg | ", static_cast<int>(o[0]),
+                      " | ", fixed(1000 * o[1], 1), " mm / ", fixed(o[2] * 180 / M_PI, 1),
+                      " deg |\n");
+    }
+  md +=
+      "\nPer observation: the crop's own pose against the sidecar's T_scanner_object (scans "
+      "as assembled, so a moving vehicle's distortion is in it).\n\n";
+  for (std::size_t d = 0; d < r.twins.size(); ++d)
+    if (r.twin_scores[d]) {
+      const std::string slug = descriptorName(job.descriptors[d]);
+      md += core::str("![rebuilt structure, ", slug, "](twin-", slug, ".png)\n\n");
+    }
+  return md;
+}
 }  // namespace
 
 std::array<std::array<int, 6>, 6> cropConfusionCounts(const std::vector<ScanEvaluation>& scans,
@@ -273,6 +492,7 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
   std::vector<ScanObjects> objects;
   std::vector<Eigen::Isometry3d> T_true;
   std::map<int, Eigen::Vector3d> true_world;  // the objects in view, for the map figure
+  std::vector<std::map<int, Eigen::Isometry3d>> true_in_scan;  // instance -> T_scanner_object
   for (const auto& s : job.scans) {
     observations.push_back(
         readObservations(job.recognize_dir / (s.stem + ".json"), job.descriptors));
@@ -287,8 +507,11 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
     }
     objects.push_back(std::move(o));
     T_true.push_back(sidecar.T_world_scanner_true);
-    for (const auto& v : sidecar.objects_in_view)
+    true_in_scan.emplace_back();
+    for (const auto& v : sidecar.objects_in_view) {
       true_world.emplace(v.instance, v.T_world_object.translation());
+      true_in_scan.back()[v.instance] = v.T_scanner_object;
+    }
   }
   for (Association a : kAssociations) {
     r.tracking.push_back(trackObjects(objects, a, job.tracking));
@@ -332,6 +555,13 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
     for (std::size_t d = 0; d < job.descriptors.size(); ++d)
       r.final_class[d].push_back(headline[d].semantic[k][i]);
   }
+
+  // Issue 17: poses per observation against the sidecars, per track, the structure rebuilt.
+  if (!job.models.empty())
+    rebuildStructures(job, observations, tracking, headline, true_in_scan,
+                      objects.empty() ? Eigen::Isometry3d::Identity()
+                                      : T_true[0] * objects[0].T_world_scanner_nav.inverse(),
+                      r);
 
   // metrics.json (schema: README, "Closed loop").
   json setups = json::array();
@@ -386,6 +616,7 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
                         {"setups", setups},
                         {"headline_setup", job.setups.back().name},
                         {"objects_at_end", final_objects},
+                        {"structure", structureJson(job, r)},
                         {"classes", "counts: rows true class 1..6, columns given class 1..6"},
                         {"version", core::version()}};
   fs::create_directories(job.out);
@@ -417,7 +648,11 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
   }
   core::writePng(renderObjectMaps(observations, r.tracking[1], r.tracking[0], true_map),
                  job.out / "map.png");
-  core::writeFileAtomic(job.out / "report.md", report(job, r));
+  for (std::size_t d = 0; d < r.twins.size(); ++d)
+    if (r.twin_scores[d])
+      core::writePng(renderTwin(r.twins[d], *job.truth, r.twin_scores[d]->T_world_map, job.classes),
+                     job.out / core::str("twin-", descriptorName(job.descriptors[d]), ".png"));
+  core::writeFileAtomic(job.out / "report.md", report(job, r) + "\n" + structureReport(job, r));
   return r;
 }
 

@@ -22,7 +22,6 @@ constexpr core::Rgb kPalette[] = {{0, 114, 178},  {213, 94, 0},   {0, 158, 115},
                                   {150, 60, 160}, {0, 90, 60}};
 constexpr core::Rgb kMethodColours[] = {{170, 170, 170}, {86, 180, 233}, {0, 114, 178}};
 
-
 }  // namespace
 
 core::Image renderScoresHeatmap(const std::string& title, const ClassScores& s,
@@ -145,6 +144,107 @@ core::Image renderObjectMaps(const std::vector<std::vector<Observation>>& scans,
       }
     }
     image.drawText(x0, y0 + panel + 12, p == 0 ? "navigation (dead reckoning)" : "IJCBB", kInk, 2);
+  }
+  return image;
+}
+
+core::Image renderTwin(const StructureTwin& twin, const TrueStructure& truth,
+                       const Eigen::Isometry3d& T_world_map,
+                       const std::vector<ObjectClass>& classes) {
+  const int panel = 500, top = 70, gap = 20;
+  core::Image image(2 * panel + 3 * gap, 2 * panel + top + gap + 40, {255, 255, 255});
+  image.drawText(gap, 14, "true structure (left) and rebuilt from the mission (right)", kInk, 2);
+  image.drawText(gap, 40, "top: seen from above (x right, y up); bottom: from the side (x, z)",
+                 kInk, 2);
+  struct Drawn {
+    Eigen::Vector3d centre;
+    int class_id;
+    std::vector<Eigen::Vector3d> ports;  // port positions, world
+  };
+  auto portsOf = [&](int class_id, const Eigen::Isometry3d& T) {
+    std::vector<Eigen::Vector3d> out;
+    for (const auto& k : classes)
+      if (k.id == class_id)
+        for (const auto& p : k.ports) out.push_back(T * p.position_m);
+    return out;
+  };
+  std::vector<Drawn> sides[2];
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> pipes[2];
+  for (const auto& o : truth.objects) {
+    std::vector<Eigen::Vector3d> ports;
+    for (const auto& p : o.ports) ports.push_back(o.T_world_object * p.position_m);
+    sides[0].push_back({o.T_world_object.translation(), o.class_id, ports});
+  }
+  auto truePort = [&](int object, const std::string& name) {
+    const TrueObject& o = truth.objects[static_cast<std::size_t>(object)];
+    for (const auto& p : o.ports)
+      if (p.name == name) return Eigen::Vector3d(o.T_world_object * p.position_m);
+    return Eigen::Vector3d(o.T_world_object.translation());
+  };
+  for (const auto& p : truth.pipes)
+    if (p.object_b >= 0)
+      pipes[0].emplace_back(truePort(p.object_a, p.port_a), truePort(p.object_b, p.port_b));
+  for (const auto& o : twin.objects) {
+    const Eigen::Isometry3d T = T_world_map * o.T_world_object;
+    sides[1].push_back({T.translation(), o.class_id, portsOf(o.class_id, T)});
+  }
+  auto twinPort = [&](int object, const std::string& name) {
+    const TwinObject& o = twin.objects[static_cast<std::size_t>(object)];
+    const Eigen::Isometry3d T = T_world_map * o.T_world_object;
+    for (const auto& k : classes)
+      if (k.id == o.class_id)
+        for (const auto& p : k.ports)
+          if (p.name == name) return Eigen::Vector3d(T * p.position_m);
+    return Eigen::Vector3d(T.translation());
+  };
+  for (const auto& p : twin.pipes)
+    pipes[1].emplace_back(twinPort(p.a, p.port_a), twinPort(p.b, p.port_b));
+  // One scale for all four panels: the true structure and the rebuilt one.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);
+  for (const auto& side : sides)
+    for (const auto& d : side) lo = lo.cwiseMin(d.centre), hi = hi.cwiseMax(d.centre);
+  if (lo.x() > hi.x()) lo = hi = Eigen::Vector3d::Zero();
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  const double half = std::max(0.5 * (hi - lo).maxCoeff() + 0.25, 0.4);
+  const double scale = panel / (2.0 * half);
+  for (int view = 0; view < 2; ++view)      // 0: from above (x, y), 1: from the side (x, z)
+    for (int side = 0; side < 2; ++side) {  // 0: truth, 1: rebuilt
+      const int x0 = gap + side * (panel + gap), y0 = top + view * (panel + gap);
+      image.fillRect(x0, y0, panel, panel, {248, 248, 250});
+      const int v = view == 0 ? 1 : 2;
+      auto px = [&](const Eigen::Vector3d& q) {
+        return Eigen::Vector2d(x0 + (q.x() - centre.x() + half) * scale,
+                               y0 + (centre[v] + half - q[v]) * scale);
+      };
+      for (const auto& [a, b] : pipes[side]) {
+        const Eigen::Vector2d pa = px(a), pb = px(b);
+        image.drawLine(pa.x(), pa.y(), pb.x(), pb.y(), {70, 110, 220}, 3);
+      }
+      // Nearest the viewer last (above: highest; from the side: smallest y), so that both
+      // panels show the same object where several line up.
+      std::vector<const Drawn*> order;
+      for (const auto& d : sides[side]) order.push_back(&d);
+      std::stable_sort(order.begin(), order.end(), [&](const Drawn* a, const Drawn* b) {
+        return view == 0 ? a->centre.z() < b->centre.z() : a->centre.y() > b->centre.y();
+      });
+      for (const Drawn* drawn : order) {
+        const Drawn& d = *drawn;
+        const Eigen::Vector2d c = px(d.centre);
+        for (const auto& p : d.ports) {
+          const Eigen::Vector2d q = px(p);
+          image.drawLine(c.x(), c.y(), q.x(), q.y(), kInk, 2);
+        }
+        const core::Rgb colour =
+            kPalette[static_cast<std::size_t>(std::max(d.class_id - 1, 0)) % 10];
+        image.fillRect(static_cast<int>(c.x()) - 6, static_cast<int>(c.y()) - 6, 13, 13, colour);
+      }
+    }
+  int x = gap;
+  const int y = top + 2 * panel + gap + 10;
+  for (const auto& k : classes) {
+    image.fillRect(x, y, 13, 13, kPalette[static_cast<std::size_t>(k.id - 1) % 10]);
+    image.drawText(x + 18, y, k.name, kInk, 2);
+    x += 30 + 12 * static_cast<int>(k.name.size());
   }
   return image;
 }

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
@@ -35,8 +35,14 @@ constexpr int kFormatVersion = 1;
 
 json configJson(const DatabaseConfig& c) {
   json classes = json::array();
-  for (const auto& k : c.classes)
-    classes.push_back({{"id", k.id}, {"name", k.name}, {"slug", k.slug}});
+  for (const auto& k : c.classes) {
+    json ports = json::array();
+    for (const auto& p : k.ports)
+      ports.push_back({{"name", p.name},
+                       {"position_m", {p.position_m.x(), p.position_m.y(), p.position_m.z()}},
+                       {"axis", {p.axis.x(), p.axis.y(), p.axis.z()}}});
+    classes.push_back({{"id", k.id}, {"name", k.name}, {"slug", k.slug}, {"ports", ports}});
+  }
   return {{"classes", classes},         {"level", c.level},
           {"distance_m", c.distance_m}, {"crop_views", c.crop_views},
           {"preprocess", c.preprocess}, {"descriptors", c.descriptors}};
@@ -298,9 +304,31 @@ ViewDatabase loadDatabase(const fs::path& dir) {
     if (manifest.at("format") != "pipescan-view-database")
       throw core::InputError("is not a view database manifest", manifest_path.string());
     const json& config = manifest.at("inputs").at("config");
-    for (const auto& k : config.at("classes"))
-      db.config.classes.push_back({k.at("id").get<int>(), k.at("name").get<std::string>(),
-                                   k.at("slug").get<std::string>()});
+    for (const auto& k : config.at("classes")) {
+      ObjectClass c{k.at("id").get<int>(),
+                    k.at("name").get<std::string>(),
+                    k.at("slug").get<std::string>(),
+                    {}};
+      for (const auto& p : k.value("ports", json::array())) {
+        const auto position = p.at("position_m").get<std::vector<double>>();
+        const auto axis = p.at("axis").get<std::vector<double>>();
+        if (position.size() != 3 || axis.size() != 3)
+          throw core::InputError(core::str("class ", c.id,
+                                           ": a port's position_m or axis is not "
+                                           "3 numbers"),
+                                 manifest_path.string());
+        ObjectPort port{p.at("name").get<std::string>(),
+                        {position[0], position[1], position[2]},
+                        {axis[0], axis[1], axis[2]}};
+        if (!port.position_m.allFinite() || !port.axis.allFinite() ||
+            std::abs(port.axis.norm() - 1.0) > 1e-3)
+          throw core::InputError(core::str("class ", c.id, " port ", port.name,
+                                           ": position_m must be finite and axis a unit vector"),
+                                 manifest_path.string());
+        c.ports.push_back(port);
+      }
+      db.config.classes.push_back(c);
+    }
     db.config.level = config.at("level").get<int>();
     db.config.distance_m = config.at("distance_m").get<double>();
     db.config.crop_views = config.value("crop_views", false);
@@ -334,7 +362,8 @@ ViewDatabase loadDatabase(const fs::path& dir) {
 
 PreprocessConfig atResolution(PreprocessConfig config, double voxel_m) {
   if (!(std::isfinite(voxel_m) && voxel_m > 0))
-    throw core::InputError(core::str("the resolution must be a positive voxel size (got ", voxel_m, " m)"));
+    throw core::InputError(
+        core::str("the resolution must be a positive voxel size (got ", voxel_m, " m)"));
   config.normal_radius_m *= voxel_m / config.voxel_m;
   config.voxel_m = voxel_m;
   return config;

@@ -8,6 +8,7 @@
 #include "pipescan/core/Labels.hpp"
 #include "pipescan/core/OutputFolder.hpp"
 #include "pipescan/core/Parallel.hpp"
+#include "pipescan/core/PoseJson.hpp"
 #include "pipescan/core/Version.hpp"
 
 namespace pipescan::core {
@@ -40,6 +41,10 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(SegmentationConfig, line_distance_m, end_dist
                                    end_search_m, min_object_points, min_separation_m, crop_radius_m,
                                    cluster_tolerance_m, cluster_voxel_m, reach_m, socket_search_m,
                                    socket_step_m)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PoseConfig, classes, voxel_m, coarse_voxel_m, roll_seeds,
+                                   pair_angle_tolerance_rad, coarse_seeds, coarse_iterations,
+                                   coarse_distance_m, fine_iterations, fine_distance_m, inlier_m,
+                                   pipe_angle_rad)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(EvaluationConfig, min_pipe_points, min_object_points,
                                    min_connected_pipe_points, match_distance_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ObjectMatch, candidate, instance, class_id, expected, error_m,
@@ -76,6 +81,7 @@ json jobKey(const ViewDatabase& db, const RecognizeJob& job) {
           {"segmentation", job.pipeline.segmentation},
           {"descriptors", descriptors},
           {"k", job.pipeline.classify.k},
+          {"poses", job.poses ? json(job.pipeline.pose) : json(false)},
           {"evaluation", job.evaluation},
           {"version", core::version()}};
 }
@@ -150,6 +156,19 @@ json recognitionJson(const ScanRecognition& r, const ViewDatabase& db,
               {"prepared_points", o.prepared_points},
               {"recognition", recognition}};
     if (!o.not_described.empty()) j["not_described"] = o.not_described;
+    if (!o.poses.empty()) {
+      json poses = json::array();
+      for (const ObjectPose& p : o.poses) {
+        json pose = core::poseJson(p.T_sensor_object);
+        pose["class_id"] = p.class_id;
+        pose["rms_m"] = p.rms_m;
+        pose["overlap"] = p.overlap;
+        pose["pipe_angle_deg"] = p.pipe_angle_rad * 180.0 / M_PI;
+        pose["seeds"] = p.seeds;
+        poses.push_back(pose);
+      }
+      j["poses"] = poses;  // T_sensor_object per class given
+    }
     objects.push_back(j);
   }
   return {{"planes", planes},
@@ -262,6 +281,8 @@ RecognizeResult runClaimed(const ViewDatabase& db, const RecognizeJob& job, cons
   out.evaluations.resize(job.scans.size());
   std::vector<char> reused(job.scans.size(), 0);
   std::vector<std::optional<core::InputError>> errors(job.scans.size());
+  const std::vector<ModelCloud> models =
+      job.poses ? buildModelClouds(db) : std::vector<ModelCloud>{};
   progress.reset("recognize", job.scans.size());
   core::parallelFor(job.scans.size(), [&](std::size_t i) {
     const ScanInput& s = job.scans[i];
@@ -278,7 +299,7 @@ RecognizeResult runClaimed(const ViewDatabase& db, const RecognizeJob& job, cons
       const core::ScanSidecar truth =
           s.sidecar ? core::readScanSidecar(*s.sidecar) : core::ScanSidecar{};
       const Points points = cloudPoints(cloud);
-      const ScanRecognition r = recognizeScan(points, db, job.pipeline, s.cloud.string());
+      const ScanRecognition r = recognizeScan(points, db, job.pipeline, s.cloud.string(), models);
       out.evaluations[i] = evaluateScan(cloud, truth.objects_in_view, r, job.evaluation);
       if (job.png) core::writePng(renderRecognition(points, r), png_path);
       json j = recognitionJson(r, db, job.pipeline.descriptors);

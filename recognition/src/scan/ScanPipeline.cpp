@@ -1,5 +1,6 @@
 #include "pipescan/recognition/scan/ScanPipeline.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include "pipescan/core/Error.hpp"
@@ -23,8 +24,28 @@ class Stopwatch {
 
 }  // namespace
 
+PoseQuery poseQuery(const ObjectCandidate& candidate, const std::vector<Pipe>& pipes,
+                    const std::optional<Eigen::Isometry3d>& view_guess) {
+  PoseQuery q;
+  q.position = candidate.position;
+  q.at_intersection = candidate.at_intersection;
+  q.view_guess = view_guess;
+  for (int i : candidate.pipes) {
+    const Pipe& p = pipes[static_cast<std::size_t>(i)];
+    const bool first_nearer =
+        (p.ends[0] - candidate.position).norm() <= (p.ends[1] - candidate.position).norm();
+    const Eigen::Vector3f d = first_nearer ? p.ends[1] - p.ends[0] : p.ends[0] - p.ends[1];
+    if (d.norm() > 1e-6f) {
+      q.pipe_directions.push_back(d.normalized());
+      q.pipe_ends.push_back(first_nearer ? p.ends[0] : p.ends[1]);
+    }
+  }
+  return q;
+}
+
 ScanRecognition recognizeScan(const Points& points, const ViewDatabase& db,
-                              const PipelineConfig& config, const std::string& source) {
+                              const PipelineConfig& config, const std::string& source,
+                              const std::vector<ModelCloud>& models) {
   checkPoints(points, source);
   ScanRecognition out;
   Stopwatch clock;
@@ -59,6 +80,44 @@ ScanRecognition recognizeScan(const Points& points, const ViewDatabase& db,
     }
   });
   out.times.crops_s = clock.lap();
+
+  // Issue 17: each described crop posed for the classes it was given (the first descriptor's
+  // matched view as a guess), then the next ones of the first descriptor's ranking; every
+  // (crop, class) pair is a task of its own, its result in its slot.
+  struct PoseTask {
+    std::size_t object;
+    const ModelCloud* model;
+    std::optional<Eigen::Isometry3d> guess;
+  };
+  std::vector<PoseTask> tasks;
+  for (std::size_t k = 0; k < out.objects.size() && !models.empty(); ++k) {
+    const RecognisedObject& r = out.objects[k];
+    if (r.classes.empty()) continue;
+    std::vector<int> wanted;
+    auto want = [&](int class_id, std::optional<Eigen::Isometry3d> guess) {
+      if (static_cast<int>(wanted.size()) >= config.pose.classes ||
+          std::find(wanted.begin(), wanted.end(), class_id) != wanted.end())
+        return;
+      wanted.push_back(class_id);
+      const auto model = std::find_if(models.begin(), models.end(),
+                                      [&](const ModelCloud& m) { return m.class_id == class_id; });
+      if (model != models.end()) tasks.push_back({k, &*model, guess});
+    };
+    for (const auto& c : r.classes) want(c->class_id, db.views[c->view].T_sensor_object);
+    for (const ClassScore& c : r.classes.front()->ranking) want(c.class_id, std::nullopt);
+  }
+  std::vector<ObjectPose> poses(tasks.size());
+  core::parallelFor(tasks.size(), [&](std::size_t t) {
+    const ObjectCandidate& c = out.objects[tasks[t].object].candidate;
+    Points crop;
+    crop.reserve(c.crop.size());
+    for (std::size_t i : c.crop) crop.push_back(points[i]);
+    poses[t] = estimatePose(crop, poseQuery(c, out.pipes.pipes, tasks[t].guess), *tasks[t].model,
+                            config.pose);
+  });
+  for (std::size_t t = 0; t < tasks.size(); ++t)
+    out.objects[tasks[t].object].poses.push_back(poses[t]);
+  out.times.poses_s = clock.lap();
   return out;
 }
 

@@ -2,6 +2,8 @@
 
 #include <array>
 #include <filesystem>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,7 +12,9 @@
 #include "pipescan/recognition/estimation/ObjectEstimation.hpp"
 #include "pipescan/recognition/scoring/ClosedLoopScore.hpp"
 #include "pipescan/recognition/scoring/ScanEvaluation.hpp"
+#include "pipescan/recognition/scoring/TwinScore.hpp"
 #include "pipescan/recognition/tracking/ObjectTracking.hpp"
+#include "pipescan/recognition/twin/StructureTwin.hpp"
 
 namespace pipescan::recognition {
 
@@ -41,6 +45,15 @@ struct ClosedLoopJob {
   std::vector<std::pair<std::string, std::string>> settings;
   /// Range bins of metrics.json's `by_range`, m.
   std::vector<double> range_edges_m = {2.0, 2.5, 3.0, 3.5, 4.0};
+  /// Issue 17: the database's models (buildModelClouds); empty: no poses, no rebuilt structure.
+  std::vector<ModelCloud> models;
+  TwinConfig twin;
+  TwinEnvironment environment;         ///< the rebuilt scene's tank and water
+  std::optional<TrueStructure> truth;  ///< the structure as built, to score the twin against
+  TwinScoreConfig twin_scoring;
+  /// Checks a scene file ("" when it validates, else why): the simulator's scene check,
+  /// plugged in by tools/ (recognition cannot load scenes).
+  std::function<std::string(const std::filesystem::path&)> check_scene;
 };
 
 struct MethodScores {
@@ -60,6 +73,13 @@ struct ClosedLoopResult {
   /// holding most of its observations at the mission's end (0 when never observed).
   std::vector<std::pair<int, int>> objects;   ///< (instance, true class)
   std::vector<std::vector<int>> final_class;  ///< [descriptor][object]
+  /// Issue 17, per descriptor: the rebuilt structure, its check ("" valid) and its scores.
+  std::vector<StructureTwin> twins;
+  std::vector<std::string> twin_check;
+  std::vector<std::optional<TwinScores>> twin_scores;
+  /// Per descriptor and class (index class-1): observations posed with their true class,
+  /// median position error (m) and angle error (rad, modulo symmetry) against the sidecars.
+  std::vector<std::array<std::array<double, 3>, 6>> observation_pose_errors;
 };
 
 /// Reads one scan's observations from its recognize JSON (the pipeline's candidates, with the

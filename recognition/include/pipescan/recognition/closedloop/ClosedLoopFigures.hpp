@@ -6,6 +6,7 @@
 
 #include "pipescan/core/Image.hpp"
 #include "pipescan/recognition/closedloop/ClosedLoop.hpp"
+#include "pipescan/recognition/scoring/TwinScore.hpp"
 
 namespace pipescan::recognition {
 
@@ -23,5 +24,12 @@ core::Image renderClassBars(const std::string& title, const MethodScores& scores
 core::Image renderObjectMaps(const std::vector<std::vector<Observation>>& scans,
                              const TrackingResult& navigation, const TrackingResult& ijcbb,
                              const std::vector<Eigen::Vector3d>& true_objects_map);
+
+/// Issue 17: the true structure (left) and the rebuilt one laid on the world by the scoring's
+/// alignment (right), seen from above and from the side: objects as squares in their class's
+/// colour with their port stubs, pipes as lines.
+core::Image renderTwin(const StructureTwin& twin, const TrueStructure& truth,
+                       const Eigen::Isometry3d& T_world_map,
+                       const std::vector<ObjectClass>& classes);
 
 }  // namespace pipescan::recognition

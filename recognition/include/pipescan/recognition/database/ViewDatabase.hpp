@@ -35,10 +35,20 @@ class ViewRenderer {
 /// Unit vectors at the vertices of an icosahedron subdivided `level` times: 12, 42, 162, ...
 std::vector<Eigen::Vector3d> tessellatedSphere(int level);
 
+/// Where a pipe enters an object (the model catalog's port), in the object's frame.
+struct ObjectPort {
+  std::string name;                                      ///< "a", "b", "c"
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  ///< the socket's end face, m
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();       ///< unit, out of the object
+};
+
 struct ObjectClass {
   int id = 0;        ///< 1..6 for the paper's objects
   std::string name;  ///< "Ball-Valve", ...
   std::string slug;  ///< file-name stem, "ball-valve"
+  /// The model's ports: pose estimation seeds its rotation from the pipes that enter them,
+  /// and the rebuilt structure joins pipes to them. Empty in databases made before them.
+  std::vector<ObjectPort> ports;
 };
 
 struct DatabaseConfig {
@@ -48,7 +58,7 @@ struct DatabaseConfig {
   /// Views rendered with pipe stubs at the ports and cut by the scan pipeline like a
   /// mission's crops (scan/ViewCrop.hpp); false: the object alone, as the paper's database.
   bool crop_views = false;
-  PreprocessConfig preprocess;       ///< how stored descriptors were computed
+  PreprocessConfig preprocess;  ///< how stored descriptors were computed
   DescriptorConfig descriptors;
 };
 

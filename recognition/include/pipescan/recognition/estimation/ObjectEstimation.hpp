@@ -18,6 +18,14 @@ struct Observation {
   std::vector<int> described;       ///< per descriptor: recognised class id, 0 if not described
   /// Per descriptor: the second-best class's distance over the best's (1: no margin).
   std::vector<double> margin;
+  std::vector<int> pipes;  ///< the scan's pipes that enter it (indices into the scan's list)
+  /// Issue 17: the crop's pose (T_scanner_object) for each class the descriptors gave it.
+  struct Pose {
+    int class_id = 0;
+    Eigen::Isometry3d T_scanner_object = Eigen::Isometry3d::Identity();
+    double rms_m = 0, overlap = 0, pipe_angle_rad = 0;
+  };
+  std::vector<Pose> poses;
   int instance = -1;  ///< truth: the object it is, -1 a false detection
   int class_id = 0;   ///< truth: its class, 0 for a false detection
 };

@@ -24,7 +24,8 @@ struct ScanInput {
 struct RecognizeJob {
   std::vector<ScanInput> scans;
   std::filesystem::path out;
-  bool png = false;  ///< also DIR/<stem>.png, a picture like the paper's Figure 6
+  bool png = false;   ///< also DIR/<stem>.png, a picture like the paper's Figure 6
+  bool poses = true;  ///< each described crop posed against the database's models (issue 17)
   PipelineConfig pipeline;
   EvaluationConfig evaluation;
 };

@@ -6,6 +6,7 @@
 
 #include "pipescan/recognition/database/Classifier.hpp"
 #include "pipescan/recognition/database/ViewDatabase.hpp"
+#include "pipescan/recognition/pose/ObjectPose.hpp"
 #include "pipescan/recognition/scan/Pipes.hpp"
 #include "pipescan/recognition/scan/Planes.hpp"
 #include "pipescan/recognition/scan/Segmentation.hpp"
@@ -20,6 +21,7 @@ struct PipelineConfig {
   SegmentationConfig segmentation;
   std::vector<DescriptorType> descriptors = {DescriptorType::kCvfh, DescriptorType::kOurCvfh};
   ClassifyConfig classify;
+  PoseConfig pose;  ///< used when recognizeScan is given the models
 };
 
 /// One candidate and what recognition made of it.
@@ -29,12 +31,15 @@ struct RecognisedObject {
   /// Per descriptor of the config, in its order; empty when the crop could not be described.
   std::vector<std::optional<Classification>> classes;
   std::string not_described;  ///< why, when it was not
+  /// Issue 17: the crop's pose for each class the descriptors gave it (first given first).
+  std::vector<ObjectPose> poses;
 };
 
 /// Wall-clock seconds per stage (for `pipescan bench pipeline`; never written into data files).
 struct PipelineTimes {
   double planes_s = 0, pipes_s = 0, segmentation_s = 0;
   double crops_s = 0;  ///< every crop preprocessed, described and classified (in parallel)
+  double poses_s = 0;  ///< every described crop posed (issue 17; with models only)
 };
 
 struct ScanRecognition {
@@ -46,9 +51,16 @@ struct ScanRecognition {
 
 /// Runs the whole pipeline on one scan's points (sensor frame, sensor at the origin). Crops are
 /// preprocessed and described with the database's own settings (a crop described otherwise
-/// would be compared with views it does not resemble). `source` names the scan in errors.
+/// would be compared with views it does not resemble). With `models` (buildModelClouds of
+/// the same database) each described crop is also posed for every class it was given.
+/// `source` names the scan in errors.
 ScanRecognition recognizeScan(const Points& points, const ViewDatabase& db,
-                              const PipelineConfig& config = {},
-                              const std::string& source = "scan");
+                              const PipelineConfig& config = {}, const std::string& source = "scan",
+                              const std::vector<ModelCloud>& models = {});
+
+/// The PoseQuery of a candidate: its location, the directions of the pipes that enter it
+/// (from the extremity nearest it toward the other) and the matched view's pose.
+PoseQuery poseQuery(const ObjectCandidate& candidate, const std::vector<Pipe>& pipes,
+                    const std::optional<Eigen::Isometry3d>& view_guess);
 
 }  // namespace pipescan::recognition
