@@ -12,3 +12,6 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION ${CMAKE_INSTALL_DATA
   FILES_MATCHING PATTERN "*.glb" PATTERN "catalog.json" PATTERN "src" EXCLUDE PATTERN "include" EXCLUDE)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pipescan/scenes
   FILES_MATCHING PATTERN "*.yaml")
+# The shipped scanner profiles (--profile paper-scanner|realistic), at the source tree's path.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/sim/profiles/
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/pipescan/sim/profiles FILES_MATCHING PATTERN "*.yaml")

@@ -16,6 +16,8 @@ pipescan_add_library(sim
     src/scanner/Scanner.cpp
     src/scanner/ScannerModel.cpp
     src/scanner/ScannerProfile.cpp
+    src/scanner/SecondBounces.cpp
+    src/scanner/SensorEffects.cpp
     src/scanner/SingleScan.cpp
     src/mission/Mission.cpp
     src/mission/MissionFile.cpp

@@ -28,6 +28,7 @@ struct BenchArgs {
   std::filesystem::path trajectory = core::dataDir() / "scenes" / "test-mission.yaml";
   int repeats = 9;
   bool json = false;
+  ScannerOptions scanner;  // bench scan: --profile
 };
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
@@ -205,7 +206,7 @@ void runBenchScan(const BenchArgs& a) {
   core::ThreadLimit limit(a.common.threads);
   const sim::Scene scene = sim::loadScene(a.scene, a.models);
   const sim::RayScene rays(scene);
-  const sim::ScannerProfile profile;
+  const sim::ScannerProfile profile = scannerProfile(a.scanner);
   const sim::Scanner scanner(profile, scene.water, sim::ReconstructionModel::kExact);
   // The default scan: 3 m from the structure's centre, as `pipescan scan` takes it.
   const Eigen::Vector3d target = scene.structureBounds().center();
@@ -287,6 +288,7 @@ void registerBenchCommand(CLI::App& app) {
   scan->add_flag("--json", a->json,
                  "One JSON object: points, scan_ms, bare_embree_ms, ratio, stages_ms");
   scan->add_option("--models", a->models, "Model catalog folder")->capture_default_str();
+  addProfileOption(scan, a->scanner);
   addThreadsOption(scan, a->common);
   scan->callback([a] { runBenchScan(*a); });
 

@@ -5,6 +5,7 @@
 
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/OutputFolder.hpp"
+#include "pipescan/core/Paths.hpp"
 
 namespace pipescan::tools {
 namespace {
@@ -104,9 +105,23 @@ void addThreadsOption(CLI::App* app, CommonOptions& options) {
       ->capture_default_str();
 }
 
-void addScannerOptions(CLI::App* app, ScannerOptions& options) {
+void addProfileOption(CLI::App* app, ScannerOptions& options) {
   app->add_option("--profile", options.profile,
-                  "Scanner profile YAML (default: the paper's device)");
+                  "Scanner profile YAML, or a shipped one by name: paper-scanner, realistic "
+                  "(default: the paper's device)")
+      ->transform(
+          [](const std::string& given) {
+            // A bare name that is no file names a shipped profile (sim/profiles/<name>.yaml).
+            if (given.find_first_of("/.") != std::string::npos || std::filesystem::exists(given))
+              return given;
+            const auto shipped = core::dataDir() / "sim" / "profiles" / (given + ".yaml");
+            return std::filesystem::exists(shipped) ? shipped.string() : given;
+          },
+          "", "");
+}
+
+void addScannerOptions(CLI::App* app, ScannerOptions& options) {
+  addProfileOption(app, options);
   app->add_option("--reconstruction", options.reconstruction, "exact (ray-based) or pinhole")
       ->check(CLI::IsMember({"exact", "pinhole"}))
       ->capture_default_str();

@@ -42,6 +42,8 @@ struct ScannerOptions {
   double noise_scale = 1.0;  ///< multiplies every scanner noise source
 };
 void addScannerOptions(CLI::App* app, ScannerOptions& options);
+/// --profile alone (a YAML file, or a shipped profile by name).
+void addProfileOption(CLI::App* app, ScannerOptions& options);
 /// The profile in `file` (validated), or the built-in one when `file` is empty.
 sim::ScannerProfile loadProfileOrDefault(const std::filesystem::path& file);
 /// The profile named by --profile (validated), or the built-in one.

@@ -15,6 +15,7 @@ camera:                    # pinhole in air, behind the camera port; no lens dis
   fy_px: 1400
   cx_px: 640               # principal point; pixel centres at i + 0.5
   cy_px: 500
+  distortion: [0, 0, 0, 0] # Brown-Conrady k1 k2 p1 p2 of normalised image coordinates (none)
 
 laser:
   mirror_position_m: [0.3, 0, 0]   # point on the galvo axis: a 0.3 m baseline along x
@@ -54,3 +55,22 @@ noise:                     # all multiplied by --noise-scale
 calibration_error:         # what the reconstruction believes differs from the device by
   baseline_m: 0
   angle_deg: 0
+  distortion: [0, 0, 0, 0] # added to camera.distortion: what the reconstruction removes
+
+sensor:                    # effects beyond the geometry (sim/README.md "Sensor effects"), each
+                           # off at the value below; realistic.yaml turns them all on
+  noise_floor: 0           # camera noise per pixel as an intensity (SNR 1 there): peak noise that
+                           # follows the signal, detection a probability; 0: a hard threshold
+  stripe_sigma_px: 1.0     # Gaussian std of the stripe's image on a surface square to the sheet
+  sheet_thickness_mm: 0    # 1/e^2 full thickness of the laser sheet: the stripe widens (and dims)
+                           # on oblique surfaces; 0: a thin sheet
+  fan_falloff_deg: 0       # 1/e^2 half angle of the fan's Gaussian intensity profile; 0: flat
+  mixed_returns: false     # rows across a depth edge see both surfaces (merged where they overlap)
+  saturation: 0            # intensity that fills a pixel (dynamic range saturation / noise_floor)
+  speckle_contrast: 0      # speckle's C (Dorsch et al. 1994; 1: fully developed); 0: none
+  wavelength_nm: 532       # laser wavelength (air)
+  f_number: 4              # the camera lens's working f-number
+  pixel_pitch_um: 5.5      # the camera's pixel size
+  pvc_specular: 0          # PVC's mirror share at normal incidence (Schlick's Fresnel: more at
+                           # grazing): highlights and second bounces; 0: matte
+  pvc_gloss: 50            # Phong exponent of its highlight

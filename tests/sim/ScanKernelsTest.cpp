@@ -173,6 +173,24 @@ TEST(ScanKernels, EveryCloneGivesTheBaselineBits) {
                                2.0, span_b.data(), lo_b.data(), hi_b.data());
   EXPECT_TRUE(sameBits(span, span_b));
   EXPECT_TRUE(sameBits(lo, lo_b));
+
+  // The sensor effects' stripe widths (hit points as views, the outer points as normals) and
+  // the undistortion of the random pixels taken as normalised coordinates.
+  const double sheet_normal[3] = {0.8, 0.6, 0.0};
+  std::vector<double> sw(n), sa(n), sw_b(n), sa_b(n);
+  kernels::stripeWidths(outer.data(), in.points.data(), intensity.data(), n, sheet_normal, 1.2,
+                        0.002, 1866.0, sw.data(), sa.data());
+  kernels::baseline::stripeWidths(outer.data(), in.points.data(), intensity.data(), n, sheet_normal,
+                                  1.2, 0.002, 1866.0, sw_b.data(), sa_b.data());
+  EXPECT_TRUE(sameBits(sw, sw_b));
+  EXPECT_TRUE(sameBits(sa, sa_b));
+  std::vector<double> xd(2 * n), und(2 * n), und_b(2 * n), uok(n), uok_b(n);
+  for (std::size_t i = 0; i < 2 * n; ++i) xd[i] = in.pixels[i] / 2000.0 - 0.3;
+  const double k[4] = {-0.08, 0.01, 1e-4, -1e-4};
+  kernels::undistort(k, xd.data(), n, und.data(), uok.data());
+  kernels::baseline::undistort(k, xd.data(), n, und_b.data(), uok_b.data());
+  EXPECT_TRUE(sameBits(und, und_b));
+  EXPECT_TRUE(sameBits(uok, uok_b));
   EXPECT_TRUE(sameBits(hi, hi_b));
 
   std::vector<double> e(n), e_b(n);

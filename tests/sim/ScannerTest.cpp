@@ -8,7 +8,11 @@
 #include <set>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "../TestUtil.hpp"
+#include "ScanTestUtil.hpp"
+#include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Labels.hpp"
 #include "pipescan/core/Random.hpp"
 #include "pipescan/sim/scanner/Refraction.hpp"
@@ -18,44 +22,6 @@ namespace pipescan::test {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-
-sim::Scene parse(const std::string& text) {
-  sim::ModelLibrary library(sourceDir() / "models");
-  return sim::parseScene(text, "case.yaml", library);
-}
-
-// An open floor (no walls), with one object far out of every view used below.
-const char* kFloorOnly =
-    "tank: {size: [16, 8, 5], walls: false}\n"
-    "objects:\n  - {id: far, model: elbow, position: [7.5, 3.5, 0.5]}\n";
-
-class Fixed final : public sim::PoseSource {
- public:
-  explicit Fixed(const Eigen::Isometry3d& T) : T_(T) {}
-  Eigen::Isometry3d T_world_body(double) const override { return T_; }
-
- private:
-  Eigen::Isometry3d T_;
-};
-
-sim::Scan scanFrom(const sim::Scene& scene, const sim::ScannerProfile& profile,
-                   const Eigen::Vector3d& eye, const Eigen::Vector3d& target, double noise,
-                   sim::ReconstructionModel model = sim::ReconstructionModel::kExact) {
-  const sim::RayScene rays(scene);
-  const sim::Scanner scanner(profile, scene.water, model);
-  sim::ScanConfig config;
-  config.noise_scale = noise;
-  config.reconstruction = model;
-  return scanner.scan(rays, Fixed(sim::lookAtScanner(eye, target)), Eigen::Isometry3d::Identity(),
-                      0.0, config);
-}
-
-Eigen::Vector3d xyz(const core::LabelledPoint& p) {
-  return {p.x, p.y, p.z};
-}
-Eigen::Vector3d g(const core::LabelledPoint& p) {
-  return {p.gx, p.gy, p.gz};
-}
 
 TEST(Refraction, VectorSnellMatchesScalarLawAndReflectsTotally) {
   core::Rng rng(17);
@@ -388,6 +354,19 @@ TEST(ScannerProfile, DocumentedProfileFileEqualsTheDefaults) {
   EXPECT_DOUBLE_EQ(file.lines * file.linePeriod(), 2.0);
 }
 
+TEST(ScanCli, ShippedProfilesAreFoundByName) {
+  TempDir dir;
+  const std::string scene = (sourceDir() / "scenes" / "test-structure.yaml").string();
+  const auto out = dir.path() / "r.pcd";
+  const auto r = runPipescan("scan " + scene + " --profile realistic -q --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto sidecar = nlohmann::json::parse(core::readFile(dir.path() / "r.json"));
+  EXPECT_EQ(sidecar.at("profile").at("sensor").at("noise_floor").get<double>(), 0.0002);
+  const auto missing = runPipescan("scan " + scene + " --profile nosuch --out " + out.string());
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("nosuch"), std::string::npos) << missing.err;
+}
+
 TEST(ScanCli, BadProfilesAreRejectedWithTheReason) {
   TempDir dir;
   const std::string scene = (sourceDir() / "scenes" / "test-structure.yaml").string();
@@ -397,6 +376,13 @@ TEST(ScanCli, BadProfilesAreRejectedWithTheReason) {
       {"timing: {lines: 0}\n", "lines must be a whole number"},
       {"laser: {zero_angle_deg: 120}\n", "laser points away"},
       {"camera: {fx: 100}\n", "unknown key 'fx'"},
+      {"sensor: {speckle_contrast: -1}\n", "sensor.speckle_contrast must be at least 0"},
+      {"sensor: {speckle_contrast: 2}\n", "speckle_contrast must be in [0, 1]"},
+      {"sensor: {mixed_returns: maybe}\n", "mixed_returns must be true or false"},
+      {"sensor: {saturation: 0.001}\n", "saturation must be 0 (never) or above"},
+      {"sensor: {glow: 1}\n", "unknown key 'glow' in sensor"},
+      {"camera: {distortion: [-3, 0, 0, 0]}\n", "does not map the image one to one"},
+      {"camera: {distortion: [0, 0]}\n", "camera.distortion must be a list of 4 numbers"},
   };
   for (const auto& [text, reason] : cases) {
     const auto profile = dir.path() / "bad.yaml";

@@ -4,8 +4,8 @@
 #include <chrono>
 #include <memory>
 
-#include "scene/RaySceneImpl.hpp"
 #include "pipescan/core/Parallel.hpp"
+#include "scene/RaySceneImpl.hpp"
 
 namespace pipescan::sim {
 namespace {
@@ -60,6 +60,15 @@ ScanBenchmarkResult benchmarkScan(const RayScene& scene, const Scanner& scanner,
                              rays.laser_direction.data() + k * fan, fan, hits);
       const std::size_t begin = std::min(k * occ_per_line, r.occlusion_rays);
       const std::size_t end = std::min(begin + occ_per_line, r.occlusion_rays);
+      // The second bounces' rays (a glossy profile), as many a line.
+      const std::size_t bounces = rays.bounce_origin.size(),
+                        per_line = (bounces + lines - 1) / lines;
+      const std::size_t b0 = std::min(k * per_line, bounces), b1 = std::min(b0 + per_line, bounces);
+      if (b1 > b0) {
+        embree::BatchHits bounce_hits;
+        embree::intersectBatch(impl.top, rays.bounce_origin.data() + b0,
+                               rays.bounce_direction.data() + b0, b1 - b0, bounce_hits);
+      }
       std::unique_ptr<bool[]> blocked(new bool[end - begin + 1]);
       embree::occludedBatch(
           impl.top, rays.occlusion_origin.data() + begin, rays.occlusion_direction.data() + begin,

@@ -872,6 +872,70 @@ void visibilityRays(const double* __restrict spots, const double* __restrict out
   }
 }
 
+PIPESCAN_VECTOR_CLONES
+void stripeWidths(const double* __restrict normals, const double* __restrict views,
+                  const double* __restrict intensity, std::size_t n, const double sheet_normal[3],
+                  double stripe_sigma_px, double thickness_m, double px_per_m_at_1m,
+                  double* __restrict sigma, double* __restrict amplitude) {
+  const double sx = sheet_normal[0], sy = sheet_normal[1], sz = sheet_normal[2];
+  const double s0 = stripe_sigma_px, quarter = 0.25 * thickness_m;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double nx = normals[3 * i], ny = normals[3 * i + 1], nz = normals[3 * i + 2];
+    const double inv_n = 1.0 / std::sqrt(nx * nx + ny * ny + nz * nz);
+    double c = (sx * nx + sy * ny + sz * nz) * inv_n;
+    c = c > 1.0 ? 1.0 : (c < -1.0 ? -1.0 : c);
+    // The band across d = s - c n (|d| = sin gamma for a unit s), seen from the camera.
+    const double sin_raw = std::sqrt(1.0 - c * c);
+    const double sin_gamma = sin_raw > 0.05 ? sin_raw : 0.05;
+    const double vx = views[3 * i], vy = views[3 * i + 1], vz = views[3 * i + 2];
+    const double dist = std::sqrt(vx * vx + vy * vy + vz * vz);
+    const double sv = (sx * vx + sy * vy + sz * vz) / dist,
+                 nv = (nx * vx + ny * vy + nz * vz) * inv_n / dist;
+    const double dv = (sv - c * nv) / (sin_raw > 1e-12 ? sin_raw : 1.0);
+    const double along2 = 1.0 - dv * dv;
+    const double across = sin_raw > 1e-12 ? std::sqrt(along2 > 0.0 ? along2 : 0.0) : 1.0;
+    const double band = quarter / sin_gamma * across * px_per_m_at_1m / dist;
+    const double s = std::sqrt(s0 * s0 + band * band);
+    sigma[i] = s;
+    amplitude[i] = intensity[i] * s0 / s;
+  }
+}
+
+PIPESCAN_VECTOR_CLONES
+void undistort(const double k[4], const double* __restrict distorted, std::size_t n,
+               double* __restrict points, double* __restrict ok) {
+  const double k1 = k[0], k2 = k[1], p1 = k[2], p2 = k[3];
+  for (std::size_t i = 0; i < n; ++i) {
+    const double xd = distorted[2 * i], yd = distorted[2 * i + 1];
+    double x = xd, y = yd;
+    double fine = 1.0;
+#pragma GCC unroll 5
+    for (int step = 0; step < 5; ++step) {
+      const double r2 = x * x + y * y;
+      const double radial = 1.0 + r2 * (k1 + r2 * k2), dr = 2.0 * k1 + 4.0 * k2 * r2;
+      const double xy = x * y;
+      const double fx = x * radial + 2.0 * p1 * xy + p2 * (r2 + 2.0 * x * x) - xd;
+      const double fy = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * xy - yd;
+      const double a = radial + x * dr * x + 2.0 * p1 * y + 6.0 * p2 * x;
+      const double b = x * dr * y + 2.0 * p1 * x + 2.0 * p2 * y;
+      const double c = y * dr * x + 2.0 * p1 * x + 2.0 * p2 * y;
+      const double d = radial + y * dr * y + 6.0 * p1 * y + 2.0 * p2 * x;
+      const double det = a * d - b * c;
+      fine = det > 0.0 ? fine : 0.0;
+      const double inv = 1.0 / (det > 0.0 ? det : 1.0);
+      x -= (d * fx - b * fy) * inv;
+      y -= (a * fy - c * fx) * inv;
+    }
+    const double r2 = x * x + y * y;
+    const double radial = 1.0 + r2 * (k1 + r2 * k2);
+    const double ex = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x) - xd;
+    const double ey = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y - yd;
+    points[2 * i] = x;
+    points[2 * i + 1] = y;
+    ok[i] = ex * ex + ey * ey < 1e-24 ? fine : 0.0;
+  }
+}
+
 #ifdef PIPESCAN_SCAN_KERNELS_BASELINE
 }  // namespace baseline
 #endif

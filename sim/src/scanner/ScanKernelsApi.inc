@@ -64,3 +64,19 @@ void peakSpans(const double* pixels, const double* points, std::size_t n, int ro
 /// e^x for n values, within 2 ulp of the correctly rounded result, by the same elementwise
 /// operations on every processor (so the same bits), and vectorised.
 void exponential(const double* x, std::size_t n, double* out);
+
+/// The stripe's image width (SensorEffects' stripeSigmaPx, its plain reference) at n spots,
+/// given each spot's surface normal (x y z, any length) and its position seen from the camera
+/// (x y z: the distance is its length), the line's unit sheet normal, the optics' width
+/// (pixels), the sheet's 1/e^2 full thickness (metres) and the image scale at 1 m (pixels):
+/// sigma[i], and amplitude[i] = intensity[i] times the optics' width over sigma[i].
+void stripeWidths(const double* normals, const double* views, const double* intensity,
+                  std::size_t n, const double sheet_normal[3], double stripe_sigma_px,
+                  double thickness_m, double px_per_m_at_1m, double* sigma, double* amplitude);
+
+/// Undistorts n normalised image points (x y pairs) through the Brown-Conrady coefficients
+/// k (k1 k2 p1 p2): five Newton steps from each point (SensorEffects' undistortNormalized is
+/// the plain reference), ok[i] = 0 (else 1) where they did not settle to 1e-12 or the lens
+/// folds (a double: flags stored as bytes among the doubles stop the loop's vectors).
+void undistort(const double k[4], const double* distorted, std::size_t n, double* points,
+               double* ok);

@@ -5,9 +5,9 @@
 #include <set>
 
 #include "pipescan/core/AtomicFile.hpp"
-#include "pipescan/core/OutputFolder.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Labels.hpp"
+#include "pipescan/core/OutputFolder.hpp"
 
 namespace pipescan::sim {
 namespace {

@@ -5,13 +5,17 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 
-#include "scene/RaySceneImpl.hpp"
+#include "Lens.hpp"
 #include "ScanKernels.hpp"
+#include "SecondBounces.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Labels.hpp"
 #include "pipescan/core/Parallel.hpp"
 #include "pipescan/core/Random.hpp"
+#include "pipescan/sim/scanner/SensorEffects.hpp"
+#include "scene/RaySceneImpl.hpp"
 
 namespace pipescan::sim {
 namespace {
@@ -46,6 +50,8 @@ std::uint64_t surfaceKey(const GeometryTruth& g) {
 // The strongest stripe sample of an image row, interpolated to the row's centre.
 struct RowPeak {
   double u = 0, intensity = 0;
+  double amplitude = 0;  // in the image (SensorEffects); the intensity without a stripe model
+  double sigma_px = 0;   // the stripe's width there, with a stripe model
   double tan_alpha = 0;  // of the light that made it (interpolated between fan rays)
   Eigen::Vector3d world;
   std::uint64_t key = 0;  // surfaceKey of what it lies on
@@ -64,9 +70,14 @@ struct LineBuffers {
   std::vector<int> lit;                                 // fan rays bright enough to detect
   std::vector<Eigen::Vector3d> lit_scanner, lit_world;  // their spots, scanner and world frame
   std::vector<double> lit_intensity;                    // their brightness
-  std::vector<Eigen::Vector2d> pixels;                  // their projections into the image
-  std::vector<Eigen::Vector3d> port_points;             // where their camera paths leave the water
-  std::vector<Eigen::Vector3d> to_port;  // unit, from the spot to there (world frame)
+  std::vector<double> lit_amplitude, lit_sigma;  // their stripe's peak and width (SensorEffects)
+  std::vector<Eigen::Vector3d> normals, views;   // their surface normal and camera-to-spot
+  std::vector<Eigen::Vector2d> distorted, undistorted;  // measured pixels, normalised
+  std::vector<double> undistorted_ok;
+  SecondBounces bounces;                     // effect 5
+  std::vector<Eigen::Vector2d> pixels;       // their projections into the image
+  std::vector<Eigen::Vector3d> port_points;  // where their camera paths leave the water
+  std::vector<Eigen::Vector3d> to_port;      // unit, from the spot to there (world frame)
   std::vector<double> to_port_length;
   std::vector<std::uint8_t> seen;  // projected onto the image (then a visibility ray, in order)
   // Of each lit spot: seen and not in the triangulation shadow, and then its surfaceKey; of it
@@ -75,7 +86,9 @@ struct LineBuffers {
   std::vector<std::uint64_t> lit_key;
   std::vector<double> span_ok, row_begin, row_end;
   std::vector<double> draws;              // the peak noise's standard normals, by row
+  std::vector<double> effect_draws;       // and the sensor effects' (SensorEffects)
   std::vector<Eigen::Vector2d> measured;  // noisy peak pixels, by row
+  std::vector<int> measured_row;          // and the row of each
   std::vector<double> guesses;            // their fan tangents, to start the search
   std::vector<std::optional<Eigen::Vector3d>> reconstructed;
   std::unique_ptr<bool[]> blocked;
@@ -96,7 +109,8 @@ struct LineBuffers {
     for (auto* v : {&world, &world_scanner, &lit_scanner, &lit_world}) v->resize(n);
     lit.resize(n);
     intensity.resize(n);
-    for (auto* v : {&lit_intensity, &span_ok, &row_begin, &row_end}) v->resize(n);
+    for (auto* v : {&lit_intensity, &lit_amplitude, &lit_sigma, &span_ok, &row_begin, &row_end})
+      v->resize(n);
     usable.resize(n);
     lit_key.resize(n);
     peaks.resize(static_cast<std::size_t>(rows));
@@ -136,10 +150,42 @@ LineBuffers& threadBuffers() {
   return buffers;
 }
 
-ScannerProfile withWater(ScannerProfile p, const Water& water) {
+// How far beyond the image a distorted lens still brings ideal (pinhole) pixels into it:
+// the largest excess of the undistorted image border, sampled, plus two pixels.
+Eigen::Vector2d distortionMargin(const ScannerProfile& p) {
+  if (!p.hasDistortion()) return Eigen::Vector2d::Zero();
+  Eigen::Vector2d margin = Eigen::Vector2d::Zero();
+  for (int i = 0; i <= 64; ++i)
+    for (int side = 0; side < 4; ++side) {
+      const double f = i / 64.0;
+      const Eigen::Vector2d d = side == 0   ? Eigen::Vector2d(f * p.width_px, 0)
+                                : side == 1 ? Eigen::Vector2d(f * p.width_px, p.height_px)
+                                : side == 2 ? Eigen::Vector2d(0, f * p.height_px)
+                                            : Eigen::Vector2d(p.width_px, f * p.height_px);
+      const Eigen::Vector2d x = undistortNormalized(
+          p.distortion, {(d.x() - p.cx_px) / p.fx_px, (d.y() - p.cy_px) / p.fy_px});
+      const Eigen::Vector2d u(p.cx_px + p.fx_px * x.x(), p.cy_px + p.fy_px * x.y());
+      margin = margin.cwiseMax(Eigen::Vector2d(std::max(-u.x(), u.x() - p.width_px),
+                                               std::max(-u.y(), u.y() - p.height_px)));
+    }
+  return margin.array().ceil() + 2.0;
+}
+
+// The scanner's true optics in the real water; with a distorted lens, the ideal image is
+// enlarged by `margin` on every side (pixels shift by it), since distortion moves points
+// into the image that the pinhole would put outside.
+ScannerProfile truthProfile(ScannerProfile p, const Water& water, const Eigen::Vector2d& margin) {
   p.camera_port.n_water = water.refractive_index;
   p.laser_port.n_water = water.refractive_index;
+  p.width_px += 2 * static_cast<int>(margin.x());
+  p.height_px += 2 * static_cast<int>(margin.y());
+  p.cx_px += margin.x();
+  p.cy_px += margin.y();
   return p;
+}
+
+double standardNormalCdf(double x) {
+  return 0.5 * std::erfc(-x / std::sqrt(2.0));
 }
 
 }  // namespace
@@ -183,7 +229,9 @@ Eigen::Isometry3d lookAtScanner(const Eigen::Vector3d& eye, const Eigen::Vector3
 
 Scanner::Scanner(const ScannerProfile& profile, const Water& water, ReconstructionModel model)
     : profile_(profile),
-      truth_geometry_(withWater(profile, water)),
+      margin_px_(distortionMargin(profile)),
+      truth_geometry_(truthProfile(profile, water, margin_px_)),
+      believed_distortion_(believedProfile(profile).distortion),
       attenuation_per_m_(water.attenuation_per_m),
       model_(model),
       reconstructor_(makeReconstructor(model, believedProfile(profile))) {
@@ -192,6 +240,7 @@ Scanner::Scanner(const ScannerProfile& profile, const Water& water, Reconstructi
   for (int i = 0; i < fan; ++i) {
     const double alpha = profile.fan_half_angle_rad * (2.0 * (i + 0.5) / fan - 1.0);
     fan_tan_.push_back(std::tan(alpha));
+    fan_gain_.push_back(fanProfile(profile.sensor, alpha));
   }
   fan_weights_ = truth_geometry_.fanWeights(fan_tan_);
 }
@@ -220,17 +269,35 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
 
   // What a ray can strike, by top-level geometry id (as Embree reports it).
   std::vector<double> rotation_of, albedo_of;
+  std::vector<std::uint8_t> glossy_of;  // PVC: objects and pipes (effect 5)
   std::vector<std::uint64_t> key_of;
   for (const GeometryTruth& g : impl.truth) {
     key_of.push_back(surfaceKey(g));
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R = g.R_world_geometry;
     rotation_of.insert(rotation_of.end(), R.data(), R.data() + 9);
     albedo_of.push_back(albedo(p, g.label));
+    // PVC: the objects (class ids 1 to 6) and the pipes.
+    glossy_of.push_back(g.label == core::kLabelPipe ||
+                        (g.label >= 1 && g.label < core::kLabelPipe));
   }
   kernels::Surfaces surfaces;
   surfaces.rotation = rotation_of.data();
   surfaces.albedo = albedo_of.data();
   surfaces.count = impl.truth.size();
+  // Sensor effects (SensorEffects.hpp): each is skipped entirely when off, so a profile
+  // without them gives the same bits as before they existed.
+  const SensorEffects& effects = p.sensor;
+  const bool stripe_model = effects.stripeModel();
+  const double noise_floor = ns * effects.noise_floor;
+  const double speckle_sigma = ns * speckleSigmaPx(effects);
+  // With camera noise a spot below the threshold may still be found: candidates down to five
+  // noise levels under it.
+  const double lit_threshold = noise_floor > 0.0
+                                   ? std::max(0.0, p.detection_threshold - 5.0 * noise_floor)
+                                   : p.detection_threshold;
+  const bool distorted = p.hasDistortion();
+  const bool glossy = effects.pvc_specular > 0.0;
+  const double px_per_m = p.fx_px * truth_geometry_.profile().camera_port.n_water;
   std::vector<core::LabelledCloud> per_line(lines);
   std::vector<ScanRays> line_rays(rays ? lines : 0);
   std::vector<ScanStages> line_stages(config.time_stages ? lines : 0);
@@ -240,7 +307,8 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     const std::uint64_t stream = (config.scan_index << 20) | static_cast<std::uint64_t>(k);
     // Each noise source draws only when it is on; the isotropic one has its own stream, so
     // turning it on leaves the others' draws as they were.
-    core::Rng rng(config.seed, stream), iso_rng(config.seed, stream | (1ULL << 63));
+    core::Rng rng(config.seed, stream), iso_rng(config.seed, stream | (1ULL << 63)),
+        effects_rng(config.seed, stream | (1ULL << 62));
     const double jitter_sigma = ns * p.mirror_jitter_rad, peak_sigma = ns * p.peak_sigma_px,
                  iso_sigma = ns * p.extra_sigma_m;
     const double t = t_start + k * p.linePeriod();
@@ -282,11 +350,20 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
                           T_sw.translation().data(), buf.intensity.data(), buf.world.data()->data(),
                           buf.world_scanner.data()->data());
     }
+    if (effects.fan_falloff_rad > 0.0)  // the fan's Gaussian profile (effect 3)
+      for (int i = 0; i < fan; ++i) buf.intensity[i] *= fan_gain_[i];
+    if (glossy) {
+      const GlossyInputs in{effects,       attenuation_per_m_, T_ws,          truth_geometry_,
+                            margin_px_,    fan_gain_.data(),   rotation_of,   albedo_of,
+                            glossy_of,     impl.top,           lit_threshold, p,
+                            kOcclusionEpsM};
+      glossyReturns(in, direction.data(), fan, buf.hits, buf.world, buf.intensity, buf.bounces);
+    }
     // (Written by index into arrays sized for the whole fan: push_back's capacity checks
     // cost more than the copies.)
     std::size_t lit_count = 0;
     for (int i = 0; i < fan; ++i) {
-      if (!(buf.intensity[i] >= p.detection_threshold)) continue;  // also a degenerate normal
+      if (!(buf.intensity[i] >= lit_threshold)) continue;  // also a degenerate normal
       lit_scanner[lit_count] = buf.world_scanner[i];
       buf.lit_world[lit_count] = buf.world[i];
       buf.lit_intensity[lit_count] = buf.intensity[i];
@@ -299,6 +376,15 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     buf.seen.resize(lit.size());
     truth_geometry_.projectMany(lit_scanner.data(), lit.size(), buf.pixels.data(),
                                 buf.port_points.data(), buf.seen.data());
+    if (distorted) {
+      // The lens moves each ideal pixel (effect 7); what lands off the real image is not seen.
+      for (std::size_t j = 0; j < lit.size(); ++j) {
+        if (!buf.seen[j]) continue;
+        const auto d = throughLens(p, margin_px_, buf.pixels[j]);
+        buf.seen[j] = d.has_value();
+        if (d) buf.pixels[j] = *d;
+      }
+    }
     clock.lap(stages.ms[ScanStages::kProjection]);
     // Visibility rays only for the spots the camera would see, packed densely: Embree's
     // packets then carry no empty lanes.
@@ -337,7 +423,48 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     const Eigen::Vector2d* pixel = buf.pixels.data();
     const Eigen::Vector3d* world = buf.lit_world.data();
     const double* intensity = buf.lit_intensity.data();
+    // The stripe's width and peak in the image at each usable spot (effects 1, 3, 4); without
+    // a stripe model the amplitude is the intensity.
+    const double* amplitude = intensity;
+    if (stripe_model) {
+      if (effects.sheet_thickness_m > 0.0) {
+        // Each spot's surface normal (world) and where the camera sees it from, then the
+        // widths in a vectorised pass (kernels::stripeWidths; stripeSigmaPx is its plain
+        // reference). The sheet's normal is the line's, in air: the fan's rays differ only
+        // along the mirror axis.
+        const Eigen::Vector3d sheet_normal =
+            T_ws.linear() * p.laserCentral(theta).cross(truth_geometry_.fanAxis()).normalized();
+        const Eigen::Vector3d camera = T_ws.translation();
+        buf.normals.resize(lit.size());
+        buf.views.resize(lit.size());
+        for (std::size_t j = 0; j < lit.size(); ++j) {
+          const int i = lit[j];
+          const double* R = &rotation_of[9 * buf.hits.top[i]];
+          const double gx = buf.hits.ng_x[i], gy = buf.hits.ng_y[i], gz = buf.hits.ng_z[i];
+          buf.normals[j] = {R[0] * gx + R[1] * gy + R[2] * gz, R[3] * gx + R[4] * gy + R[5] * gz,
+                            R[6] * gx + R[7] * gy + R[8] * gz};
+          buf.views[j] = world[j] - camera;
+        }
+        kernels::stripeWidths(buf.normals.data()->data(), buf.views.data()->data(), intensity,
+                              lit.size(), sheet_normal.data(), effects.stripe_sigma_px,
+                              effects.sheet_thickness_m, px_per_m, buf.lit_sigma.data(),
+                              buf.lit_amplitude.data());
+        amplitude = buf.lit_amplitude.data();
+      } else {
+        std::fill(buf.lit_sigma.begin(), buf.lit_sigma.begin() + lit.size(),
+                  effects.stripe_sigma_px);
+      }
+    }
+    const double* sigma = buf.lit_sigma.data();
     int row_lo = rows, row_hi = -1;  // of the rows given a peak
+    auto claim = [&](int row) -> RowPeak& {
+      if (!has_peak[row]) {
+        has_peak[row] = 1;
+        row_lo = std::min(row_lo, row);
+        row_hi = std::max(row_hi, row);
+      }
+      return peaks[row];
+    };
     // Pairs of neighbouring fan rays, both usable, on one surface, with no depth edge between
     // (peakSpans, vectorised over the lit spots).
     if (lit.size() > 1)
@@ -346,29 +473,83 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
                          buf.row_end.data());
     for (std::size_t j = 0; j + 1 < lit.size(); ++j) {
       const int i = lit[j];
-      if (!buf.usable[j] || !buf.usable[j + 1] || lit[j + 1] != i + 1 ||
-          buf.lit_key[j] != buf.lit_key[j + 1] || buf.span_ok[j] == 0.0)
-        continue;
+      if (!buf.usable[j] || !buf.usable[j + 1] || lit[j + 1] != i + 1) continue;
       const Eigen::Vector2d &pa = pixel[j], &pb = pixel[j + 1];
       const double dv = pb.y() - pa.y();
       const int row_end = static_cast<int>(buf.row_end[j]);
+      if (buf.lit_key[j] != buf.lit_key[j + 1] || buf.span_ok[j] == 0.0) {
+        // A depth edge (or two surfaces) between neighbouring fan rays: the rows between see
+        // both stripes, blurred (effect 3). Each surface lights its side of the edge (taken
+        // halfway); where the two stripes overlap in a row (closer than two widths: their sum
+        // has one maximum) the detector finds one peak at their centroid, a mixed return;
+        // where they do not, it takes the stronger. Only rows within two blur widths of the
+        // edge mix: farther ones belong to one surface's own stripe.
+        if (!effects.mixed_returns || std::abs(dv) < 1e-12) continue;
+        const double v_mid = 0.5 * (pa.y() + pb.y());
+        const double s_row = effects.stripe_sigma_px, sa = sigma[j], sb = sigma[j + 1];
+        const bool overlap = std::abs(pa.x() - pb.x()) <= 2.0 * std::max(sa, sb);
+        for (int row = static_cast<int>(buf.row_begin[j]); row < row_end; ++row) {
+          const double y = row + 0.5;
+          if (std::abs(y - 0.5 * (pa.y() + pb.y())) > 2.0 * effects.stripe_sigma_px) continue;
+          const double wa = standardNormalCdf((dv > 0 ? v_mid - y : y - v_mid) / s_row);
+          const double aa = amplitude[j] * wa, ab = amplitude[j + 1] * (1.0 - wa);
+          const bool a_stronger = aa >= ab;
+          double u = a_stronger ? pa.x() : pb.x(), row_amplitude = std::max(aa, ab);
+          if (overlap) {
+            const double ea = aa * sa, eb = ab * sb;  // the stripes' light in the row
+            u = (ea * pa.x() + eb * pb.x()) / (ea + eb);
+            row_amplitude = aa * std::exp(-0.5 * std::pow((u - pa.x()) / sa, 2)) +
+                            ab * std::exp(-0.5 * std::pow((u - pb.x()) / sb, 2));
+          }
+          RowPeak& peak = peaks[row];
+          if (has_peak[row] && peak.amplitude >= row_amplitude) continue;
+          claim(row);
+          const std::size_t s_j = a_stronger ? j : j + 1;
+          const double w = (y - pa.y()) / dv;
+          peak.u = u;
+          peak.amplitude = row_amplitude;
+          peak.intensity = intensity[s_j];
+          peak.sigma_px = std::max(sa, sb);
+          peak.world = world[s_j];  // a mixed return lies on no surface: its stronger part's
+          peak.key = buf.lit_key[s_j];
+          peak.tan_alpha = fan_tan_[i] + w * (fan_tan_[i + 1] - fan_tan_[i]);
+        }
+        continue;
+      }
       for (int row = static_cast<int>(buf.row_begin[j]); row < row_end; ++row) {
         const double w = (row + 0.5 - pa.y()) / dv;
-        const double row_intensity = intensity[j] + w * (intensity[j + 1] - intensity[j]);
+        const double row_amplitude = amplitude[j] + w * (amplitude[j + 1] - amplitude[j]);
         RowPeak& peak = peaks[row];
-        if (has_peak[row] && peak.intensity >= row_intensity) continue;
-        if (!has_peak[row]) {
-          has_peak[row] = 1;
-          row_lo = std::min(row_lo, row);
-          row_hi = std::max(row_hi, row);
-        }
+        if (has_peak[row] && peak.amplitude >= row_amplitude) continue;
+        claim(row);
         peak.u = pa.x() + w * (pb.x() - pa.x());
-        peak.intensity = row_intensity;
+        peak.amplitude = row_amplitude;
+        peak.intensity =
+            stripe_model ? intensity[j] + w * (intensity[j + 1] - intensity[j]) : row_amplitude;
+        if (stripe_model) peak.sigma_px = sigma[j] + w * (sigma[j + 1] - sigma[j]);
         peak.world = world[j] + w * (world[j + 1] - world[j]);
         peak.key = buf.lit_key[j];
         peak.tan_alpha = fan_tan_[i] + w * (fan_tan_[i + 1] - fan_tan_[i]);
       }
     }
+    // Second bounces (effect 5): each visible landing is a spot of its own in its row; the
+    // detector takes the row's strongest light, whichever surface it came from.
+    if (glossy)
+      for (std::size_t k = 0; k < buf.bounces.spots.size(); ++k) {
+        const auto& b = buf.bounces.spots[k];
+        const int row = static_cast<int>(std::floor(buf.bounces.pixels[k].y()));
+        if (row < 0 || row >= rows) continue;
+        RowPeak& peak = peaks[row];
+        if (has_peak[row] && peak.amplitude >= b.intensity) continue;
+        claim(row);
+        peak.u = buf.bounces.pixels[k].x();
+        peak.amplitude = b.intensity;
+        peak.intensity = b.intensity;
+        peak.sigma_px = effects.stripe_sigma_px;
+        peak.world = b.world;
+        peak.key = key_of[b.surface];
+        peak.tan_alpha = fan_tan_[b.fan];
+      }
     // The rows with a peak, in order (the noise draws go row by row).
     for (int row = row_lo; row <= row_hi; ++row)
       if (has_peak[row]) buf.peak_rows.push_back(row);
@@ -396,12 +577,60 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       std::fill(draws.begin(), draws.end(), 0.0);
     }
     measured.resize(peak_count);
+    buf.measured_row.resize(peak_count);
     guesses.resize(peak_count);
+    // The effects' noise: one standard normal per row, drawn in bulk like the peak noise.
+    auto& effect_draws = buf.effect_draws;
+    if (stripe_model) {
+      effect_draws.resize(peak_count);
+      effects_rng.normals(effect_draws.data(), peak_count);
+    }
+    std::size_t found = 0;
     for (std::size_t j = 0; j < peak_count; ++j) {
       const int row = buf.peak_rows[j];
       const RowPeak& peak = peaks[row];
-      measured[j] = Eigen::Vector2d(peak.u + peak_sigma * draws[j], row + 0.5);
-      guesses[j] = peak.tan_alpha;
+      double u = peak.u + peak_sigma * draws[j];
+      if (stripe_model) {
+        // Camera noise (Cramer-Rao bound of the stripe's position, effects 1 and 4) and
+        // speckle (effect 2), independent; then whether the peak clears the threshold at all.
+        const double signal =
+            signalSigmaPx(peak.amplitude, peak.sigma_px, effects.saturation, noise_floor);
+        u += std::sqrt(signal * signal + speckle_sigma * speckle_sigma) * effect_draws[j];
+        const double seen_amplitude = effects.saturation > 0.0
+                                          ? std::min(peak.amplitude, effects.saturation)
+                                          : peak.amplitude;
+        const double p_detect =
+            detectionProbability(seen_amplitude, p.detection_threshold, noise_floor);
+        if (p_detect < 1.0 && !(effects_rng.uniform() < p_detect)) continue;
+      }
+      measured[found] = Eigen::Vector2d(u, row + 0.5);
+      buf.measured_row[found] = row;
+      guesses[found++] = peak.tan_alpha;
+    }
+    measured.resize(found);
+    guesses.resize(found);
+    if (distorted) {
+      // The reconstruction removes the distortion it was calibrated for (kernels::undistort,
+      // with undistortNormalized where its five Newton steps were not enough).
+      auto &xd = buf.distorted, &x = buf.undistorted;
+      xd.resize(found);
+      x.resize(found);
+      buf.undistorted_ok.resize(found);
+      for (std::size_t j = 0; j < found; ++j)
+        xd[j] = {(measured[j].x() - p.cx_px) / p.fx_px, (measured[j].y() - p.cy_px) / p.fy_px};
+      kernels::undistort(believed_distortion_.data(), xd.data()->data(), found, x.data()->data(),
+                         buf.undistorted_ok.data());
+      std::size_t kept = 0;
+      for (std::size_t j = 0; j < found; ++j) {
+        const Eigen::Vector2d n =
+            buf.undistorted_ok[j] != 0.0 ? x[j] : undistortNormalized(believed_distortion_, xd[j]);
+        if (!n.allFinite()) continue;
+        measured[kept] = {p.cx_px + p.fx_px * n.x(), p.cy_px + p.fy_px * n.y()};
+        buf.measured_row[kept] = buf.measured_row[j];
+        guesses[kept++] = guesses[j];
+      }
+      measured.resize(kept);
+      guesses.resize(kept);
     }
     clock.lap(stages.ms[ScanStages::kNoise]);
     reconstructed.resize(measured.size());
@@ -409,7 +638,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
                                     reconstructed.data());
     clock.lap(stages.ms[ScanStages::kReconstruction]);
     for (std::size_t j = 0; j < measured.size(); ++j) {
-      const RowPeak& peak = peaks[static_cast<std::size_t>(measured[j].y())];
+      const RowPeak& peak = peaks[static_cast<std::size_t>(buf.measured_row[j])];
       auto& X = reconstructed[j];
       if (!X || !X->allFinite()) continue;
       if (iso_sigma != 0.0)
@@ -420,7 +649,8 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       q.x = static_cast<float>(x_ref.x());
       q.y = static_cast<float>(x_ref.y());
       q.z = static_cast<float>(x_ref.z());
-      q.intensity = static_cast<float>(peak.intensity);
+      q.intensity = static_cast<float>(
+          effects.saturation > 0.0 ? std::min(peak.intensity, effects.saturation) : peak.intensity);
       q.label = static_cast<std::uint32_t>(peak.key >> 32);
       q.instance = static_cast<std::uint32_t>(peak.key);
       q.line = static_cast<std::uint32_t>(k);
@@ -441,6 +671,16 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
           r.occlusion_direction.push_back(occ_direction[m]);
           r.occlusion_length.push_back(occ_length[m]);
         }
+      if (glossy) {  // the second bounces' rays and their visibility rays
+        r.bounce_origin = buf.bounces.origin;
+        r.bounce_direction = buf.bounces.direction;
+        for (std::size_t m = 0; m < buf.bounces.occ_origin.size(); ++m)
+          if (buf.bounces.occ_length[m] > 0.0f) {
+            r.occlusion_origin.push_back(buf.bounces.occ_origin[m]);
+            r.occlusion_direction.push_back(buf.bounces.occ_direction[m]);
+            r.occlusion_length.push_back(buf.bounces.occ_length[m]);
+          }
+      }
     }
   });
 
@@ -463,6 +703,8 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       append(rays->occlusion_origin, r.occlusion_origin);
       append(rays->occlusion_direction, r.occlusion_direction);
       append(rays->occlusion_length, r.occlusion_length);
+      append(rays->bounce_origin, r.bounce_origin);
+      append(rays->bounce_direction, r.bounce_direction);
     }
     result.occlusion_rays = rays->occlusion_origin.size();
   }

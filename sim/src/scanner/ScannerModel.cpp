@@ -189,6 +189,7 @@ ScannerProfile believedProfile(const ScannerProfile& profile) {
   b.mirror_m.x() += profile.calib_baseline_error_m;
   b.mirror_start_rad += profile.calib_angle_error_rad;
   b.mirror_end_rad += profile.calib_angle_error_rad;
+  for (int i = 0; i < 4; ++i) b.distortion[i] += profile.calib_distortion_error[i];
   return b;
 }
 

@@ -49,6 +49,53 @@ void checkPort(const FlatPort& p, const char* what, const std::string& source, i
                      source, line);
 }
 
+// The sensor effects' fields (SensorEffects) and the lens distortion.
+template <class Need>
+void checkSensor(const ScannerProfile& p, const Need& need) {
+  const SensorEffects& e = p.sensor;
+  need(e.noise_floor >= 0 && e.noise_floor < 1, "sensor.noise_floor must be in [0, 1)");
+  need(e.stripe_sigma_px >= 0.1 && e.stripe_sigma_px <= 50,
+       str("sensor.stripe_sigma_px must be 0.1 to 50 pixels (got ", e.stripe_sigma_px, ")"));
+  need(e.sheet_thickness_m >= 0 && e.sheet_thickness_m <= 0.1,
+       "sensor.sheet_thickness_mm must be 0 to 100");
+  need(e.fan_falloff_rad >= 0 && e.fan_falloff_rad < 1.5,
+       "sensor.fan_falloff_deg must be 0 (flat) to 86");
+  need(e.saturation == 0 || e.saturation > p.detection_threshold,
+       str("sensor.saturation must be 0 (never) or above detection_threshold (",
+           p.detection_threshold, ")"));
+  need(e.speckle_contrast >= 0 && e.speckle_contrast <= 1,
+       "sensor.speckle_contrast must be in [0, 1]");
+  need(e.wavelength_m >= 200e-9 && e.wavelength_m <= 2000e-9,
+       "sensor.wavelength_nm must be 200 to 2000");
+  need(e.f_number >= 0.5 && e.f_number <= 64, "sensor.f_number must be 0.5 to 64");
+  need(e.pixel_pitch_m >= 0.5e-6 && e.pixel_pitch_m <= 100e-6,
+       "sensor.pixel_pitch_um must be 0.5 to 100");
+  need(e.pvc_specular >= 0 && e.pvc_specular <= 1, "sensor.pvc_specular must be in [0, 1]");
+  need(e.pvc_gloss >= 1 && e.pvc_gloss <= 10000, "sensor.pvc_gloss must be 1 to 10000");
+  // The distortion (the lens's and the calibrated one) must map the image one to one: its
+  // inverse must settle at every corner and edge midpoint and come back to where it began.
+  for (const auto& [k, what] :
+       {std::pair{p.distortion, "camera.distortion"},
+        std::pair{std::array<double, 4>{p.distortion[0] + p.calib_distortion_error[0],
+                                        p.distortion[1] + p.calib_distortion_error[1],
+                                        p.distortion[2] + p.calib_distortion_error[2],
+                                        p.distortion[3] + p.calib_distortion_error[3]},
+                  "the calibrated distortion"}}) {
+    for (double c : k) need(std::abs(c) <= 10, str(what, ": coefficients must be within +-10"));
+    for (double u : {0.0, 0.5, 1.0})
+      for (double v : {0.0, 0.5, 1.0}) {
+        const Eigen::Vector2d x_d((u * p.width_px - p.cx_px) / p.fx_px,
+                                  (v * p.height_px - p.cy_px) / p.fy_px);
+        const Eigen::Vector2d x = undistortNormalized(k, x_d);
+        need(x.allFinite() && (distortNormalized(k, x) - x_d).norm() < 1e-9,
+             str(what,
+                 " does not map the image one to one (its inverse does not settle at "
+                 "pixel ",
+                 u * p.width_px, ", ", v * p.height_px, ")"));
+      }
+  }
+}
+
 }  // namespace
 
 double ScannerProfile::mirrorAngle(int line) const {
@@ -92,6 +139,7 @@ void validateProfile(const ScannerProfile& p, const std::string& source, int lin
     need(a >= 0 && a <= 1, "albedo must be in [0, 1]");
   checkPort(p.camera_port, "camera_port", source, line);
   checkPort(p.laser_port, "laser_port", source, line);
+  checkSensor(p, need);
   // Every line's laser plane must leave the housing through the laser port.
   for (double angle : {p.mirror_start_rad, p.mirror_end_rad}) {
     const Eigen::Vector3d d = p.laserCentral(angle);
@@ -122,10 +170,14 @@ ScannerProfile parseProfileFile(const std::filesystem::path& file) {
   ScannerProfile p;
   r.allowKeys(root,
               {"timing", "camera", "laser", "camera_port", "laser_port", "returns", "noise",
-               "calibration_error"},
+               "calibration_error", "sensor"},
               "profile");
   auto get = [&](const YAML::Node& n, const char* key, double& v, double scale = 1.0) {
     if (n[key]) v = r.number(n[key], key) * scale;
+  };
+  auto distortion = [&](const YAML::Node& n, const char* what) {
+    const Eigen::VectorXd k = r.vector(n, 4, what);
+    return std::array<double, 4>{k[0], k[1], k[2], k[3]};
   };
   if (const auto n = root["timing"]) {
     r.allowKeys(n, {"lines", "scan_rate_hz"}, "timing");
@@ -138,11 +190,14 @@ ScannerProfile parseProfileFile(const std::filesystem::path& file) {
     get(n, "scan_rate_hz", p.scan_rate_hz);
   }
   if (const auto n = root["camera"]) {
-    r.allowKeys(n, {"width_px", "height_px", "fx_px", "fy_px", "cx_px", "cy_px"}, "camera");
+    r.allowKeys(n, {"width_px", "height_px", "fx_px", "fy_px", "cx_px", "cy_px", "distortion"},
+                "camera");
+    if (n["distortion"]) p.distortion = distortion(n["distortion"], "camera.distortion");
     double w = p.width_px, h = p.height_px;
     get(n, "width_px", w);
     get(n, "height_px", h);
-    if (!(w >= 2 && w <= kMaxImagePx)) r.fail(n["width_px"], str("width_px must be 2 to ", kMaxImagePx));
+    if (!(w >= 2 && w <= kMaxImagePx))
+      r.fail(n["width_px"], str("width_px must be 2 to ", kMaxImagePx));
     if (!(h >= 2 && h <= kMaxImagePx))
       r.fail(n["height_px"], str("height_px must be 2 to ", kMaxImagePx));
     p.width_px = static_cast<int>(w);
@@ -187,9 +242,43 @@ ScannerProfile parseProfileFile(const std::filesystem::path& file) {
     get(n, "extra_sigma_m", p.extra_sigma_m);
   }
   if (const auto n = root["calibration_error"]) {
-    r.allowKeys(n, {"baseline_m", "angle_deg"}, "calibration_error");
+    r.allowKeys(n, {"baseline_m", "angle_deg", "distortion"}, "calibration_error");
+    if (n["distortion"])
+      p.calib_distortion_error = distortion(n["distortion"], "calibration_error.distortion");
     get(n, "baseline_m", p.calib_baseline_error_m);
     get(n, "angle_deg", p.calib_angle_error_rad, kDeg);
+  }
+  if (const auto n = root["sensor"]) {
+    r.allowKeys(n,
+                {"noise_floor", "stripe_sigma_px", "sheet_thickness_mm", "fan_falloff_deg",
+                 "mixed_returns", "saturation", "speckle_contrast", "wavelength_nm", "f_number",
+                 "pixel_pitch_um", "pvc_specular", "pvc_gloss"},
+                "sensor");
+    SensorEffects& e = p.sensor;
+    // Each value checked where it stands, so the error names its line.
+    auto at_least = [&](const char* key, double& v, double lo, double scale = 1.0) {
+      if (!n[key]) return;
+      get(n, key, v, scale);
+      if (!(v >= lo * scale)) r.fail(n[key], str("sensor.", key, " must be at least ", lo));
+    };
+    at_least("noise_floor", e.noise_floor, 0.0);
+    at_least("stripe_sigma_px", e.stripe_sigma_px, 0.1);
+    at_least("sheet_thickness_mm", e.sheet_thickness_m, 0.0, 1e-3);
+    at_least("fan_falloff_deg", e.fan_falloff_rad, 0.0, kDeg);
+    at_least("saturation", e.saturation, 0.0);
+    at_least("speckle_contrast", e.speckle_contrast, 0.0);
+    at_least("wavelength_nm", e.wavelength_m, 200.0, 1e-9);
+    at_least("f_number", e.f_number, 0.5);
+    at_least("pixel_pitch_um", e.pixel_pitch_m, 0.5, 1e-6);
+    at_least("pvc_specular", e.pvc_specular, 0.0);
+    at_least("pvc_gloss", e.pvc_gloss, 1.0);
+    if (const auto m = n["mixed_returns"]) {
+      try {
+        e.mixed_returns = m.as<bool>();
+      } catch (const YAML::Exception&) {
+        r.fail(m, "sensor.mixed_returns must be true or false");
+      }
+    }
   }
   validateProfile(p, source);
   return p;
@@ -211,7 +300,8 @@ nlohmann::json profileJson(const ScannerProfile& p) {
             {"fx_px", p.fx_px},
             {"fy_px", p.fy_px},
             {"cx_px", p.cx_px},
-            {"cy_px", p.cy_px}}},
+            {"cy_px", p.cy_px},
+            {"distortion", p.distortion}}},
           {"laser",
            {{"mirror_position_m", vec(p.mirror_m)},
             {"mirror_axis", vec(p.mirror_axis)},
@@ -235,7 +325,22 @@ nlohmann::json profileJson(const ScannerProfile& p) {
             {"mirror_jitter_rad", p.mirror_jitter_rad},
             {"extra_sigma_m", p.extra_sigma_m}}},
           {"calibration_error",
-           {{"baseline_m", p.calib_baseline_error_m}, {"angle_rad", p.calib_angle_error_rad}}}};
+           {{"baseline_m", p.calib_baseline_error_m},
+            {"angle_rad", p.calib_angle_error_rad},
+            {"distortion", p.calib_distortion_error}}},
+          {"sensor",
+           {{"noise_floor", p.sensor.noise_floor},
+            {"stripe_sigma_px", p.sensor.stripe_sigma_px},
+            {"sheet_thickness_m", p.sensor.sheet_thickness_m},
+            {"fan_falloff_rad", p.sensor.fan_falloff_rad},
+            {"mixed_returns", p.sensor.mixed_returns},
+            {"saturation", p.sensor.saturation},
+            {"speckle_contrast", p.sensor.speckle_contrast},
+            {"wavelength_m", p.sensor.wavelength_m},
+            {"f_number", p.sensor.f_number},
+            {"pixel_pitch_m", p.sensor.pixel_pitch_m},
+            {"pvc_specular", p.sensor.pvc_specular},
+            {"pvc_gloss", p.sensor.pvc_gloss}}}};
 }
 
 }  // namespace pipescan::sim

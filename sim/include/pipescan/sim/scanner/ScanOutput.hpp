@@ -5,8 +5,8 @@
 
 #include "pipescan/core/Image.hpp"
 #include "pipescan/core/PoseJson.hpp"
-#include "pipescan/sim/scene/Render.hpp"
 #include "pipescan/sim/scanner/Scanner.hpp"
+#include "pipescan/sim/scene/Render.hpp"
 
 namespace pipescan::sim {
 

@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "pipescan/core/LabelledCloud.hpp"
-#include "pipescan/sim/scene/RayScene.hpp"
 #include "pipescan/sim/scanner/ScannerModel.hpp"
 #include "pipescan/sim/scanner/ScannerProfile.hpp"
+#include "pipescan/sim/scene/RayScene.hpp"
 
 namespace pipescan::sim {
 
@@ -94,6 +94,7 @@ struct ScanRays {
   std::vector<Eigen::Vector3f> laser_origin, laser_direction;
   std::vector<Eigen::Vector3f> occlusion_origin, occlusion_direction;
   std::vector<float> occlusion_length;
+  std::vector<Eigen::Vector3f> bounce_origin, bounce_direction;  ///< second bounces (glossy PVC)
 };
 
 /// The scanner: its profile, the water it is in and its reconstruction. Built once (the
@@ -115,12 +116,15 @@ class Scanner {
 
  private:
   ScannerProfile profile_;
+  Eigen::Vector2d margin_px_;  // of the ideal image around the distorted one (lens distortion)
   ScannerGeometry truth_geometry_;
+  std::array<double, 4> believed_distortion_;  // what the reconstruction removes
   double attenuation_per_m_;
   ReconstructionModel model_;
   std::unique_ptr<Reconstructor> reconstructor_;
   std::vector<double> fan_tan_;               // tangent of each fan ray's angle
   std::vector<Eigen::Vector2d> fan_weights_;  // and its weights (ScannerGeometry::fanWeights)
+  std::vector<double> fan_gain_;  // and the fan's relative intensity there (SensorEffects)
 };
 
 /// A scanner pose that looks from `eye` at `target`, image rows pointing down the world's z.

@@ -1,11 +1,13 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "pipescan/sim/scanner/Refraction.hpp"
+#include "pipescan/sim/scanner/SensorEffects.hpp"
 
 namespace pipescan::sim {
 
@@ -25,6 +27,9 @@ struct ScannerProfile {
   double fy_px = 1400.0;  ///< focal length along rows, pixels
   double cx_px = 640.0;   ///< principal point, columns (pixel centres at i + 0.5)
   double cy_px = 500.0;   ///< principal point, rows
+  /// Brown-Conrady lens distortion (k1, k2, p1, p2) of normalised image coordinates; the
+  /// reconstruction removes it with the calibrated coefficients (distortion plus its error).
+  std::array<double, 4> distortion{0.0, 0.0, 0.0, 0.0};
 
   // Laser and galvo mirror
   Eigen::Vector3d mirror_m{0.3, 0.0, 0.0};     ///< point on the mirror axis; |x| is the baseline
@@ -55,6 +60,12 @@ struct ScannerProfile {
   // Calibration error: what the reconstruction believes differs from the device by these
   double calib_baseline_error_m = 0.0;  ///< added to the mirror's x position
   double calib_angle_error_rad = 0.0;   ///< added to every mirror angle
+  std::array<double, 4> calib_distortion_error{0.0, 0.0, 0.0, 0.0};  ///< added to `distortion`
+
+  // The sensor effects beyond the geometry (issue 20), all off by default.
+  SensorEffects sensor;
+
+  bool hasDistortion() const { return distortion != std::array<double, 4>{0.0, 0.0, 0.0, 0.0}; }
 
   double linePeriod() const { return 1.0 / (scan_rate_hz * lines); }
   double mirrorAngle(int line) const;

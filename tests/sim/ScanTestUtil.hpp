@@ -1,0 +1,53 @@
+#pragma once
+
+// Scenes, poses and scans shared by the scanner's tests (ScannerTest, SensorEffectsTest).
+
+#include <string>
+
+#include "../TestUtil.hpp"
+#include "pipescan/core/LabelledCloud.hpp"
+#include "pipescan/sim/scanner/Scanner.hpp"
+
+namespace pipescan::test {
+
+inline sim::Scene parse(const std::string& text) {
+  sim::ModelLibrary library(sourceDir() / "models");
+  return sim::parseScene(text, "case.yaml", library);
+}
+
+// An open floor (no walls), with one object far out of every view used.
+inline const char* kFloorOnly =
+    "tank: {size: [16, 8, 5], walls: false}\n"
+    "objects:\n  - {id: far, model: elbow, position: [7.5, 3.5, 0.5]}\n";
+
+class Fixed final : public sim::PoseSource {
+ public:
+  explicit Fixed(const Eigen::Isometry3d& T) : T_(T) {}
+  Eigen::Isometry3d T_world_body(double) const override { return T_; }
+
+ private:
+  Eigen::Isometry3d T_;
+};
+
+inline sim::Scan scanFrom(const sim::Scene& scene, const sim::ScannerProfile& profile,
+                          const Eigen::Vector3d& eye, const Eigen::Vector3d& target, double noise,
+                          sim::ReconstructionModel model = sim::ReconstructionModel::kExact,
+                          std::uint64_t seed = 1) {
+  const sim::RayScene rays(scene);
+  const sim::Scanner scanner(profile, scene.water, model);
+  sim::ScanConfig config;
+  config.noise_scale = noise;
+  config.reconstruction = model;
+  config.seed = seed;
+  return scanner.scan(rays, Fixed(sim::lookAtScanner(eye, target)), Eigen::Isometry3d::Identity(),
+                      0.0, config);
+}
+
+inline Eigen::Vector3d xyz(const core::LabelledPoint& p) {
+  return {p.x, p.y, p.z};
+}
+inline Eigen::Vector3d g(const core::LabelledPoint& p) {
+  return {p.gx, p.gy, p.gz};
+}
+
+}  // namespace pipescan::test
