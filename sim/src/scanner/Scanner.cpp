@@ -184,10 +184,6 @@ ScannerProfile truthProfile(ScannerProfile p, const Water& water, const Eigen::V
   return p;
 }
 
-double standardNormalCdf(double x) {
-  return 0.5 * std::erfc(-x / std::sqrt(2.0));
-}
-
 }  // namespace
 
 double ScanStages::total() const {

@@ -55,11 +55,15 @@ double speckleSigmaPx(const SensorEffects& e) {
   return e.speckle_contrast * e.wavelength_m * e.f_number / (M_PI * e.pixel_pitch_m);
 }
 
+double standardNormalCdf(double x) {
+  return 0.5 * std::erfc(-x / std::sqrt(2.0));
+}
+
 double detectionProbability(double amplitude, double threshold, double noise) {
   if (!(noise > 0.0)) return amplitude >= threshold ? 1.0 : 0.0;
   // Beyond 9 standard deviations the probability is 1 to within 1e-19, below a double's step.
   if (amplitude - threshold > 9.0 * noise) return 1.0;
-  return 0.5 * std::erfc((threshold - amplitude) / (noise * std::sqrt(2.0)));
+  return standardNormalCdf((amplitude - threshold) / noise);
 }
 
 double fanProfile(const SensorEffects& e, double alpha_rad) {

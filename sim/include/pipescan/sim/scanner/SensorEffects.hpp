@@ -69,6 +69,9 @@ double signalSigmaPx(double amplitude, double sigma_px, double saturation, doubl
 /// Dorsch et al.'s C lambda / (2 pi sin u) on the image side, where sin u = 1 / (2 F#).
 double speckleSigmaPx(const SensorEffects& e);
 
+/// Phi(x), the standard normal distribution function.
+double standardNormalCdf(double x);
+
 /// Probability that a peak of amplitude `amplitude` is found above `threshold` when the camera
 /// adds Gaussian noise of std `noise` (a hard cut when noise is 0).
 double detectionProbability(double amplitude, double threshold, double noise);
