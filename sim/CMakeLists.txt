@@ -17,6 +17,9 @@ pipescan_add_library(sim
     src/scanner/ScannerModel.cpp
     src/scanner/ScannerProfile.cpp
     src/scanner/SecondBounces.cpp
+    src/scanner/VisibleSpots.cpp
+    src/scanner/WaterReturns.cpp
+    src/scanner/WaterScattering.cpp
     src/scanner/SensorEffects.cpp
     src/scanner/SingleScan.cpp
     src/mission/Mission.cpp

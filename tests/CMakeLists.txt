@@ -31,6 +31,7 @@ add_executable(pipescan_tests
   sim/ScannerTest.cpp
   sim/SceneTest.cpp
   sim/SensorEffectsTest.cpp
+  sim/WaterEffectsTest.cpp
   TestUtil.cpp)
 target_link_libraries(pipescan_tests PRIVATE pipescan::sim pipescan::recognition GTest::gtest_main
   assimp::assimp pipescan::sys_pcl_features pipescan::sys_pcl_search pipescan::sys_pcl_kdtree

@@ -139,6 +139,21 @@ double Rng::uniform() {
   return static_cast<double>(next() >> 11) * 0x1.0p-53;
 }
 
+std::uint64_t Rng::poisson(double mean) {
+  PIPESCAN_CHECK_GE(mean, 0.0);
+  PIPESCAN_CHECK(std::isfinite(mean));
+  constexpr double kExactUpTo = 64.0;
+  if (mean > kExactUpTo) {
+    const double k = std::floor(mean + std::sqrt(mean) * normal() + 0.5);
+    return k > 0.0 ? static_cast<std::uint64_t>(k) : 0;
+  }
+  // Events of a unit-rate process until time `mean`: gaps -ln(1 - u).
+  std::uint64_t count = 0;
+  for (double time = -logLane(1.0 - uniform()); time <= mean; time -= logLane(1.0 - uniform()))
+    ++count;
+  return count;
+}
+
 double Rng::normal() {
   if (has_spare_) {
     has_spare_ = false;

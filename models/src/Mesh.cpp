@@ -135,4 +135,55 @@ double windingNumber(const TriangleMesh& mesh, const Eigen::Vector3d& p) {
   return total / (4.0 * M_PI);
 }
 
+std::vector<Eigen::Vector3f> cornerNormals(const TriangleMesh& mesh, double crease_rad) {
+  const std::size_t n = mesh.triangles.size();
+  // Vertices at one position (to 1 um) are one corner: STL and split meshes repeat them.
+  struct KeyHash {
+    std::size_t operator()(const Eigen::Vector3i& k) const {
+      return (static_cast<std::size_t>(k.x()) * 73856093u) ^
+             (static_cast<std::size_t>(k.y()) * 19349663u) ^
+             (static_cast<std::size_t>(k.z()) * 83492791u);
+    }
+  };
+  std::unordered_map<Eigen::Vector3i, std::uint32_t, KeyHash> welded;
+  std::vector<std::uint32_t> position_of(mesh.vertices.size());
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const Eigen::Vector3i key = (mesh.vertices[i].cast<double>() * 1e6).array().round().cast<int>();
+    position_of[i] = welded.emplace(key, static_cast<std::uint32_t>(welded.size())).first->second;
+  }
+  // Each position's triangles, and each triangle's unit normal and angle at each corner.
+  std::vector<std::vector<std::uint32_t>> around(welded.size());
+  std::vector<Eigen::Vector3d> unit(n);
+  std::vector<std::array<double, 3>> angle(n);
+  for (std::size_t t = 0; t < n; ++t) {
+    const auto& tri = mesh.triangles[t];
+    const Eigen::Vector3d p[3] = {vertex(mesh, tri[0]), vertex(mesh, tri[1]), vertex(mesh, tri[2])};
+    const Eigen::Vector3d cross = (p[1] - p[0]).cross(p[2] - p[0]);
+    const double norm = cross.norm();
+    unit[t] = norm > 0.0 ? Eigen::Vector3d(cross / norm) : Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = p[(k + 1) % 3] - p[k], b = p[(k + 2) % 3] - p[k];
+      angle[t][k] = std::atan2(a.cross(b).norm(), a.dot(b));
+    }
+    for (const std::uint32_t v : tri)
+      around[position_of[v]].push_back(static_cast<std::uint32_t>(t));
+  }
+  const double cos_crease = std::cos(crease_rad);
+  std::vector<Eigen::Vector3f> out(3 * n);
+  for (std::size_t t = 0; t < n; ++t)
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      const std::uint32_t position = position_of[mesh.triangles[t][k]];
+      for (const std::uint32_t other : around[position]) {
+        if (unit[other].dot(unit[t]) < cos_crease) continue;
+        for (int m = 0; m < 3; ++m)  // its angle at this corner
+          if (position_of[mesh.triangles[other][m]] == position)
+            sum += angle[other][m] * unit[other];
+      }
+      const double norm = sum.norm();
+      out[3 * t + k] = (norm > 0.0 ? Eigen::Vector3d(sum / norm) : unit[t]).cast<float>();
+    }
+  return out;
+}
+
 }  // namespace pipescan::models

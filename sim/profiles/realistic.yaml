@@ -25,3 +25,4 @@ sensor:
   pvc_specular: 0.005      # PVC (n 1.54) in water (1.333) at normal incidence: Fresnel's
                            # ((1.54 - 1.333) / (1.54 + 1.333))^2, rising toward grazing
   pvc_gloss: 50            # a smooth pipe's highlight: a Phong lobe of exponent 50
+  smooth_normals_deg: 30   # curved meshes shade as the surfaces they tessellate

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <vector>
 
 #include "pipescan/core/Random.hpp"
 #include "pipescan/models/Primitives.hpp"
@@ -80,6 +81,81 @@ TEST(Mesh, WindingNumberInsideOutside) {
   const auto mesh = models::box({0, 0, 0}, {1, 1, 1});
   EXPECT_NEAR(models::windingNumber(mesh, {0.5, 0.5, 0.5}), 1.0, 1e-9);
   EXPECT_NEAR(models::windingNumber(mesh, {1.5, 0.5, 0.5}), 0.0, 1e-9);
+}
+
+// Smooth shading normals: on a capped cylinder the side's corners share their normals with
+// the side's other facets and so point exactly away from the axis (the angle-weighted mean of
+// symmetric facet normals, however each quad was split); the caps, 90 degrees away (beyond the
+// 30-degree crease), keep the axis's. Facet normals are off by up to half a facet's angle, which is
+// what the smoothing removes.
+TEST(Primitives, CornerNormalsOfACylinderAreRadialOnTheSideAndAxialOnTheCaps) {
+  const double r = 0.032, h = 0.2;
+  models::Profile section;
+  section.to(0, 0).to(0, r).to(h, r).to(h, 0);
+  const auto mesh = models::revolve(section, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX());
+  const auto normals = models::cornerNormals(mesh, 30.0 * M_PI / 180.0);
+  ASSERT_EQ(normals.size(), 3 * mesh.triangles.size());
+  double side_worst = 0, cap_worst = 0, facet_worst = 0;
+  int side = 0, cap = 0;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const Eigen::Vector3d facet = models::triangleNormal(mesh, t);
+    const bool on_cap = std::abs(facet.x()) > 0.9;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d v = mesh.vertices[mesh.triangles[t][k]].cast<double>();
+      const Eigen::Vector3d n = normals[3 * t + k].cast<double>();
+      EXPECT_NEAR(n.norm(), 1.0, 1e-6);
+      EXPECT_GT(n.dot(facet), 0.9);  // on the facet's own side
+      if (on_cap) {
+        cap_worst = std::max(cap_worst, (n - facet).norm());
+        ++cap;
+      } else {
+        const Eigen::Vector3d radial = Eigen::Vector3d(0, v.y(), v.z()).normalized();
+        side_worst = std::max(side_worst, (n - radial).norm());
+        facet_worst = std::max(facet_worst, (facet - radial).norm());
+        ++side;
+      }
+    }
+  }
+  EXPECT_GT(side, 0);
+  EXPECT_GT(cap, 0);
+  EXPECT_LT(side_worst, 1e-5);  // float storage
+  EXPECT_LT(cap_worst, 1e-6);
+  EXPECT_GT(facet_worst, 0.05);  // the facets were visibly off (half a 12.9-degree facet)
+}
+
+TEST(Primitives, CornerNormalsWeldRepeatedVerticesAndKeepACubesEdgesSharp) {
+  // A cube whose faces each have their own vertices (as an STL has): welded by position, and
+  // every corner keeps its face's normal (the faces meet at 90 degrees).
+  models::TriangleMesh cube;
+  for (int axis = 0; axis < 3; ++axis)
+    for (const float side : {-1.0f, 1.0f}) {
+      const auto base = static_cast<std::uint32_t>(cube.vertices.size());
+      Eigen::Vector3f c = Eigen::Vector3f::Zero(), a = Eigen::Vector3f::Zero(),
+                      b = Eigen::Vector3f::Zero();
+      c[axis] = side;
+      a[(axis + 1) % 3] = 1;
+      b[(axis + 2) % 3] = side;  // so a x b points along side * axis
+      for (const Eigen::Vector3f& q :
+           std::vector<Eigen::Vector3f>{c - a - b, c + a - b, c + a + b, c - a + b})
+        cube.vertices.push_back(q);
+      cube.triangles.push_back({base, base + 1, base + 2});
+      cube.triangles.push_back({base, base + 2, base + 3});
+    }
+  for (const double crease : {0.5, 1.7}) {  // under and over 90 degrees
+    const auto normals = models::cornerNormals(cube, crease);
+    for (std::size_t t = 0; t < cube.triangles.size(); ++t) {
+      const Eigen::Vector3d facet = models::triangleNormal(cube, t);
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d n = normals[3 * t + k].cast<double>();
+        if (crease < M_PI / 2) {
+          EXPECT_LT((n - facet).norm(), 1e-6);
+        } else {  // a crease over 90 degrees smooths the corner: the mean of its three faces
+          const Eigen::Vector3d v = cube.vertices[cube.triangles[t][k]].cast<double>();
+          EXPECT_LT((n - v.normalized()).norm(), 1e-6);  // angle weights: 90 degrees a face
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

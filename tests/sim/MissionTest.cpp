@@ -15,8 +15,8 @@
 #include "pipescan/core/Random.hpp"
 #include "pipescan/sim/mission/Mission.hpp"
 #include "pipescan/sim/mission/Navigation.hpp"
-#include "pipescan/sim/scanner/ScanOutput.hpp"
 #include "pipescan/sim/mission/Trajectory.hpp"
+#include "pipescan/sim/scanner/ScanOutput.hpp"
 
 extern char** environ;
 

@@ -2,10 +2,12 @@
 
 // Scenes, poses and scans shared by the scanner's tests (ScannerTest, SensorEffectsTest).
 
+#include <cstring>
 #include <string>
 
 #include "../TestUtil.hpp"
 #include "pipescan/core/LabelledCloud.hpp"
+#include "pipescan/core/Parallel.hpp"
 #include "pipescan/sim/scanner/Scanner.hpp"
 
 namespace pipescan::test {
@@ -19,6 +21,14 @@ inline sim::Scene parse(const std::string& text) {
 inline const char* kFloorOnly =
     "tank: {size: [16, 8, 5], walls: false}\n"
     "objects:\n  - {id: far, model: elbow, position: [7.5, 3.5, 0.5]}\n";
+
+// The paper's device with every noise source off: an effect is then all there is.
+inline sim::ScannerProfile quiet() {
+  sim::ScannerProfile p;
+  p.peak_sigma_px = 0;
+  p.mirror_jitter_rad = 0;
+  return p;
+}
 
 class Fixed final : public sim::PoseSource {
  public:
@@ -41,6 +51,26 @@ inline sim::Scan scanFrom(const sim::Scene& scene, const sim::ScannerProfile& pr
   config.seed = seed;
   return scanner.scan(rays, Fixed(sim::lookAtScanner(eye, target)), Eigen::Isometry3d::Identity(),
                       0.0, config);
+}
+
+// Whether the default view of `structure` (3 m from its centre, as `pipescan scan` takes it),
+// noisy, gives the same bytes with one thread and with two.
+inline bool sameBytesWithAnyThreads(const sim::Scene& structure,
+                                    const sim::ScannerProfile& profile) {
+  const Eigen::Vector3d target = structure.structureBounds().center();
+  const Eigen::Vector3d eye = target + Eigen::Vector3d(0.8, -2.75, 1.0);
+  sim::Scan one, two;
+  {
+    core::ThreadLimit limit(1);
+    one = scanFrom(structure, profile, eye, target, 1.0, sim::ReconstructionModel::kExact, 5);
+  }
+  {
+    core::ThreadLimit limit(2);
+    two = scanFrom(structure, profile, eye, target, 1.0, sim::ReconstructionModel::kExact, 5);
+  }
+  return one.points.size() == two.points.size() && !one.points.empty() &&
+         std::memcmp(one.points.data(), two.points.data(),
+                     one.points.size() * sizeof(core::LabelledPoint)) == 0;
 }
 
 inline Eigen::Vector3d xyz(const core::LabelledPoint& p) {

@@ -4,11 +4,10 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "../TestUtil.hpp"
 #include "ScanTestUtil.hpp"
@@ -380,6 +379,8 @@ TEST(ScanCli, BadProfilesAreRejectedWithTheReason) {
       {"sensor: {speckle_contrast: 2}\n", "speckle_contrast must be in [0, 1]"},
       {"sensor: {mixed_returns: maybe}\n", "mixed_returns must be true or false"},
       {"sensor: {saturation: 0.001}\n", "saturation must be 0 (never) or above"},
+      {"sensor: {smooth_normals_deg: 120}\n",
+       "smooth_normals_deg must be 0 (the facets' normals) to 90"},
       {"sensor: {glow: 1}\n", "unknown key 'glow' in sensor"},
       {"camera: {distortion: [-3, 0, 0, 0]}\n", "does not map the image one to one"},
       {"camera: {distortion: [0, 0]}\n", "camera.distortion must be a list of 4 numbers"},

@@ -140,6 +140,34 @@ TEST(Scene, InvalidScenesAreRejectedWithFileLineAndReason) {
       std::string::npos);
 }
 
+TEST(Scene, WaterScatteringIsReadAndBadValuesAreRejectedWithTheirLine) {
+  const std::string base = kTwoElbows;
+  const auto scene = parse(base +
+                           "water:\n  attenuation_per_m: 0.4\n  scattering_per_m: 0.22\n"
+                           "  forward_scatter_deg: 3\n  particles_per_litre: 2\n"
+                           "  particle_diameter_mm: 0.8\n");
+  EXPECT_EQ(scene.water.scattering_per_m, 0.22);
+  EXPECT_NEAR(scene.water.forward_scatter_rad, 3 * M_PI / 180, 1e-15);
+  EXPECT_EQ(scene.water.particles_per_m3, 2000);
+  EXPECT_NEAR(scene.water.particle_diameter_m, 0.8e-3, 1e-15);
+  EXPECT_TRUE(scene.water.scatters());
+  EXPECT_FALSE(parse(base).water.scatters());  // off by default
+  // b is part of c: more scattering than attenuation is an error, named at its line.
+  EXPECT_NE(rejection(base + "water:\n  attenuation_per_m: 0.2\n  scattering_per_m: 0.3\n")
+                .find("case.yaml:6: scattering_per_m (0.3) must not exceed attenuation_per_m"),
+            std::string::npos);
+  EXPECT_NE(rejection(base + "water:\n  scattering_asymmetry: 1\n").find("case.yaml:5:"),
+            std::string::npos);
+  EXPECT_NE(rejection(base + "water:\n  particles_per_litre: -1\n").find("must not be negative"),
+            std::string::npos);
+  EXPECT_NE(rejection(base + "water:\n  particles_per_litre: 1e9\n").find("at most 1000"),
+            std::string::npos);
+  EXPECT_NE(rejection(base + "water:\n  forward_scatter_deg: 60\n").find("at most 45"),
+            std::string::npos);
+  EXPECT_NE(rejection(base + "water:\n  turbidity: 3\n").find("unknown key 'turbidity'"),
+            std::string::npos);
+}
+
 TEST(Scene, DiameterMismatchIsRejected) {
   TempDir dir;
   // The elbow's mesh with a sidecar saying its ports take 50 mm pipes.

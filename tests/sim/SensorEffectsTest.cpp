@@ -18,14 +18,6 @@
 namespace pipescan::test {
 namespace {
 
-// The paper's device with every noise source off: an effect is then all there is.
-sim::ScannerProfile quiet() {
-  sim::ScannerProfile p;
-  p.peak_sigma_px = 0;
-  p.mirror_jitter_rad = 0;
-  return p;
-}
-
 // Floor points near the image centre (tangent of the view angle below 0.03) of a scan looking
 // straight down from `height`.
 std::vector<core::LabelledPoint> centralFloor(const sim::Scan& scan, double max_tan = 0.03) {
@@ -375,9 +367,10 @@ TEST(SensorEffects, GlossyPvcLightsWhereItsMirrorReflectionLands) {
     const Eigen::Vector3d w = xyz(q) - ray->origin;
     off_ray += (w - w.dot(ray->direction) * ray->direction).norm() > 1e-4;
   }
-  std::printf("glossy PVC (F0 0.01): %d points from second bounces, %d off their camera ray; "
-              "brightest PVC return %.3f (matte %.3f)\n",
-              ghosts, off_ray, brightest_pvc(glossy), brightest_pvc(matte));
+  std::printf(
+      "glossy PVC (F0 0.01): %d points from second bounces, %d off their camera ray; "
+      "brightest PVC return %.3f (matte %.3f)\n",
+      ghosts, off_ray, brightest_pvc(glossy), brightest_pvc(matte));
   EXPECT_EQ(matte_ghosts, 0);
   EXPECT_GT(ghosts, 50);
   EXPECT_EQ(off_ray, 0);
@@ -434,6 +427,56 @@ TEST(SensorEffects, CalibratedDistortionIsRemovedAndAnErrorBendsTheFloorAsPredic
   EXPECT_LT(centre / nc, 0.02 * predicted / n);
 }
 
+// Effect 7b: a vertical support (a tessellated cylinder, 12.9-degree facets at this size)
+// seen from the side, noiseless. The return law albedo |n . d| exp(-2 c R) / R^2 with the true
+// cylinder's normal n (horizontal, away from the axis) and the light's direction d (the fan ray
+// through the point) predicts every point's intensity; facet normals miss it by up to
+// tan(incidence) x 6.4 degrees, smooth normals only by the interpolation between fan rays.
+TEST(SensorEffects, SmoothNormalsShadeATessellatedCylinderAsTheCylinder) {
+  const auto scene = parse(std::string(kFloorOnly) +
+                           "supports:\n  - {position: [0, 0], height: 1.0, diameter: 0.3}\n");
+  const Eigen::Vector3d eye(0.3, -2.5, 0.6), target(0, 0, 0.5);
+  const Eigen::Isometry3d T = sim::lookAtScanner(eye, target);
+  sim::ScannerProfile p = quiet();
+  const sim::ScannerGeometry geometry(p);
+  auto worst_error = [&](const sim::Scan& scan, double& rms) {
+    double worst = 0, sum2 = 0;
+    int n = 0;
+    for (std::size_t k = 0; k < scan.points.size(); k += 7) {
+      const auto& q = scan.points[k];
+      if (q.label != core::kLabelSupport) continue;
+      const Eigen::Vector3d w = T * g(q);
+      if (w.z() < 0.1 || w.z() > 0.9) continue;  // the side, away from the ends
+      const Eigen::Vector3d n_w = Eigen::Vector3d(w.x(), w.y(), 0).normalized();
+      const auto ray = geometry.laserRay(p.mirrorAngle(static_cast<int>(q.line)),
+                                         fanAngleOf(geometry, static_cast<int>(q.line), g(q)));
+      const Eigen::Vector3d n_s = T.linear().transpose() * n_w;
+      const double R = (g(q) - ray->origin).norm();
+      const double cos_i = std::abs(n_s.dot(ray->direction));
+      if (cos_i < 0.2) continue;  // grazing: the law's slope is steepest there
+      const double law = p.albedo_support * cos_i * std::exp(-2 * 0.2 * R) / (R * R);
+      const double e = q.intensity / law - 1;
+      worst = std::max(worst, std::abs(e));
+      sum2 += e * e;
+      ++n;
+    }
+    EXPECT_GT(n, 200);
+    rms = std::sqrt(sum2 / n);
+    return worst;
+  };
+  double facet_rms = 0, smooth_rms = 0;
+  const double facet = worst_error(scanFrom(scene, p, eye, target, 0.0), facet_rms);
+  p.sensor.smooth_normals_rad = 30 * M_PI / 180;
+  const double smooth = worst_error(scanFrom(scene, p, eye, target, 0.0), smooth_rms);
+  std::printf(
+      "cylinder's returns against the law: facet normals %.2f %% rms (worst %.1f %%), "
+      "smooth %.2g %% rms (worst %.2g %%)\n",
+      100 * facet_rms, 100 * facet, 100 * smooth_rms, 100 * smooth);
+  EXPECT_GT(facet, 0.03);  // facets show
+  EXPECT_LT(smooth, 0.01);
+  EXPECT_LT(smooth_rms, facet_rms / 5);
+}
+
 TEST(SensorEffects, RealisticProfileHasThePapersNoiseAndTheSameBytesWithAnyThreads) {
   const auto p = sim::loadProfile(sourceDir() / "sim" / "profiles" / "realistic.yaml");
   const auto scene = parse(kFloorOnly);
@@ -444,21 +487,7 @@ TEST(SensorEffects, RealisticProfileHasThePapersNoiseAndTheSameBytesWithAnyThrea
   EXPECT_LT(s.std, 0.009);
   const auto structure =
       sim::loadScene(sourceDir() / "scenes" / "test-structure.yaml", sourceDir() / "models");
-  const Eigen::Vector3d target = structure.structureBounds().center();
-  const Eigen::Vector3d eye = target + Eigen::Vector3d(0.8, -2.75, 1.0);
-  sim::Scan one, two;
-  {
-    core::ThreadLimit limit(1);
-    one = scanFrom(structure, p, eye, target, 1.0, sim::ReconstructionModel::kExact, 5);
-  }
-  {
-    core::ThreadLimit limit(2);
-    two = scanFrom(structure, p, eye, target, 1.0, sim::ReconstructionModel::kExact, 5);
-  }
-  ASSERT_EQ(one.points.size(), two.points.size());
-  EXPECT_EQ(std::memcmp(one.points.data(), two.points.data(),
-                        one.points.size() * sizeof(core::LabelledPoint)),
-            0);
+  EXPECT_TRUE(sameBytesWithAnyThreads(structure, p));
 }
 
 }  // namespace

@@ -10,11 +10,13 @@
 #include "Lens.hpp"
 #include "ScanKernels.hpp"
 #include "SecondBounces.hpp"
+#include "WaterReturns.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Labels.hpp"
 #include "pipescan/core/Parallel.hpp"
 #include "pipescan/core/Random.hpp"
 #include "pipescan/sim/scanner/SensorEffects.hpp"
+#include "pipescan/sim/scanner/WaterScattering.hpp"
 #include "scene/RaySceneImpl.hpp"
 
 namespace pipescan::sim {
@@ -25,6 +27,9 @@ constexpr float kOcclusionEpsM = 1e-4f;
 // A stripe is continuous between two fan rays only within these gaps (else a depth edge).
 constexpr double kMaxRowGapPx = 4.0;
 constexpr double kMaxPointGapM = 0.03;
+// Farthest hit whose stripe the water's halo may lift over the threshold (effect 6): beyond,
+// exp(-2 c R) / R^2 leaves nothing to lift in any tank.
+constexpr double kMaxHaloRangeM = 20.0;
 
 double albedo(const ScannerProfile& p, unsigned label) {
   switch (label) {
@@ -53,6 +58,8 @@ struct RowPeak {
   double amplitude = 0;  // in the image (SensorEffects); the intensity without a stripe model
   double sigma_px = 0;   // the stripe's width there, with a stripe model
   double tan_alpha = 0;  // of the light that made it (interpolated between fan rays)
+  double pedestal = 0;   // the water's glow and halo under the stripe (effect 6)
+  double slope = 0;      // the glow's slope along the row there, per pixel
   Eigen::Vector3d world;
   std::uint64_t key = 0;  // surfaceKey of what it lies on
 };
@@ -70,14 +77,9 @@ struct LineBuffers {
   std::vector<int> lit;                                 // fan rays bright enough to detect
   std::vector<Eigen::Vector3d> lit_scanner, lit_world;  // their spots, scanner and world frame
   std::vector<double> lit_intensity;                    // their brightness
-  std::vector<double> lit_amplitude, lit_sigma;  // their stripe's peak and width (SensorEffects)
-  std::vector<Eigen::Vector3d> normals, views;   // their surface normal and camera-to-spot
-  std::vector<Eigen::Vector2d> distorted, undistorted;  // measured pixels, normalised
-  std::vector<double> undistorted_ok;
-  SecondBounces bounces;                     // effect 5
-  std::vector<Eigen::Vector2d> pixels;       // their projections into the image
-  std::vector<Eigen::Vector3d> port_points;  // where their camera paths leave the water
-  std::vector<Eigen::Vector3d> to_port;      // unit, from the spot to there (world frame)
+  std::vector<Eigen::Vector2d> pixels;                  // their projections into the image
+  std::vector<Eigen::Vector3d> port_points;             // where their camera paths leave the water
+  std::vector<Eigen::Vector3d> to_port;  // unit, from the spot to there (world frame)
   std::vector<double> to_port_length;
   std::vector<std::uint8_t> seen;  // projected onto the image (then a visibility ray, in order)
   // Of each lit spot: seen and not in the triangulation shadow, and then its surfaceKey; of it
@@ -91,6 +93,22 @@ struct LineBuffers {
   std::vector<int> measured_row;          // and the row of each
   std::vector<double> guesses;            // their fan tangents, to start the search
   std::vector<std::optional<Eigen::Vector3d>> reconstructed;
+  // The sensor effects' (SensorEffects, WaterScattering): of each lit spot, its stripe's peak and
+  // width, its surface normal and camera-to-spot, the water's light under its stripe; the
+  // measured pixels normalised, before and after undistortion; and a line's second bounces
+  // and water returns.
+  std::vector<double> lit_amplitude, lit_sigma;
+  std::vector<Eigen::Vector3d> normals, views;
+  std::vector<double> lit_pedestal, lit_slope;
+  std::vector<Eigen::Vector2d> distorted, undistorted;
+  std::vector<double> undistorted_ok;
+  SecondBounces bounces;  // effect 5
+  WaterLine water;        // effect 6
+  struct {                // the glow under each lit spot's stripe (glowMany)
+    std::vector<Eigen::Vector3d> direction;
+    std::vector<double> path, gain, intensity;
+    GlowScratch scratch;
+  } water_glow;
   std::unique_ptr<bool[]> blocked;
   std::size_t blocked_size = 0;
 
@@ -109,7 +127,8 @@ struct LineBuffers {
     for (auto* v : {&world, &world_scanner, &lit_scanner, &lit_world}) v->resize(n);
     lit.resize(n);
     intensity.resize(n);
-    for (auto* v : {&lit_intensity, &lit_amplitude, &lit_sigma, &span_ok, &row_begin, &row_end})
+    for (auto* v : {&lit_intensity, &lit_amplitude, &lit_sigma, &lit_pedestal, &lit_slope, &span_ok,
+                    &row_begin, &row_end})
       v->resize(n);
     usable.resize(n);
     lit_key.resize(n);
@@ -145,6 +164,17 @@ class StageClock {
   std::chrono::steady_clock::time_point last_;
 };
 
+// The visibility rays a line cast for lights beyond its own spots (SpotViews), as the
+// benchmark replays them.
+void recordVisibilityRays(const SpotViews& v, ScanRays& r) {
+  for (std::size_t m = 0; m < v.occ_origin.size(); ++m)
+    if (v.occ_length[m] > 0.0f) {
+      r.occlusion_origin.push_back(v.occ_origin[m]);
+      r.occlusion_direction.push_back(v.occ_direction[m]);
+      r.occlusion_length.push_back(v.occ_length[m]);
+    }
+}
+
 LineBuffers& threadBuffers() {
   thread_local LineBuffers buffers;
   return buffers;
@@ -162,9 +192,7 @@ Eigen::Vector2d distortionMargin(const ScannerProfile& p) {
                                 : side == 1 ? Eigen::Vector2d(f * p.width_px, p.height_px)
                                 : side == 2 ? Eigen::Vector2d(0, f * p.height_px)
                                             : Eigen::Vector2d(p.width_px, f * p.height_px);
-      const Eigen::Vector2d x = undistortNormalized(
-          p.distortion, {(d.x() - p.cx_px) / p.fx_px, (d.y() - p.cy_px) / p.fy_px});
-      const Eigen::Vector2d u(p.cx_px + p.fx_px * x.x(), p.cy_px + p.fy_px * x.y());
+      const Eigen::Vector2d u = toPixel(p, undistortNormalized(p.distortion, toNormalized(p, d)));
       margin = margin.cwiseMax(Eigen::Vector2d(std::max(-u.x(), u.x() - p.width_px),
                                                std::max(-u.y(), u.y() - p.height_px)));
     }
@@ -229,6 +257,12 @@ Scanner::Scanner(const ScannerProfile& profile, const Water& water, Reconstructi
       truth_geometry_(truthProfile(profile, water, margin_px_)),
       believed_distortion_(believedProfile(profile).distortion),
       attenuation_per_m_(water.attenuation_per_m),
+      water_(water),
+      glow_max_(brightestGlow(water, profile.sensor, truth_geometry_,
+                              profile.fx_px * water.refractive_index)),
+      halo_(water, profile.fx_px * water.refractive_index, profile.sensor.stripe_sigma_px,
+            2.0 * kMaxHaloRangeM + 1.0),
+      halo_bound_(halo_.peakShare(2.0 * kMaxHaloRangeM + 1.0)),
       model_(model),
       reconstructor_(makeReconstructor(model, believedProfile(profile))) {
   // The fan's angles are the same on every line: evenly spread over the fan's opening.
@@ -283,7 +317,8 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
   // Sensor effects (SensorEffects.hpp): each is skipped entirely when off, so a profile
   // without them gives the same bits as before they existed.
   const SensorEffects& effects = p.sensor;
-  const bool stripe_model = effects.stripeModel();
+  const bool water_effects = water_.scatters();  // effect 6
+  const bool stripe_model = effects.stripeModel() || water_effects;
   const double noise_floor = ns * effects.noise_floor;
   const double speckle_sigma = ns * speckleSigmaPx(effects);
   // With camera noise a spot below the threshold may still be found: candidates down to five
@@ -294,6 +329,9 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
   const bool distorted = p.hasDistortion();
   const bool glossy = effects.pvc_specular > 0.0;
   const double px_per_m = p.fx_px * truth_geometry_.profile().camera_port.n_water;
+  // Smooth shading normals (effect 7b), by top-level geometry and triangle corner.
+  const auto* corners =
+      effects.smoothNormals() ? &impl.cornerNormals(effects.smooth_normals_rad) : nullptr;
   std::vector<core::LabelledCloud> per_line(lines);
   std::vector<ScanRays> line_rays(rays ? lines : 0);
   std::vector<ScanStages> line_stages(config.time_stages ? lines : 0);
@@ -304,7 +342,8 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     // Each noise source draws only when it is on; the isotropic one has its own stream, so
     // turning it on leaves the others' draws as they were.
     core::Rng rng(config.seed, stream), iso_rng(config.seed, stream | (1ULL << 63)),
-        effects_rng(config.seed, stream | (1ULL << 62));
+        effects_rng(config.seed, stream | (1ULL << 62)),
+        water_rng(config.seed, stream | (1ULL << 61));
     const double jitter_sigma = ns * p.mirror_jitter_rad, peak_sigma = ns * p.peak_sigma_px,
                  iso_sigma = ns * p.extra_sigma_m;
     const double t = t_start + k * p.linePeriod();
@@ -325,6 +364,21 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     clock.lap(stages.ms[ScanStages::kFan]);
     embree::intersectBatch(impl.top, origin.data(), direction.data(), fan, buf.hits);
     clock.lap(stages.ms[ScanStages::kLaserEmbree]);
+    if (corners) {
+      // The surface's shading normal in place of the facet's, interpolated over the triangle
+      // from its corners with Embree's barycentrics (vertex 1 weighs u, vertex 2 v), in the
+      // same (instance) frame: the returns, stripe widths and mirror directions then see the
+      // curved surface the facets tessellate.
+      auto& h = buf.hits;
+      for (int i = 0; i < fan; ++i) {
+        if (h.top[i] >= corners->size()) continue;
+        const Eigen::Vector3f* c = (*corners)[h.top[i]]->data() + 3 * std::size_t{h.prim[i]};
+        const Eigen::Vector3f n = (1.0f - h.u[i] - h.v[i]) * c[0] + h.u[i] * c[1] + h.v[i] * c[2];
+        h.ng_x[i] = n.x();
+        h.ng_y[i] = n.y();
+        h.ng_z[i] = n.z();
+      }
+    }
 
     // 2. Where the camera sees each lit spot, through its port (§4.4), and its brightness.
     // Return strength (§4.5): albedo, incidence, two-way attenuation, spreading. Tested
@@ -355,11 +409,30 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
                             kOcclusionEpsM};
       glossyReturns(in, direction.data(), fan, buf.hits, buf.world, buf.intensity, buf.bounces);
     }
+    const ViewInputs view{T_ws, truth_geometry_, p, margin_px_, impl.top, kOcclusionEpsM};
+    if (water_effects) {
+      const WaterInputs in{water_,
+                           effects,
+                           view,
+                           fan_gain_.data(),
+                           px_per_m,
+                           lit_threshold,
+                           glow_max_ >= lit_threshold};
+      waterReturns(in, origin.data(), direction.data(), fan, buf.hits, water_rng, buf.water);
+    }
     // (Written by index into arrays sized for the whole fan: push_back's capacity checks
     // cost more than the copies.)
     std::size_t lit_count = 0;
+    const double halo_threshold = lit_threshold / (1.0 + halo_bound_);
     for (int i = 0; i < fan; ++i) {
-      if (!(buf.intensity[i] >= lit_threshold)) continue;  // also a degenerate normal
+      if (!(buf.intensity[i] >= lit_threshold)) {  // also a degenerate normal
+        // The halo (effect 6) may lift a stripe a little too faint on its own: its share
+        // grows with the water path, at most 2 R + the ray's start's distance from the camera.
+        if (!(water_effects && buf.intensity[i] >= halo_threshold)) continue;
+        const double bound = halo_.peakShare(
+            2.0 * buf.hits.t[i] + (origin[i].cast<double>() - T_ws.translation()).norm());
+        if (!(buf.intensity[i] * (1.0 + bound) >= lit_threshold)) continue;
+      }
       lit_scanner[lit_count] = buf.world_scanner[i];
       buf.lit_world[lit_count] = buf.world[i];
       buf.lit_intensity[lit_count] = buf.intensity[i];
@@ -452,6 +525,36 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       }
     }
     const double* sigma = buf.lit_sigma.data();
+    // The water's light under each stripe (effect 6): the glow where the fan ray ends, and the
+    // halo of the stripe's own light scattered forward over its laser and camera paths.
+    if (water_effects && water_.scattering_per_m > 0.0) {
+      auto& w = buf.water_glow;
+      w.direction.resize(lit.size());
+      w.path.resize(lit.size());
+      w.gain.resize(lit.size());
+      w.intensity.resize(lit.size());
+      for (std::size_t j = 0; j < lit.size(); ++j) {
+        const int i = lit[j];
+        // (Unit already: the fan's rays are, to float precision, and a rotation keeps it.)
+        w.direction[j] = T_sw.linear() * direction[i].cast<double>();
+        w.path[j] = buf.hits.t[i];
+        w.gain[j] = fan_gain_[i];
+      }
+      glowMany(water_, effects.stripe_sigma_px, px_per_m, lit_scanner.data(), w.direction.data(),
+               w.path.data(), w.gain.data(), lit.size(), w.intensity.data(), buf.lit_slope.data(),
+               w.scratch);
+      for (std::size_t j = 0; j < lit.size(); ++j) {
+        // (The stripe's own width would widen the halo's image to sqrt(s^2 + s_h^2) instead of
+        // sqrt(s0^2 + s_h^2): under 0.1 % for a halo of tens of pixels; the table takes s0.)
+        const double halo_share = halo_.peakShare(w.path[j] + buf.to_port_length[j]);
+        buf.lit_pedestal[j] = w.intensity[j] + intensity[j] * halo_share;
+      }
+    } else if (water_effects) {  // particles alone: nothing under the stripes
+      std::fill(buf.lit_pedestal.begin(), buf.lit_pedestal.begin() + lit.size(), 0.0);
+      std::fill(buf.lit_slope.begin(), buf.lit_slope.begin() + lit.size(), 0.0);
+    }
+    const double* pedestal = buf.lit_pedestal.data();
+    const double* slope = buf.lit_slope.data();
     int row_lo = rows, row_hi = -1;  // of the rows given a peak
     auto claim = [&](int row) -> RowPeak& {
       if (!has_peak[row]) {
@@ -486,7 +589,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
         const bool overlap = std::abs(pa.x() - pb.x()) <= 2.0 * std::max(sa, sb);
         for (int row = static_cast<int>(buf.row_begin[j]); row < row_end; ++row) {
           const double y = row + 0.5;
-          if (std::abs(y - 0.5 * (pa.y() + pb.y())) > 2.0 * effects.stripe_sigma_px) continue;
+          if (std::abs(y - v_mid) > 2.0 * effects.stripe_sigma_px) continue;
           const double wa = standardNormalCdf((dv > 0 ? v_mid - y : y - v_mid) / s_row);
           const double aa = amplitude[j] * wa, ab = amplitude[j + 1] * (1.0 - wa);
           const bool a_stronger = aa >= ab;
@@ -508,6 +611,8 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
           peak.sigma_px = std::max(sa, sb);
           peak.world = world[s_j];  // a mixed return lies on no surface: its stronger part's
           peak.key = buf.lit_key[s_j];
+          peak.pedestal = water_effects ? pedestal[s_j] : 0.0;
+          peak.slope = water_effects ? slope[s_j] : 0.0;
           peak.tan_alpha = fan_tan_[i] + w * (fan_tan_[i + 1] - fan_tan_[i]);
         }
         continue;
@@ -523,6 +628,10 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
         peak.intensity =
             stripe_model ? intensity[j] + w * (intensity[j + 1] - intensity[j]) : row_amplitude;
         if (stripe_model) peak.sigma_px = sigma[j] + w * (sigma[j + 1] - sigma[j]);
+        if (water_effects) {
+          peak.pedestal = pedestal[j] + w * (pedestal[j + 1] - pedestal[j]);
+          peak.slope = slope[j] + w * (slope[j + 1] - slope[j]);
+        }
         peak.world = world[j] + w * (world[j + 1] - world[j]);
         peak.key = buf.lit_key[j];
         peak.tan_alpha = fan_tan_[i] + w * (fan_tan_[i + 1] - fan_tan_[i]);
@@ -533,18 +642,36 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     if (glossy)
       for (std::size_t k = 0; k < buf.bounces.spots.size(); ++k) {
         const auto& b = buf.bounces.spots[k];
-        const int row = static_cast<int>(std::floor(buf.bounces.pixels[k].y()));
+        const int row = static_cast<int>(std::floor(buf.bounces.views.pixels[k].y()));
         if (row < 0 || row >= rows) continue;
         RowPeak& peak = peaks[row];
         if (has_peak[row] && peak.amplitude >= b.intensity) continue;
         claim(row);
-        peak.u = buf.bounces.pixels[k].x();
+        peak.u = buf.bounces.views.pixels[k].x();
         peak.amplitude = b.intensity;
         peak.intensity = b.intensity;
         peak.sigma_px = effects.stripe_sigma_px;
+        peak.pedestal = peak.slope = 0.0;
         peak.world = b.world;
         peak.key = key_of[b.surface];
         peak.tan_alpha = fan_tan_[b.fan];
+      }
+    // The water's false peaks (effect 6): the glow's brightest pixel, particles in the sheet.
+    // The detector compares what the pixels hold, stripe and pedestal together.
+    if (water_effects)
+      for (const WaterLine::Spot& w : buf.water.spots) {
+        const int row = static_cast<int>(std::floor(w.pixel.y()));
+        if (row < 0 || row >= rows) continue;
+        RowPeak& peak = peaks[row];
+        if (has_peak[row] && peak.amplitude + peak.pedestal >= w.intensity) continue;
+        claim(row);
+        peak.u = w.pixel.x();
+        peak.amplitude = peak.intensity = w.intensity;
+        peak.sigma_px = effects.stripe_sigma_px;
+        peak.pedestal = peak.slope = 0.0;
+        peak.world = w.world;
+        peak.key = 0;  // water: no surface, label 0
+        peak.tan_alpha = fan_tan_[w.fan];
       }
     // The rows with a peak, in order (the noise draws go row by row).
     for (int row = row_lo; row <= row_hi; ++row)
@@ -589,12 +716,21 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       if (stripe_model) {
         // Camera noise (Cramer-Rao bound of the stripe's position, effects 1 and 4) and
         // speckle (effect 2), independent; then whether the peak clears the threshold at all.
-        const double signal =
-            signalSigmaPx(peak.amplitude, peak.sigma_px, effects.saturation, noise_floor);
+        // The water's pedestal (effect 6) fills the pixels before the stripe does, and its
+        // slope moves the stripe's maximum (peakShiftPx; NaN: the stripe is drowned).
+        const double ped = water_effects ? peak.pedestal : 0.0;
+        const double clip = effects.saturation > 0.0 ? effects.saturation - ped : 0.0;
+        if (effects.saturation > 0.0 && !(clip > 0.0)) continue;  // the row is all saturated
+        if (water_effects && peak.slope != 0.0) {
+          const double shift = peakShiftPx(peak.slope, peak.sigma_px, peak.amplitude);
+          if (!std::isfinite(shift)) continue;
+          u += shift;
+        }
+        const double signal = signalSigmaPx(peak.amplitude, peak.sigma_px, clip, noise_floor);
         u += std::sqrt(signal * signal + speckle_sigma * speckle_sigma) * effect_draws[j];
         const double seen_amplitude = effects.saturation > 0.0
-                                          ? std::min(peak.amplitude, effects.saturation)
-                                          : peak.amplitude;
+                                          ? std::min(peak.amplitude + ped, effects.saturation)
+                                          : peak.amplitude + ped;
         const double p_detect =
             detectionProbability(seen_amplitude, p.detection_threshold, noise_floor);
         if (p_detect < 1.0 && !(effects_rng.uniform() < p_detect)) continue;
@@ -612,8 +748,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       xd.resize(found);
       x.resize(found);
       buf.undistorted_ok.resize(found);
-      for (std::size_t j = 0; j < found; ++j)
-        xd[j] = {(measured[j].x() - p.cx_px) / p.fx_px, (measured[j].y() - p.cy_px) / p.fy_px};
+      for (std::size_t j = 0; j < found; ++j) xd[j] = toNormalized(p, measured[j]);
       kernels::undistort(believed_distortion_.data(), xd.data()->data(), found, x.data()->data(),
                          buf.undistorted_ok.data());
       std::size_t kept = 0;
@@ -621,7 +756,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
         const Eigen::Vector2d n =
             buf.undistorted_ok[j] != 0.0 ? x[j] : undistortNormalized(believed_distortion_, xd[j]);
         if (!n.allFinite()) continue;
-        measured[kept] = {p.cx_px + p.fx_px * n.x(), p.cy_px + p.fy_px * n.y()};
+        measured[kept] = toPixel(p, n);
         buf.measured_row[kept] = buf.measured_row[j];
         guesses[kept++] = guesses[j];
       }
@@ -670,13 +805,9 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       if (glossy) {  // the second bounces' rays and their visibility rays
         r.bounce_origin = buf.bounces.origin;
         r.bounce_direction = buf.bounces.direction;
-        for (std::size_t m = 0; m < buf.bounces.occ_origin.size(); ++m)
-          if (buf.bounces.occ_length[m] > 0.0f) {
-            r.occlusion_origin.push_back(buf.bounces.occ_origin[m]);
-            r.occlusion_direction.push_back(buf.bounces.occ_direction[m]);
-            r.occlusion_length.push_back(buf.bounces.occ_length[m]);
-          }
+        recordVisibilityRays(buf.bounces.views, r);
       }
+      if (water_effects) recordVisibilityRays(buf.water.views, r);
     }
   });
 

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 
+#include "Lens.hpp"
 #include "YamlReader.hpp"
 #include "pipescan/core/AtomicFile.hpp"
 
@@ -72,6 +73,8 @@ void checkSensor(const ScannerProfile& p, const Need& need) {
        "sensor.pixel_pitch_um must be 0.5 to 100");
   need(e.pvc_specular >= 0 && e.pvc_specular <= 1, "sensor.pvc_specular must be in [0, 1]");
   need(e.pvc_gloss >= 1 && e.pvc_gloss <= 10000, "sensor.pvc_gloss must be 1 to 10000");
+  need(e.smooth_normals_rad >= 0 && e.smooth_normals_rad <= M_PI / 2 + 1e-12,
+       "sensor.smooth_normals_deg must be 0 (the facets' normals) to 90");
   // The distortion (the lens's and the calibrated one) must map the image one to one: its
   // inverse must settle at every corner and edge midpoint and come back to where it began.
   for (const auto& [k, what] :
@@ -84,8 +87,7 @@ void checkSensor(const ScannerProfile& p, const Need& need) {
     for (double c : k) need(std::abs(c) <= 10, str(what, ": coefficients must be within +-10"));
     for (double u : {0.0, 0.5, 1.0})
       for (double v : {0.0, 0.5, 1.0}) {
-        const Eigen::Vector2d x_d((u * p.width_px - p.cx_px) / p.fx_px,
-                                  (v * p.height_px - p.cy_px) / p.fy_px);
+        const Eigen::Vector2d x_d = toNormalized(p, {u * p.width_px, v * p.height_px});
         const Eigen::Vector2d x = undistortNormalized(k, x_d);
         need(x.allFinite() && (distortNormalized(k, x) - x_d).norm() < 1e-9,
              str(what,
@@ -252,7 +254,7 @@ ScannerProfile parseProfileFile(const std::filesystem::path& file) {
     r.allowKeys(n,
                 {"noise_floor", "stripe_sigma_px", "sheet_thickness_mm", "fan_falloff_deg",
                  "mixed_returns", "saturation", "speckle_contrast", "wavelength_nm", "f_number",
-                 "pixel_pitch_um", "pvc_specular", "pvc_gloss"},
+                 "pixel_pitch_um", "pvc_specular", "pvc_gloss", "smooth_normals_deg"},
                 "sensor");
     SensorEffects& e = p.sensor;
     // Each value checked where it stands, so the error names its line.
@@ -272,6 +274,7 @@ ScannerProfile parseProfileFile(const std::filesystem::path& file) {
     at_least("pixel_pitch_um", e.pixel_pitch_m, 0.5, 1e-6);
     at_least("pvc_specular", e.pvc_specular, 0.0);
     at_least("pvc_gloss", e.pvc_gloss, 1.0);
+    at_least("smooth_normals_deg", e.smooth_normals_rad, 0.0, kDeg);
     if (const auto m = n["mixed_returns"]) {
       try {
         e.mixed_returns = m.as<bool>();
@@ -292,55 +295,58 @@ nlohmann::json profileJson(const ScannerProfile& p) {
                           {"thickness_m", f.thickness_m}, {"n_air", f.n_air},
                           {"n_glass", f.n_glass},         {"n_water", f.n_water}};
   };
-  return {{"lines", p.lines},
-          {"scan_rate_hz", p.scan_rate_hz},
-          {"camera",
-           {{"width_px", p.width_px},
-            {"height_px", p.height_px},
-            {"fx_px", p.fx_px},
-            {"fy_px", p.fy_px},
-            {"cx_px", p.cx_px},
-            {"cy_px", p.cy_px},
-            {"distortion", p.distortion}}},
-          {"laser",
-           {{"mirror_position_m", vec(p.mirror_m)},
-            {"mirror_axis", vec(p.mirror_axis)},
-            {"zero_angle_rad", p.zero_angle_rad},
-            {"mirror_start_rad", p.mirror_start_rad},
-            {"mirror_end_rad", p.mirror_end_rad},
-            {"fan_half_angle_rad", p.fan_half_angle_rad},
-            {"rays_per_row", p.rays_per_row}}},
-          {"camera_port", port(p.camera_port)},
-          {"laser_port", port(p.laser_port)},
-          {"returns",
-           {{"detection_threshold", p.detection_threshold},
-            {"albedo",
-             {{"object", p.albedo_object},
-              {"pipe", p.albedo_pipe},
-              {"support", p.albedo_support},
-              {"floor", p.albedo_floor},
-              {"wall", p.albedo_wall}}}}},
-          {"noise",
-           {{"peak_sigma_px", p.peak_sigma_px},
-            {"mirror_jitter_rad", p.mirror_jitter_rad},
-            {"extra_sigma_m", p.extra_sigma_m}}},
-          {"calibration_error",
-           {{"baseline_m", p.calib_baseline_error_m},
-            {"angle_rad", p.calib_angle_error_rad},
-            {"distortion", p.calib_distortion_error}}},
-          {"sensor",
-           {{"noise_floor", p.sensor.noise_floor},
-            {"stripe_sigma_px", p.sensor.stripe_sigma_px},
-            {"sheet_thickness_m", p.sensor.sheet_thickness_m},
-            {"fan_falloff_rad", p.sensor.fan_falloff_rad},
-            {"mixed_returns", p.sensor.mixed_returns},
-            {"saturation", p.sensor.saturation},
-            {"speckle_contrast", p.sensor.speckle_contrast},
-            {"wavelength_m", p.sensor.wavelength_m},
-            {"f_number", p.sensor.f_number},
-            {"pixel_pitch_m", p.sensor.pixel_pitch_m},
-            {"pvc_specular", p.sensor.pvc_specular},
-            {"pvc_gloss", p.sensor.pvc_gloss}}}};
+  nlohmann::json j = {{"lines", p.lines},
+                      {"scan_rate_hz", p.scan_rate_hz},
+                      {"camera",
+                       {{"width_px", p.width_px},
+                        {"height_px", p.height_px},
+                        {"fx_px", p.fx_px},
+                        {"fy_px", p.fy_px},
+                        {"cx_px", p.cx_px},
+                        {"cy_px", p.cy_px},
+                        {"distortion", p.distortion}}},
+                      {"laser",
+                       {{"mirror_position_m", vec(p.mirror_m)},
+                        {"mirror_axis", vec(p.mirror_axis)},
+                        {"zero_angle_rad", p.zero_angle_rad},
+                        {"mirror_start_rad", p.mirror_start_rad},
+                        {"mirror_end_rad", p.mirror_end_rad},
+                        {"fan_half_angle_rad", p.fan_half_angle_rad},
+                        {"rays_per_row", p.rays_per_row}}},
+                      {"camera_port", port(p.camera_port)},
+                      {"laser_port", port(p.laser_port)},
+                      {"returns",
+                       {{"detection_threshold", p.detection_threshold},
+                        {"albedo",
+                         {{"object", p.albedo_object},
+                          {"pipe", p.albedo_pipe},
+                          {"support", p.albedo_support},
+                          {"floor", p.albedo_floor},
+                          {"wall", p.albedo_wall}}}}},
+                      {"noise",
+                       {{"peak_sigma_px", p.peak_sigma_px},
+                        {"mirror_jitter_rad", p.mirror_jitter_rad},
+                        {"extra_sigma_m", p.extra_sigma_m}}},
+                      {"calibration_error",
+                       {{"baseline_m", p.calib_baseline_error_m},
+                        {"angle_rad", p.calib_angle_error_rad},
+                        {"distortion", p.calib_distortion_error}}},
+                      {"sensor",
+                       {{"noise_floor", p.sensor.noise_floor},
+                        {"stripe_sigma_px", p.sensor.stripe_sigma_px},
+                        {"sheet_thickness_m", p.sensor.sheet_thickness_m},
+                        {"fan_falloff_rad", p.sensor.fan_falloff_rad},
+                        {"mixed_returns", p.sensor.mixed_returns},
+                        {"saturation", p.sensor.saturation},
+                        {"speckle_contrast", p.sensor.speckle_contrast},
+                        {"wavelength_m", p.sensor.wavelength_m},
+                        {"f_number", p.sensor.f_number},
+                        {"pixel_pitch_m", p.sensor.pixel_pitch_m},
+                        {"pvc_specular", p.sensor.pvc_specular},
+                        {"pvc_gloss", p.sensor.pvc_gloss}}}};
+  // Written only when on, so that profiles from before it keep their bytes (and output keys).
+  if (p.sensor.smoothNormals()) j["sensor"]["smooth_normals_rad"] = p.sensor.smooth_normals_rad;
+  return j;
 }
 
 }  // namespace pipescan::sim

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "Lens.hpp"
 #include "ScanKernels.hpp"
 
 namespace pipescan::sim {
@@ -24,7 +23,7 @@ void glossyReturns(const GlossyInputs& in, const Eigen::Vector3f* direction, int
   out.spots.clear();
   out.origin.clear();
   out.direction.clear();
-  out.occ_origin.clear();
+  out.views.clear();
   for (int i = 0; i < fan; ++i) {
     const unsigned surface = hits.top[i];
     if (surface >= surfaces || !in.glossy_of[surface] || !std::isfinite(intensity[i])) continue;
@@ -89,59 +88,13 @@ void glossyReturns(const GlossyInputs& in, const Eigen::Vector3f* direction, int
     if (out.spots[k].intensity >= in.lit_threshold) out.spots[bright++] = out.spots[k];
   }
   out.spots.resize(bright);
-  const Eigen::Isometry3d T_sw = in.T_ws.inverse();
-  out.scanner.resize(bright);
-  for (std::size_t k = 0; k < bright; ++k) out.scanner[k] = T_sw * out.spots[k].world;
-  out.pixels.resize(bright);
-  out.port.resize(bright);
-  out.seen.resize(bright);
-  in.geometry.projectMany(out.scanner.data(), bright, out.pixels.data(), out.port.data(),
-                          out.seen.data());
-  std::size_t seen = 0;
-  for (std::size_t k = 0; k < bright; ++k) {
-    if (!out.seen[k]) continue;
-    Eigen::Vector2d pixel = out.pixels[k];
-    if (in.profile.hasDistortion()) {
-      const auto d = throughLens(in.profile, in.margin, pixel);
-      if (!d) continue;
-      pixel = *d;
-    }
-    out.spots[seen] = out.spots[k];
-    out.pixels[seen] = pixel;
-    out.port[seen++] = out.port[k];
-  }
-  out.spots.resize(seen);
-  if (seen == 0) return;
-  out.to_port.resize(seen);
-  out.length.resize(seen);
-  std::vector<Eigen::Vector3d>& spots = out.scanner;  // reused: the landings, world frame
-  for (std::size_t k = 0; k < seen; ++k) spots[k] = out.spots[k].world;
-  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R_ws = in.T_ws.linear();
-  kernels::visibilityRays(spots.data()->data(), out.port.data()->data(), seen, R_ws.data(),
-                          in.T_ws.translation().data(), out.to_port.data()->data(),
-                          out.length.data());
-  out.occ_origin.resize(seen);
-  out.occ_direction.resize(seen);
-  out.occ_length.resize(seen);
-  for (std::size_t k = 0; k < seen; ++k) {
-    out.occ_origin[k] = spots[k].cast<float>();
-    out.occ_direction[k] = out.to_port[k].cast<float>();
-    out.occ_length[k] = static_cast<float>(out.length[k]) - in.occlusion_eps_m;
-  }
-  if (out.blocked_size < seen) {
-    out.blocked.reset(new bool[seen]);
-    out.blocked_size = seen;
-  }
-  embree::occludedBatch(in.top, out.occ_origin.data(), out.occ_direction.data(),
-                        out.occ_length.data(), seen, in.occlusion_eps_m, out.blocked.get());
-  std::size_t visible = 0;
-  for (std::size_t k = 0; k < seen; ++k) {
-    if (out.blocked[k]) continue;
-    out.spots[visible] = out.spots[k];
-    out.pixels[visible++] = out.pixels[k];
-  }
-  out.spots.resize(visible);
-  out.pixels.resize(visible);
+  out.landings.resize(bright);
+  for (std::size_t k = 0; k < bright; ++k) out.landings[k] = out.spots[k].world;
+  const ViewInputs view{in.T_ws, in.geometry, in.profile, in.margin, in.top, in.occlusion_eps_m};
+  visibleSpots(view, out.landings.data(), bright, out.views);
+  for (std::size_t k = 0; k < out.views.index.size(); ++k)
+    out.spots[k] = out.spots[out.views.index[k]];
+  out.spots.resize(out.views.index.size());
 }
 
 }  // namespace pipescan::sim

@@ -5,9 +5,9 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
-#include <memory>
 #include <vector>
 
+#include "VisibleSpots.hpp"
 #include "pipescan/sim/scanner/ScannerModel.hpp"
 #include "pipescan/sim/scanner/ScannerProfile.hpp"
 #include "scene/Embree.hpp"
@@ -23,18 +23,12 @@ struct SecondBounces {
     double intensity = 0;
     unsigned surface = 0;
   };
-  std::vector<Bounce> spots;                               // visible at the end
-  std::vector<Eigen::Vector3f> origin, direction;          // the reflected rays
-  std::vector<Eigen::Vector3f> occ_origin, occ_direction;  // their visibility
-  std::vector<float> occ_length;
+  std::vector<Bounce> spots;                       // visible at the end
+  std::vector<Eigen::Vector3f> origin, direction;  // the reflected rays
   embree::BatchHits hits;
   std::vector<double> exponent, factor;
-  std::vector<Eigen::Vector3d> scanner, port, to_port;
-  std::vector<Eigen::Vector2d> pixels;
-  std::vector<std::uint8_t> seen;
-  std::vector<double> length;
-  std::unique_ptr<bool[]> blocked;
-  std::size_t blocked_size = 0;
+  std::vector<Eigen::Vector3d> landings;
+  SpotViews views;  // of the landings bright enough; at the end, of the spots (pixels)
 };
 
 // What effect 5 needs of the scan and the line.

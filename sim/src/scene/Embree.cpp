@@ -84,8 +84,9 @@ void Scene::commit() {
 
 void intersectBatch(const Scene& scene, const Eigen::Vector3f* o, const Eigen::Vector3f* d,
                     std::size_t n, BatchHits& out) {
-  for (auto* v : {&out.t, &out.ng_x, &out.ng_y, &out.ng_z}) v->resize(n);
+  for (auto* v : {&out.t, &out.ng_x, &out.ng_y, &out.ng_z, &out.u, &out.v}) v->resize(n);
   out.top.resize(n);
+  out.prim.resize(n);
   RTCIntersectContext context;
   for (std::size_t base = 0; base < n; base += 16) {
     alignas(64) RTCRayHit16 rh;
@@ -113,6 +114,9 @@ void intersectBatch(const Scene& scene, const Eigen::Vector3f* o, const Eigen::V
       out.ng_x[i] = rh.hit.Ng_x[k];
       out.ng_y[i] = rh.hit.Ng_y[k];
       out.ng_z[i] = rh.hit.Ng_z[k];
+      out.prim[i] = rh.hit.primID[k];
+      out.u[i] = rh.hit.u[k];
+      out.v[i] = rh.hit.v[k];
     }
   }
 }

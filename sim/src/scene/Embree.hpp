@@ -115,6 +115,8 @@ struct BatchHits {
   std::vector<float> t;                 ///< distance along the (unit) direction
   std::vector<unsigned> top;            ///< topId(), RTC_INVALID_GEOMETRY_ID where no hit
   std::vector<float> ng_x, ng_y, ng_z;  ///< unnormalised geometric normal (instance frame)
+  std::vector<unsigned> prim;           ///< the triangle struck, in its mesh
+  std::vector<float> u, v;              ///< its barycentric coordinates there (Embree's)
 };
 
 /// Closest hits of n rays, traced as coherent 16-wide packets (the fast path for a fan).

@@ -46,13 +46,34 @@ RayScene::RayScene(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
     PIPESCAN_CHECK_EQ(id, m.truth.size());
     m.truth.push_back({static_cast<unsigned>(o.model->class_id), static_cast<unsigned>(o.instance),
                        o.T_world_object.linear()});
+    m.mesh_of.push_back(&o.model->mesh);
   }
-  for (const auto& part : sceneMeshes(scene, true)) {
+  for (auto& part : sceneMeshes(scene, true)) {
     if (part.label >= 1 && part.label <= 6) continue;  // objects are instanced above
     PIPESCAN_CHECK_EQ(m.top.addMesh(part.mesh), m.truth.size());
     m.truth.push_back({part.label, part.instance, Eigen::Matrix3d::Identity()});
+    m.part_meshes.push_back(std::move(part.mesh));
   }
+  // The parts' meshes are in place now (their vector no longer grows).
+  for (const auto& mesh : m.part_meshes) m.mesh_of.push_back(&mesh);
   m.top.commit();
+}
+
+const std::vector<const std::vector<Eigen::Vector3f>*>& RayScene::Impl::cornerNormals(
+    double crease_rad) const {
+  const std::lock_guard<std::mutex> lock(corner_mutex_);
+  if (corner_crease_ != crease_rad) {
+    corner_by_mesh_.clear();
+    corner_of_.clear();
+    for (const models::TriangleMesh* mesh : mesh_of) {
+      auto it = corner_by_mesh_.find(mesh);
+      if (it == corner_by_mesh_.end())
+        it = corner_by_mesh_.emplace(mesh, models::cornerNormals(*mesh, crease_rad)).first;
+      corner_of_.push_back(&it->second);
+    }
+    corner_crease_ = crease_rad;
+  }
+  return corner_of_;
 }
 
 RayScene::~RayScene() = default;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <map>
+#include <mutex>
 #include <vector>
 
 #include "Embree.hpp"
@@ -21,9 +22,15 @@ struct RayScene::Impl {
   const embree::Device& device = embree::sharedDevice();
   std::vector<std::unique_ptr<embree::Scene>> model_scenes;  // one per distinct model
   embree::Scene top;
-  std::vector<GeometryTruth> truth;  // by top-level geometry id
+  std::vector<GeometryTruth> truth;                  // by top-level geometry id
+  std::vector<models::TriangleMesh> part_meshes;     // the scene's own (pipes, supports, tank)
+  std::vector<const models::TriangleMesh*> mesh_of;  // by top-level id, in its own frame
 
   explicit Impl(const Scene& s) : scene(s), top(device) {}
+
+  /// Smooth shading normals (models::cornerNormals) of each top-level geometry's triangles,
+  /// computed on first use (one crease angle per scene; meshes shared by instances once).
+  const std::vector<const std::vector<Eigen::Vector3f>*>& cornerNormals(double crease_rad) const;
 
   /// What a hit struck, by its top-level id (topId(); it must have hit).
   const GeometryTruth& truthOf(unsigned top_id) const {
@@ -34,6 +41,12 @@ struct RayScene::Impl {
   /// Ground truth and world normal of a hit (it must have hit).
   SurfaceHit resolve(const embree::Hit& hit, const Eigen::Vector3d& origin,
                      const Eigen::Vector3d& unit_dir) const;
+
+ private:
+  mutable std::mutex corner_mutex_;
+  mutable double corner_crease_ = -1.0;
+  mutable std::map<const models::TriangleMesh*, std::vector<Eigen::Vector3f>> corner_by_mesh_;
+  mutable std::vector<const std::vector<Eigen::Vector3f>*> corner_of_;
 };
 
 }  // namespace pipescan::sim

@@ -92,16 +92,56 @@ class SceneParser {
   }
 
   void parseWater(const YAML::Node& n) {
-    reader_.allowKeys(n, {"refractive_index", "attenuation_per_m"}, "water");
+    reader_.allowKeys(
+        n,
+        {"refractive_index", "attenuation_per_m", "scattering_per_m", "scattering_asymmetry",
+         "forward_scatter_deg", "particles_per_litre", "particle_diameter_mm"},
+        "water");
+    Water& w = scene_.water;
     if (n["refractive_index"]) {
-      scene_.water.refractive_index = reader_.number(n["refractive_index"], "refractive_index");
-      if (scene_.water.refractive_index < 1.0)
+      w.refractive_index = reader_.number(n["refractive_index"], "refractive_index");
+      if (w.refractive_index < 1.0)
         reader_.fail(n["refractive_index"], "refractive_index must be at least 1");
     }
-    if (n["attenuation_per_m"]) {
-      scene_.water.attenuation_per_m = reader_.number(n["attenuation_per_m"], "attenuation_per_m");
-      if (scene_.water.attenuation_per_m < 0)
-        reader_.fail(n["attenuation_per_m"], "attenuation_per_m must not be negative");
+    auto notNegative = [&](const char* key, double scale = 1.0) {
+      const double v = reader_.number(n[key], key);
+      if (v < 0) reader_.fail(n[key], str(key, " must not be negative"));
+      return v * scale;
+    };
+    if (n["attenuation_per_m"]) w.attenuation_per_m = notNegative("attenuation_per_m");
+    if (n["scattering_per_m"]) {
+      w.scattering_per_m = notNegative("scattering_per_m");
+      // c = a + b: the light scattered is part of the light the beam loses.
+      if (w.scattering_per_m > w.attenuation_per_m)
+        reader_.fail(
+            n["scattering_per_m"],
+            str("scattering_per_m (", w.scattering_per_m, ") must not exceed attenuation_per_m (",
+                w.attenuation_per_m, "): c = absorption + scattering"));
+    }
+    if (n["scattering_asymmetry"]) {
+      w.scattering_asymmetry = reader_.number(n["scattering_asymmetry"], "scattering_asymmetry");
+      if (!(w.scattering_asymmetry > -1.0 && w.scattering_asymmetry < 1.0))
+        reader_.fail(n["scattering_asymmetry"], "scattering_asymmetry must lie in (-1, 1)");
+    }
+    if (n["forward_scatter_deg"]) {
+      const double deg = reader_.positive(n["forward_scatter_deg"], "forward_scatter_deg");
+      if (deg > 45.0)
+        reader_.fail(n["forward_scatter_deg"],
+                     "forward_scatter_deg must be at most 45 (a small-angle law)");
+      w.forward_scatter_rad = deg * M_PI / 180.0;
+    }
+    if (n["particles_per_litre"]) {
+      w.particles_per_m3 = notNegative("particles_per_litre", 1000.0);
+      // Past this the sheet is a wall of particles, not water with particles in it (and the
+      // draws per scan would grow without bound).
+      if (w.particles_per_m3 > 1e6)
+        reader_.fail(n["particles_per_litre"], "particles_per_litre must be at most 1000");
+    }
+    if (n["particle_diameter_mm"]) {
+      const double mm = reader_.positive(n["particle_diameter_mm"], "particle_diameter_mm");
+      if (mm > 20.0)
+        reader_.fail(n["particle_diameter_mm"], "particle_diameter_mm must be at most 20");
+      w.particle_diameter_m = mm * 1e-3;
     }
   }
 

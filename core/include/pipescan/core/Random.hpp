@@ -27,6 +27,10 @@ class Rng {
   void normals(double* out, std::size_t n);
   /// Uniform integer in [0, n); n > 0.
   std::uint64_t below(std::uint64_t n);
+  /// Poisson count of the given mean (>= 0): exact (exponential gaps in unit time, in the
+  /// same IEEE logarithm as normal()) up to a mean of 64, the normal approximation rounded
+  /// above (its distribution is within 2 % of Poisson's there).
+  std::uint64_t poisson(double mean);
 
  private:
   std::uint64_t s_[4];

@@ -64,6 +64,14 @@ ClosestPoint closestPoint(const TriangleMesh& mesh, const Eigen::Vector3d& p);
 /// Unit normal of triangle i (from its winding).
 Eigen::Vector3d triangleNormal(const TriangleMesh& mesh, std::size_t i);
 
+/// Smooth shading normals at each triangle's corners (3 per triangle, in order; unit, on the
+/// side of the triangle's own winding): the mean of the normals of the triangles around the
+/// corner's position (vertices within 1 um are one) that meet this triangle's at less than
+/// `crease_rad`, each weighted by its angle there (Thurmer and Wuthrich 1998: the result does
+/// not depend on how the surface was cut into triangles), so curved surfaces shade smoothly and
+/// sharp edges stay sharp.
+std::vector<Eigen::Vector3f> cornerNormals(const TriangleMesh& mesh, double crease_rad);
+
 /// Generalised winding number of p (van Oosterom-Strackee solid angles): about 1 inside a
 /// closed outward mesh, 0 outside; overlapping closed shells add up, so > 0.5 means inside.
 double windingNumber(const TriangleMesh& mesh, const Eigen::Vector3d& p);

@@ -9,6 +9,7 @@
 #include "pipescan/core/LabelledCloud.hpp"
 #include "pipescan/sim/scanner/ScannerModel.hpp"
 #include "pipescan/sim/scanner/ScannerProfile.hpp"
+#include "pipescan/sim/scanner/WaterScattering.hpp"
 #include "pipescan/sim/scene/RayScene.hpp"
 
 namespace pipescan::sim {
@@ -120,6 +121,10 @@ class Scanner {
   ScannerGeometry truth_geometry_;
   std::array<double, 4> believed_distortion_;  // what the reconstruction removes
   double attenuation_per_m_;
+  Water water_;        // its scattering (effect 6)
+  double glow_max_;    // the brightest its glow can be (brightestGlow)
+  HaloTable halo_;     // its forward-scatter halo's share by water path
+  double halo_bound_;  // the largest halo share (forwardHalo) over paths in the tank
   ReconstructionModel model_;
   std::unique_ptr<Reconstructor> reconstructor_;
   std::vector<double> fan_tan_;               // tangent of each fan ray's angle

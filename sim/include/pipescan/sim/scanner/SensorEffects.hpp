@@ -37,9 +37,14 @@ struct SensorEffects {
   double wavelength_m = 532e-9;   ///< laser wavelength in air
   double f_number = 4.0;          ///< the camera lens's working f-number
   double pixel_pitch_m = 5.5e-6;  ///< the camera's pixel size
+  // 7b. Shading normals.
+  double smooth_normals_rad = 0.0;  ///< facets meeting at less than this share their normals at
+                                    ///< the corners (interpolated over each facet): curved
+                                    ///< meshes shade as the surfaces they tessellate; 0: off
 
   bool signalNoise() const { return noise_floor > 0.0; }
   bool speckle() const { return speckle_contrast > 0.0; }
+  bool smoothNormals() const { return smooth_normals_rad > 0.0; }
   /// Any effect on the stripe's width, amplitude or noise.
   bool stripeModel() const {
     return signalNoise() || speckle() || sheet_thickness_m > 0.0 || mixed_returns ||

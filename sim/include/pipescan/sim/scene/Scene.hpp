@@ -20,9 +20,22 @@ struct Tank {
   bool walls = true;                       ///< false: floor only (open water over a seabed)
 };
 
+/// The water between the scanner and the structure. Scattering (sensor effect 6,
+/// sim/README.md "Sensor effects") is off at the defaults: the beam attenuation alone dims the
+/// returns.
 struct Water {
   double refractive_index = 1.333;  ///< fresh water at 532 nm
   double attenuation_per_m = 0.2;   ///< beam attenuation c (pool water: 0.1 to 0.5 per metre)
+  double scattering_per_m = 0.0;    ///< b, the part of c that scatters (b <= c): the laser's path
+                                    ///< glows and the stripe gains a halo; 0: no scattering
+  double scattering_asymmetry = 0.924;  ///< Henyey-Greenstein g of the phase function (0.924:
+                                        ///< the fit to Petzold's measured ocean waters)
+  double forward_scatter_rad = 0.087;   ///< rms angle of one small-angle scattering (the halo)
+  double particles_per_m3 = 0.0;  ///< marine snow: particles that cross the sheet and give false
+                                  ///< peaks; 0: none
+  double particle_diameter_m = 0.5e-3;  ///< their size
+
+  bool scatters() const { return scattering_per_m > 0.0 || particles_per_m3 > 0.0; }
 };
 
 /// An object of the structure, placed in the world.
