@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ScanTestUtil.hpp"
+#include "pipescan/core/Error.hpp"
 #include "pipescan/core/Labels.hpp"
 #include "pipescan/core/Parallel.hpp"
 #include "pipescan/core/Random.hpp"
@@ -263,6 +264,25 @@ TEST(WaterScattering, TheHaloLiftsFaintStripesOverTheThreshold) {
               clear.points.size(), turbid.points.size(), predicted);
   EXPECT_GT(turbid.points.size(), clear.points.size() + 50);
   EXPECT_NEAR(static_cast<double>(turbid.points.size()) / predicted, 1.0, 0.03);
+}
+
+// A sheet that would hold millions of particles a line is refused, naming the scene's water,
+// before any time or memory goes into it.
+TEST(WaterScattering, AnImpossibleParticleLoadIsRefused) {
+  sim::ScannerProfile p = quiet();
+  p.sensor.sheet_thickness_m = 0.05;
+  auto scene = parse(kFloorOnly);
+  scene.water.particles_per_m3 = 1e6;  // 1000 per litre, the scene file's limit
+  try {
+    scanFrom(scene, p, {0, 0, 3}, {0, 0, 0}, 0.0);
+    FAIL() << "accepted";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("particles in one line"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("case.yaml"), std::string::npos) << e.what();
+  }
+  p.sensor.sheet_thickness_m = 0.002;
+  scene.water.particles_per_m3 = 2000;  // 2 per litre: far under the limit
+  EXPECT_GT(scanFrom(scene, p, {0, 0, 3}, {0, 0, 0}, 0.0).points.size(), 1000u);
 }
 
 TEST(WaterScattering, ScansInScatteringWaterAreTheSameBytesWithAnyThreads) {

@@ -12,8 +12,9 @@
 #include "pipescan/core/Rpy.hpp"
 #include "pipescan/core/Version.hpp"
 #include "pipescan/sim/mission/MissionPictures.hpp"
-#include "pipescan/sim/scene/RayScene.hpp"
 #include "pipescan/sim/scanner/ScanOutput.hpp"
+#include "pipescan/sim/scene/RayScene.hpp"
+#include "scanner/WaterReturns.hpp"
 
 namespace pipescan::sim {
 namespace {
@@ -193,6 +194,7 @@ MissionSummary runMission(const Scene& scene, const MissionSpec& mission,
   const NavigationLog navigation =
       simulateNavigation(truth, t0, t1, scene.tank, mission.navigation, config.seed);
   checkTrajectory(scene, mission, navigation);
+  checkParticleLoad(scene, profile);  // before anything is written
   const NavigationEstimate estimate(navigation);
 
   core::claimOutputFolder(out_dir, key, "mission.key", {"scans"});

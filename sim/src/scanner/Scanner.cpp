@@ -279,6 +279,7 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
                    const Eigen::Isometry3d& T_body_scanner, double t_start,
                    const ScanConfig& config, const PoseSource* assumed, ScanRays* rays) const {
   PIPESCAN_CHECK(config.deskew != Deskew::kPose || assumed != nullptr);
+  checkParticleLoad(scene.scene(), profile_);
   const ScannerProfile& p = profile_;
   const RayScene::Impl& impl = scene.impl();
   const int lines = p.lines;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pipescan/core/Error.hpp"
 #include "pipescan/sim/scanner/WaterScattering.hpp"
 
 namespace pipescan::sim {
@@ -52,6 +53,22 @@ std::pair<double, double> rayMaximum(const Water& water, double sigma0, const Sc
 }
 
 }  // namespace
+
+void checkParticleLoad(const Scene& scene, const ScannerProfile& profile) {
+  const Water& w = scene.water;
+  if (!(w.particles_per_m3 > 0.0)) return;
+  const double longest = std::max(scene.tank.size_m.norm(), kOpenWaterM);
+  const double bound = w.particles_per_m3 * 2.0 * profile.fan_half_angle_rad *
+                       (profile.sensor.sheet_thickness_m + w.particle_diameter_m) * 0.5 * longest *
+                       longest;
+  if (bound > kMaxParticlesPerLine)
+    throw core::InputError(
+        core::str("water: particles_per_litre ", w.particles_per_m3 / 1000, " of ",
+                  w.particle_diameter_m * 1e3, " mm in a ", profile.sensor.sheet_thickness_m * 1e3,
+                  " mm sheet may put ", bound, " particles in one line (at most ",
+                  kMaxParticlesPerLine, "): fewer or smaller particles, or a thinner sheet"),
+        scene.file.string());
+}
 
 double brightestGlow(const Water& water, const SensorEffects& effects,
                      const ScannerGeometry& geometry, double px_per_rad) {

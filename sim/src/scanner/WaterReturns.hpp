@@ -8,6 +8,7 @@
 
 #include "VisibleSpots.hpp"
 #include "pipescan/core/Random.hpp"
+#include "pipescan/sim/scanner/ScannerProfile.hpp"
 #include "pipescan/sim/scanner/SensorEffects.hpp"
 #include "pipescan/sim/scene/Scene.hpp"
 #include "scene/Embree.hpp"
@@ -47,6 +48,16 @@ struct WaterLine {
   std::vector<double> cumulative, spacing;  // particles: expected count, fan ray angle
   SpotViews views;
 };
+
+// Most particles one line's sheet may hold (expected): past it a scan would take minutes and
+// its particles' arrays gigabytes.
+inline constexpr double kMaxParticlesPerLine = 1e5;
+
+// Refuses (InputError naming the scene file and the key) water whose particles would put more
+// than kMaxParticlesPerLine in one line's sheet: at most the density times the fan's angle,
+// the sheet's thickness plus a particle's, and half the square of the longest ray (the tank's
+// diagonal, or the 10 m a ray that hits nothing is followed).
+void checkParticleLoad(const Scene& scene, const ScannerProfile& profile);
 
 // Effect 6's false peaks on one line of `fan` rays (origin and direction in water, world frame;
 // a zero direction where the port reflects the ray totally), with their hits: the glow's
