@@ -44,6 +44,11 @@ void addCylinder(Points& out, const Eigen::Vector3f& a, const Eigen::Vector3f& b
     }
 }
 
+// A pipe's extent along x, its lower end first.
+std::pair<float, float> xSpan(const Pipe& p) {
+  return std::minmax(p.ends[0].x(), p.ends[1].x());
+}
+
 Pipe pipeBetween(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
   Pipe p;
   p.direction = (b - a).normalized();
@@ -119,8 +124,7 @@ TEST(Pipes, MergedPipeIsCutWhereItsInliersStandProud) {
   ASSERT_EQ(pieces.size(), 2u);
   std::size_t kept = 0;
   for (const Pipe& p : pieces) {
-    const float x0 = std::min(p.ends[0].x(), p.ends[1].x());
-    const float x1 = std::max(p.ends[0].x(), p.ends[1].x());
+    const auto [x0, x1] = xSpan(p);
     // Each piece stops at the socket (within one 1 cm slice) and none crosses it.
     EXPECT_TRUE(x1 < -0.01f || x0 > 0.01f) << x0 << " .. " << x1;
     EXPECT_GT(x1 - x0, 0.46f);
@@ -139,6 +143,65 @@ TEST(Pipes, MergedPipeIsCutWhereItsInliersStandProud) {
   const auto whole = recognition::splitAtFittings(plain, plain_points);
   ASSERT_EQ(whole.size(), 1u);
   EXPECT_EQ(whole[0].inliers.size(), plain.inliers.size());
+}
+
+// Points on a surface of revolution about the x axis at (0, 0, 3), its radius `radius(x)`,
+// facing the sensor at the origin, every 4 mm along x from x0 to x1, with radial Gaussian
+// noise; all of them the inliers of one merged pipe along that axis.
+template <typename Radius>
+Pipe noisyRevolution(Points& points, float x0, float x1, Radius radius, float sigma,
+                     std::mt19937& rng) {
+  std::normal_distribution<float> noise(0.0f, sigma);
+  Pipe merged = pipeBetween({x0, 0, 3}, {x1, 0, 3});
+  for (float x = x0; x <= x1; x += 0.004f)
+    for (float phi = -1.2f; phi <= 1.2f; phi += 0.1f) {
+      const float r = radius(x) + noise(rng);
+      merged.inliers.push_back(points.size());
+      points.emplace_back(x, r * std::sin(phi), 3.0f - r * std::cos(phi));
+    }
+  return merged;
+}
+
+TEST(Pipes, MergedPipeIsCutWhereTheSurfaceUnderItsAxisSteps) {
+  // An axis fitted through a 12 cm pipe and the R-Tee beside it together (as in missions
+  // around random structures): the tee's 25 cm hold most slices, so they set the surface the
+  // proud test compares with, and the pipe's points lie 3 mm inside it. Nothing stands proud;
+  // only the step shows where the pipe ends. 1 mm noise: each 3 cm window's median is known
+  // to 0.1 mm, so the step stands far out of it.
+  std::mt19937 rng(7);
+  Points points;
+  const Pipe merged = noisyRevolution(
+      points, -0.12f, 0.25f, [](float x) { return x < 0 ? 0.0294f : 0.0325f; }, 0.001f, rng);
+  const auto pieces = recognition::splitAtFittings(merged, points);
+  ASSERT_EQ(pieces.size(), 2u);
+  std::size_t kept = 0;
+  for (const Pipe& p : pieces) {
+    const auto [x0, x1] = xSpan(p);
+    // Each piece stays on its side of the step, to within one 1 cm slice.
+    EXPECT_TRUE(x1 < 0.01f || x0 > -0.01f) << x0 << " .. " << x1;
+    kept += p.inliers.size();
+  }
+  EXPECT_EQ(kept, merged.inliers.size());  // a step is a cut, not a proud slice: no point left
+  // Off, the same points stay one pipe.
+  recognition::PipeConfig off;
+  off.fitting_jump_m = 0;
+  EXPECT_EQ(recognition::splitAtFittings(merged, points, off).size(), 1u);
+
+  // One surface with the same noise: whole.
+  Points plain_points;
+  const Pipe plain = noisyRevolution(
+      plain_points, -0.3f, 0.3f, [](float) { return 0.032f; }, 0.001f, rng);
+  const auto whole = recognition::splitAtFittings(plain, plain_points);
+  ASSERT_EQ(whole.size(), 1u);
+  EXPECT_EQ(whole[0].inliers.size(), plain.inliers.size());
+  // A 2.5 mm step with 30 cm of pipe on either side (a scan's skew while moving): whole too.
+  Points skew_points;
+  const Pipe skewed = noisyRevolution(
+      skew_points, -0.3f, 0.3f, [](float x) { return x < 0 ? 0.032f : 0.0345f; }, 0.001f, rng);
+  EXPECT_EQ(recognition::splitAtFittings(skewed, skew_points).size(), 1u);
+  recognition::PipeConfig any_side;
+  any_side.step_long_side_m = 0;
+  EXPECT_EQ(recognition::splitAtFittings(skewed, skew_points, any_side).size(), 2u);
 }
 
 TEST(Pipes, EndsWalkUpToTheSocketAndTheInteriorTakesItsNoisyPoints) {

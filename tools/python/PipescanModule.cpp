@@ -365,7 +365,7 @@ PYBIND11_MODULE(_pipescan, m) {
           d["radius"] = p.radius;
           d["ends"] = py::make_tuple(Eigen::Vector3d(p.ends[0].cast<double>()),
                                      Eigen::Vector3d(p.ends[1].cast<double>()));
-          d["inliers"] = p.inliers.size();
+          d["inliers"] = py::array_t<std::size_t>(p.inliers.size(), p.inliers.data());
           pipes.append(d);
         }
         py::list objects;

@@ -4,6 +4,7 @@
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
+#include <pcl/sample_consensus/sac_model_circle.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
@@ -12,6 +13,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <utility>
 
 #include "../PclCloud.hpp"
 #include "../PclConsole.hpp"
@@ -108,10 +110,14 @@ void ransacRunsIn(Cloud::Ptr cloud, Normals::Ptr normals, const PipeConfig& conf
   }
 }
 
-// RANSAC chunk by chunk (cubes of chunk_m): in a chunk a pipe holds a large share of the
-// points, so RANSAC's adaptive count ends after tens of iterations instead of running to its
-// limit over the whole scan, and a short pipe is not outvoted by long ones. A pipe crossing
-// chunks gives one run per chunk, which Algorithm 1 merges.
+// Algorithm 1, line 4 over the whole copy: RANSAC chunk by chunk (cubes of chunk_m). In a
+// chunk a pipe holds a large share of the points, so RANSAC's adaptive count ends after tens
+// of iterations instead of running to its limit over the whole scan, and a short pipe is not
+// outvoted by long ones. A pipe crossing chunks gives one run per chunk, which Algorithm 1
+// merges. The copy is cut by chunk_passes grids, grid k shifted by k / chunk_passes of a
+// chunk along each axis: a short pipe cut by one grid's chunk faces, or whose points a
+// fitting's failed round took away (a round's inliers leave its chunk either way), lies
+// whole in a chunk of another, and Algorithm 1 merges what two grids both find.
 std::vector<Run> ransacRuns(const Cloud::Ptr& cloud, const Normals::Ptr& normals,
                             const PipeConfig& config) {
   std::vector<Run> runs;
@@ -119,11 +125,16 @@ std::vector<Run> ransacRuns(const Cloud::Ptr& cloud, const Normals::Ptr& normals
   Eigen::Vector3f lo = (*cloud)[0].getVector3fMap();
   for (const auto& p : *cloud) lo = lo.cwiseMin(p.getVector3fMap());
   const auto size = static_cast<float>(config.chunk_m);
-  std::map<std::array<int, 3>, std::vector<std::size_t>> chunks;  // ordered: same bytes
-  for (std::size_t i = 0; i < cloud->size(); ++i) {
-    const Eigen::Vector3f c = ((*cloud)[i].getVector3fMap() - lo) / size;
-    chunks[{static_cast<int>(c.x()), static_cast<int>(c.y()), static_cast<int>(c.z())}].push_back(
-        i);
+  const int passes = std::max(config.chunk_passes, 1);
+  std::map<std::array<int, 4>, std::vector<std::size_t>> chunks;  // ordered: same bytes
+  for (int k = 0; k < passes; ++k) {
+    const float shift = size * static_cast<float>(k) / static_cast<float>(passes);
+    const Eigen::Vector3f origin = lo - Eigen::Vector3f::Constant(shift);
+    for (std::size_t i = 0; i < cloud->size(); ++i) {
+      const Eigen::Vector3f c = ((*cloud)[i].getVector3fMap() - origin) / size;  // >= 0
+      chunks[{k, static_cast<int>(c.x()), static_cast<int>(c.y()), static_cast<int>(c.z())}]
+          .push_back(i);
+    }
   }
   // The chunks are independent (PCL's RANSAC draws from a fixed seed per call), so they run
   // side by side and their runs are joined in the chunks' order: the same runs on any threads.
@@ -158,6 +169,34 @@ void setExtent(Pipe& pipe, const Points& points) {
   pipe.point = origin + 0.5f * (t0 + t1) * pipe.direction;
 }
 
+// The radius of the circle fitted to the piece's own points across its axis (PCL's
+// Levenberg-Marquardt circle refinement, from the axis as found), m: the merged pipe's axis
+// may lean towards the pipe beside a fitting, which keeps its direction but not its centre.
+float refitRadius(const Pipe& pipe, const Points& points) {
+  const Eigen::Vector3f d = pipe.direction;
+  const Eigen::Vector3f u = d.unitOrthogonal(), v = d.cross(u);
+  auto across = std::make_shared<pclcloud::Cloud>();
+  across->reserve(pipe.inliers.size());
+  for (std::size_t i : pipe.inliers) {
+    const Eigen::Vector3f q = points[i] - pipe.point;
+    across->emplace_back(u.dot(q), v.dot(q), 0.0f);
+  }
+  pcl::SampleConsensusModelCircle2D<pcl::PointXYZ> model(across);
+  Eigen::VectorXf start(3), fitted;
+  start << 0.0f, 0.0f, pipe.radius;
+  pcl::Indices all(across->size());
+  std::iota(all.begin(), all.end(), 0);
+  model.optimizeModelCoefficients(all, start, fitted);
+  return fitted.size() == 3 && fitted.allFinite() ? std::abs(fitted[2]) : pipe.radius;
+}
+
+// A short piece whose own fit is wider than a pipe: a fitting's body or run (the R-Tee's,
+// 35 mm under 38.5 mm sockets, 17 cm at most) that a pipe-sized cylinder took in.
+bool fittingPiece(const Pipe& pipe, const Points& points, const PipeConfig& config) {
+  if (config.body_min_radius_m <= 0 || pipe.length() >= config.body_max_length_m) return false;
+  return refitRadius(pipe, points) > config.body_min_radius_m;
+}
+
 float along(const Pipe& pipe, const Eigen::Vector3f& p) {
   return pipe.direction.dot(p - pipe.point);
 }
@@ -175,12 +214,59 @@ bool duplicates(const Pipe& a, const Pipe& b, const PipeConfig& config) {
   return gap < config.merge_overlap_m;
 }
 
+// The median of `values` and its standard error (1.2533 sigma / sqrt(n) for a normal sample,
+// sigma from the median absolute deviation, so that a few stray points do not inflate it).
+std::pair<float, float> medianAndError(std::vector<float> values) {
+  const std::size_t mid = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + mid, values.end());
+  const float median = values[mid];
+  for (float& v : values) v = std::abs(v - median);
+  std::nth_element(values.begin(), values.begin() + mid, values.end());
+  const float sigma = 1.4826f * values[mid];
+  return {median, 1.2533f * sigma / std::sqrt(static_cast<float>(values.size()))};
+}
+
+// Where the surface under a merged pipe's axis changes: between slices b - 1 and b, the
+// medians of the windows on either side differ by more than fitting_jump_m and by more than
+// jump_significance standard errors; of neighbouring boundaries that pass, the largest step.
+std::vector<char> stepsAlong(const std::vector<std::vector<float>>& residual, float slice,
+                             const PipeConfig& config) {
+  const std::size_t slices = residual.size();
+  std::vector<char> step_before(slices, 0);
+  if (config.fitting_jump_m <= 0) return step_before;
+  const auto w = static_cast<std::size_t>(std::max(1.0, std::round(config.jump_window_m / slice)));
+  const auto enough = static_cast<std::size_t>(std::max(config.jump_min_points, 3));
+  std::vector<float> step(slices, 0.0f);
+  for (std::size_t b = 1; b < slices; ++b) {
+    std::vector<float> left, right;
+    for (std::size_t k = b > w ? b - w : 0; k < b; ++k)
+      left.insert(left.end(), residual[k].begin(), residual[k].end());
+    for (std::size_t k = b; k < std::min(slices, b + w); ++k)
+      right.insert(right.end(), residual[k].begin(), residual[k].end());
+    if (left.size() < enough || right.size() < enough) continue;
+    const auto [ml, el] = medianAndError(std::move(left));
+    const auto [mr, er] = medianAndError(std::move(right));
+    const float d = std::abs(ml - mr);
+    if (d > config.fitting_jump_m && d > config.jump_significance * std::hypot(el, er)) step[b] = d;
+  }
+  for (std::size_t b = 1; b < slices; ++b) {
+    if (step[b] <= 0) continue;
+    bool largest = true;
+    for (std::size_t k = b > w ? b - w + 1 : 1; k < std::min(slices, b + w) && largest; ++k)
+      largest = k == b || step[k] < step[b] || (step[k] == step[b] && k > b);
+    step_before[b] = largest;
+  }
+  return step_before;
+}
+
 }  // namespace
 
 // A fitting's socket or body seen from one side fits a 32 mm cylinder with a shifted axis, and
 // Algorithm 1 then joins it to the pipes on either side: one "pipe" through a valve. Against
 // the merged pipe's axis its points stand proud (sockets 6.5 mm): the pipe is cut where
 // 1 cm slices along the axis stand proud of the pipe's own surface, and those points leave it.
+// The same compromise axis through a fitting's body (the R-Tee's, 35 mm) and a pipe shows as a
+// step in the distance from the axis where one ends and the other begins: cut there too.
 std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
                                   const PipeConfig& config) {
   const float slice = 0.01f;
@@ -210,7 +296,23 @@ std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
   std::vector<char> proud(slices, 0);
   for (std::size_t b = 0; b < slices; ++b)
     proud[b] = residual[b].size() >= 3 && median_of[b] > own + config.fitting_step_m;
-  // Pieces between proud slices.
+  std::vector<char> step_before = stepsAlong(residual, slice, config);
+  // A step with a long piece of pipe on both sides is no fitting (a fitting's body that fits
+  // a pipe-sized cylinder is at most 8 cm long, the R-Tee's): the scan's own skew, made while
+  // moving, or the axis leaning through a long pipe.
+  const auto long_side = static_cast<std::size_t>(std::round(config.step_long_side_m / slice));
+  std::size_t last_cut = 0;
+  for (std::size_t b = 1; b < slices; ++b) {
+    if (proud[b]) last_cut = b + 1;
+    if (!step_before[b]) continue;
+    std::size_t next = b + 1;
+    while (next < slices && !proud[next] && !step_before[next]) ++next;
+    if (long_side > 0 && b - last_cut >= long_side && next - b >= long_side)
+      step_before[b] = 0;
+    else
+      last_cut = b;
+  }
+  // Pieces between proud slices and steps.
   std::vector<int> piece_of(slices, -1);
   int pieces = 0;
   bool open = false;
@@ -219,7 +321,7 @@ std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
       open = false;
       continue;
     }
-    if (!open) {
+    if (!open || step_before[b]) {
       ++pieces;
       open = true;
     }
@@ -437,7 +539,8 @@ PipeResult detectPipes(const Points& points, const std::vector<std::size_t>& can
   for (Pipe& merged : mergePipes(out.detections, points, config))
     for (Pipe& p : splitAtFittings(merged, points, config))
       if (p.length() >= config.min_length_m &&
-          p.inliers.size() >= static_cast<std::size_t>(config.min_points))
+          p.inliers.size() >= static_cast<std::size_t>(config.min_points) &&
+          !fittingPiece(p, points, config))
         out.pipes.push_back(std::move(p));
   // The interior first: its margin is measured from the ends RANSAC found, which stop short
   // of the sockets; the extension then walks up to them.

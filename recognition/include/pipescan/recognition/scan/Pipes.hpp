@@ -27,10 +27,17 @@ struct PipeConfig {
   /// half the sockets' 6.5 mm step outside, less than the R-Socket spigot's 7 mm step inside.
   double point_band_inner_m = 0.005;
   double point_band_outer_m = 0.0035;
-  double chunk_m = 0.4;            ///< RANSAC runs in cubes of this size (see ransacRuns)
-  int chunk_min_inliers = 40;      ///< voxel points a RANSAC round needs in a chunk
-  int min_points = 300;            ///< scan points a merged pipe needs
-  double min_length_m = 0.12;      ///< shorter pipes are fittings' sockets and bodies
+  double chunk_m = 0.4;  ///< RANSAC runs in cubes of this size (see ransacRuns)
+  /// Grids of chunks, each shifted by 1 / chunk_passes of a chunk. Two: on the default mission
+  /// and four random structures pipe recall 0.903 to 0.934 -> 0.863 to 0.969 (random 11: 0.750
+  /// -> 0.906), object recall and crop purity up on all five; pipes take 0.15 -> 0.23 s a scan.
+  int chunk_passes = 2;
+  int chunk_min_inliers = 40;  ///< voxel points a RANSAC round needs in a chunk
+  int min_points = 300;        ///< scan points a merged pipe needs
+  /// Shorter pipes are fittings' sockets and bodies, m. Random structures hold pipes from
+  /// 10 cm between fittings (9.8 cm in view); 12 cm lost every one of them (random 11: pipe
+  /// recall 0.676 -> 0.693 with 8 cm alone).
+  double min_length_m = 0.08;
   double run_gap_m = 0.05;         ///< inliers further apart along the axis are separate runs
   int max_pipes = 40;              ///< RANSAC rounds per chunk at most
   int max_iterations = 200;        ///< RANSAC iterations per round (samples drawn near each other)
@@ -42,6 +49,23 @@ struct PipeConfig {
   /// A merged pipe is cut where its inliers stand this much proud of its own surface (half
   /// the sockets' 6.5 mm step): a fitting joined to the pipes beside it.
   double fitting_step_m = 0.003;
+  /// ... and where the median distance from the axis of the jump_window_m on either side of
+  /// a point differs by more than this, m: a fitting's body fitted with the pipe beside it
+  /// under one compromise axis (the R-Tee's 35 mm body 3 mm proud of the pipe, or the pipe 2
+  /// to 3 mm inside an axis fitted to the tee, then 4 to 6 mm proud); 0 turns it off.
+  double fitting_jump_m = 0.002;
+  double jump_window_m = 0.03;     ///< each side's window along the axis, m
+  int jump_min_points = 20;        ///< inliers each window needs for the test
+  double jump_significance = 3.0;  ///< ... and the step this many standard errors of the medians
+  /// ... and one side shorter than this, m (0: any): a step between two long pieces is the
+  /// scan's own skew or a leaning axis through one pipe, not a fitting.
+  double step_long_side_m = 0.15;
+  /// A piece shorter than body_max_length_m whose own cylinder fit (Levenberg-Marquardt on its
+  /// points alone) is wider than this is a fitting's body, not a pipe, m (0: off). Pieces on
+  /// random structures' missions: pipes 29.8 to 33.3 mm (5th to 95th percentile), fittings'
+  /// 33.0 to 37.7 mm (median 35, the R-Tee's body).
+  double body_min_radius_m = 0.034;
+  double body_max_length_m = 0.2;  ///< ... the R-Tee's run with its sockets is 17 cm, m
   /// A pipe's ends may be pushed outward along its axis, 1 cm slice by slice, while the points
   /// there lie on its surface and not proud of it (a socket: the object starts), up to this
   /// far, m. Off (0): on the default mission it took as many object points as pipe points
