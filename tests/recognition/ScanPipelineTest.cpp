@@ -163,15 +163,15 @@ Pipe noisyRevolution(Points& points, float x0, float x1, Radius radius, float si
 }
 
 TEST(Pipes, MergedPipeIsCutWhereTheSurfaceUnderItsAxisSteps) {
-  // An axis fitted through a 12 cm pipe and the R-Tee beside it together (as in missions
-  // around random structures): the tee's 25 cm hold most slices, so they set the surface the
-  // proud test compares with, and the pipe's points lie 3 mm inside it. Nothing stands proud;
-  // only the step shows where the pipe ends. 1 mm noise: each 3 cm window's median is known
-  // to 0.1 mm, so the step stands far out of it.
+  // An axis fitted through a 12 cm pipe and the R-Tee's body beside it together (as in
+  // missions around random structures): the tee's 25 cm hold most slices, so they set the
+  // surface the proud test compares with, and the pipe's points lie 3 mm inside it. Nothing
+  // stands proud; only the step shows where the pipe ends. 1 mm noise: each 3 cm window's
+  // median is known to 0.1 mm, so the step stands far out of it.
   std::mt19937 rng(7);
   Points points;
   const Pipe merged = noisyRevolution(
-      points, -0.12f, 0.25f, [](float x) { return x < 0 ? 0.0294f : 0.0325f; }, 0.001f, rng);
+      points, -0.12f, 0.25f, [](float x) { return x < 0 ? 0.032f : 0.035f; }, 0.001f, rng);
   const auto pieces = recognition::splitAtFittings(merged, points);
   ASSERT_EQ(pieces.size(), 2u);
   std::size_t kept = 0;
@@ -202,6 +202,19 @@ TEST(Pipes, MergedPipeIsCutWhereTheSurfaceUnderItsAxisSteps) {
   recognition::PipeConfig any_side;
   any_side.step_long_side_m = 0;
   EXPECT_EQ(recognition::splitAtFittings(skewed, skew_points, any_side).size(), 2u);
+
+  // A pipe whose surface sinks 2.5 mm under the axis for 10 cm (a far pipe's noise and skew):
+  // two steps, but pipe-sized on every side, so one pipe; cut in three with the rejoin off.
+  Points dip_points;
+  const Pipe dipped = noisyRevolution(
+      dip_points, -0.2f, 0.2f, [](float x) { return std::abs(x) < 0.05f ? 0.0295f : 0.032f; },
+      0.001f, rng);
+  const auto one = recognition::splitAtFittings(dipped, dip_points);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].inliers.size(), dipped.inliers.size());
+  recognition::PipeConfig keep_cuts;
+  keep_cuts.step_rejoin_radius_m = 0;
+  EXPECT_EQ(recognition::splitAtFittings(dipped, dip_points, keep_cuts).size(), 3u);
 }
 
 TEST(Pipes, EndsWalkUpToTheSocketAndTheInteriorTakesItsNoisyPoints) {
@@ -317,6 +330,54 @@ TEST(Segmentation, ElbowGivesTwoOrthogonalPipes) {
   const auto far = recognition::connected(pipeBetween({-1, 0, 3}, {-0.5f, 0, 3}),
                                           pipeBetween({0, 0.5f, 3}, {0, 1, 3}));
   EXPECT_FALSE(far.has_value());
+}
+
+TEST(Segmentation, AFittingsBodyTakenForAPipeIsNoPortOfItsOwn) {
+  // A valve's run along x, its pipes from 10 cm out; RANSAC also took the union nut on the
+  // +x side for a 10 cm pipe, 15 degrees off the run (as on the default mission's Ball-Valve),
+  // its axis through the valve's origin. The object joins 2 collinear pipes, not 3.
+  const Eigen::Vector3f o(0.2f, 0.1f, 3.0f);
+  const float tilt = 15.0f * static_cast<float>(M_PI) / 180.0f;
+  const Eigen::Vector3f nut(std::cos(tilt), std::sin(tilt), 0);
+  const std::vector<Pipe> pipes = {
+      pipeBetween(o + Eigen::Vector3f(-0.6f, 0, 0), o + Eigen::Vector3f(-0.1f, 0, 0)),
+      pipeBetween(o + Eigen::Vector3f(0.1f, 0.002f, 0), o + Eigen::Vector3f(0.5f, 0.002f, 0)),
+      pipeBetween(o + 0.02f * nut, o + 0.12f * nut)};
+  Points points;
+  std::vector<std::size_t> remaining;
+  addBlock(points, remaining, o);
+  const auto objects = recognition::segmentObjects(points, remaining, pipes);
+  ASSERT_EQ(objects.size(), 1u);
+  EXPECT_EQ(objects[0].pipes, (std::vector<int>{0, 1, 2}));  // all their inliers leave the crop
+  EXPECT_EQ(objects[0].ports, 2);
+  EXPECT_EQ(objects[0].collinear_pairs, 1);
+  EXPECT_EQ(objects[0].group, core::Connectivity::kTwoCollinear);
+  // Counting pipes rather than ports, the nut makes it a tee.
+  recognition::SegmentationConfig config;
+  config.port_angle_rad = 0;
+  const auto counted = recognition::segmentObjects(points, remaining, pipes, config);
+  ASSERT_EQ(counted.size(), 1u);
+  EXPECT_EQ(counted[0].ports, 3);
+  EXPECT_EQ(counted[0].group, core::Connectivity::kThreePipes);
+}
+
+TEST(Segmentation, APipeCutShortHoldsNoObjectInItsGap) {
+  // One pipe along x in two pieces 1 cm apart, a support's block of points under the cut: no
+  // object (a collinear object holds its pipes' ends 8 cm apart at least), neither between the
+  // pieces nor at their facing ends. The same pieces 12 cm apart: a valve's gap.
+  for (const float gap : {0.01f, 0.12f}) {
+    const std::vector<Pipe> pipes = {pipeBetween({-0.5f, 0, 3}, {0, 0, 3}),
+                                     pipeBetween({gap, 0.002f, 3}, {0.5f, 0.002f, 3})};
+    Points points;
+    std::vector<std::size_t> remaining;
+    addBlock(points, remaining, {0.5f * gap, -0.06f, 3});
+    const auto connection = recognition::connected(pipes[0], pipes[1]);
+    ASSERT_TRUE(connection.has_value());
+    EXPECT_TRUE(connection->collinear);
+    EXPECT_EQ(connection->continued, gap < 0.05f);
+    const auto objects = recognition::segmentObjects(points, remaining, pipes);
+    EXPECT_EQ(objects.size(), gap < 0.05f ? 0u : 1u) << gap;
+  }
 }
 
 TEST(Segmentation, ObjectAtAFreePipeEndAndNoneAtAnEmptyOne) {

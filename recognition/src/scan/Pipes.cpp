@@ -314,6 +314,7 @@ std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
   }
   // Pieces between proud slices and steps.
   std::vector<int> piece_of(slices, -1);
+  std::vector<char> after_step;  // per piece: it begins at a step (else after proud slices)
   int pieces = 0;
   bool open = false;
   for (std::size_t b = 0; b < slices; ++b) {
@@ -322,6 +323,7 @@ std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
       continue;
     }
     if (!open || step_before[b]) {
+      after_step.push_back(open);
       ++pieces;
       open = true;
     }
@@ -331,12 +333,26 @@ std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
   for (Pipe& p : out) p.inliers.clear();
   for (std::size_t k = 0; k < pipe.inliers.size(); ++k)
     if (piece_of[slice_of[k]] >= 0) out[piece_of[slice_of[k]]].inliers.push_back(pipe.inliers[k]);
+  // A step is a fitting's body beside a pipe only when one side is wider than a pipe: two
+  // pipe-sized pieces either side are one pipe whose surface wanders under the axis (the scan's
+  // noise and skew at 4 m give 2 to 4 mm over 10 cm, and cut a 40 cm pipe into 5 cm pieces).
   std::vector<Pipe> kept;
-  for (Pipe& p : out)
-    if (!p.inliers.empty()) {
-      setExtent(p, points);
-      kept.push_back(std::move(p));
+  bool last_pipe_sized = false;
+  for (std::size_t p = 0; p < out.size(); ++p) {
+    if (out[p].inliers.empty()) continue;
+    const bool pipe_sized = config.step_rejoin_radius_m > 0 &&
+                            refitRadius(out[p], points) <= config.step_rejoin_radius_m;
+    if (after_step[p] && pipe_sized && last_pipe_sized && !kept.empty()) {
+      Pipe& last = kept.back();
+      last.inliers.insert(last.inliers.end(), out[p].inliers.begin(), out[p].inliers.end());
+      last.point = pipe.point;
+      setExtent(last, points);
+      continue;
     }
+    last_pipe_sized = pipe_sized;
+    setExtent(out[p], points);
+    kept.push_back(std::move(out[p]));
+  }
   return kept;
 }
 

@@ -81,6 +81,30 @@ std::vector<Location> intersectionLocations(const std::vector<PairIntersection>&
   return out;
 }
 
+// Table 4 counts the pipes an object joins, and a port joins one: the connected pipes as
+// directions out of the object, the longest first (a real pipe rather than a fitting's piece
+// beside it), those within port_angle_rad of a port taken as that port.
+std::vector<Eigen::Vector3f> portDirections(const std::vector<Pipe>& pipes,
+                                            const ObjectCandidate& c,
+                                            const SegmentationConfig& config) {
+  std::vector<int> order = c.pipes;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return pipes[a].length() > pipes[b].length(); });
+  std::vector<Eigen::Vector3f> ports;
+  const float same = std::cos(static_cast<float>(config.port_angle_rad));
+  for (int p : order) {
+    const Pipe& pipe = pipes[p];
+    const float offset =
+        along(pipe, 0.5f * (pipe.ends[0] + pipe.ends[1])) - along(pipe, c.position);
+    if (std::abs(offset) < config.port_min_offset_m) continue;
+    const Eigen::Vector3f out = offset > 0 ? pipe.direction : Eigen::Vector3f(-pipe.direction);
+    if (std::none_of(ports.begin(), ports.end(),
+                     [&](const Eigen::Vector3f& q) { return q.dot(out) > same; }))
+      ports.push_back(out);
+  }
+  return ports;
+}
+
 }  // namespace
 
 std::optional<Connection> connected(const Pipe& a, const Pipe& b,
@@ -102,6 +126,7 @@ std::optional<Connection> connected(const Pipe& a, const Pipe& b,
     c.end_b = nearestEnd(b, a.ends[c.end_a]);
     c.intersection = 0.5f * (a.ends[c.end_a] + b.ends[c.end_b]);
     c.collinear = true;
+    c.continued = (a.ends[c.end_a] - b.ends[c.end_b]).norm() < config.min_gap_m;
     if ((c.intersection - a.ends[c.end_a]).norm() >= tau) return std::nullopt;
     return c;
   }
@@ -129,10 +154,17 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
                                             const SegmentationConfig& config) {
   // Lines 19-21: every pipe pair checked once.
   std::vector<PairIntersection> cp;
+  std::set<std::pair<int, int>> continued;  // (pipe, end) where the pipe goes on
   for (std::size_t i = 0; i < pipes.size(); ++i)
     for (std::size_t j = i + 1; j < pipes.size(); ++j)
-      if (const auto c = connected(pipes[i], pipes[j], config))
-        cp.push_back({*c, static_cast<int>(i), static_cast<int>(j)});
+      if (const auto c = connected(pipes[i], pipes[j], config)) {
+        if (c->continued) {
+          continued.insert({static_cast<int>(i), c->end_a});
+          continued.insert({static_cast<int>(j), c->end_b});
+        } else {
+          cp.push_back({*c, static_cast<int>(i), static_cast<int>(j)});
+        }
+      }
   std::vector<Location> locations = intersectionLocations(cp, config);  // line 22
   const std::size_t at_intersections = locations.size();
 
@@ -170,7 +202,7 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
           break;
         }
       }
-      if (joined) continue;
+      if (joined || continued.count(key)) continue;
       double sum = 0;
       int count = 0, claimed = 0;
       for (std::size_t i : free_points) {
@@ -209,16 +241,17 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
     c.position = locations[k].position();
     c.at_intersection = k < at_intersections;
     c.pipes.assign(locations[k].pipes.begin(), locations[k].pipes.end());
-    // Pairs among the connected pipes, the ones joined by an end too.
-    for (std::size_t i = 0; i < c.pipes.size(); ++i)
-      for (std::size_t j = i + 1; j < c.pipes.size(); ++j) {
-        const float cosine = std::abs(pipes[c.pipes[i]].direction.dot(pipes[c.pipes[j]].direction));
-        if (cosine > std::cos(config.parallel_angle_rad))
+    const std::vector<Eigen::Vector3f> ports = portDirections(pipes, c, config);
+    c.ports = static_cast<int>(ports.size());
+    for (std::size_t i = 0; i < ports.size(); ++i)
+      for (std::size_t j = i + 1; j < ports.size(); ++j) {
+        const float cosine = ports[i].dot(ports[j]);
+        if (cosine < -std::cos(config.parallel_angle_rad))
           ++c.collinear_pairs;
-        else if (cosine < std::sin(config.orthogonal_angle_rad))
+        else if (std::abs(cosine) < std::sin(config.orthogonal_angle_rad))
           ++c.orthogonal_pairs;
       }
-    c.group = core::connectivityGroup(static_cast<int>(c.pipes.size()), c.collinear_pairs > 0);
+    c.group = core::connectivityGroup(c.ports, c.collinear_pairs > 0);
   }
 
   // The fittings' sockets (38.5 mm against the pipe's 32 mm) are cylinders of about the pipe's

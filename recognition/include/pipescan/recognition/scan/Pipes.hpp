@@ -66,6 +66,9 @@ struct PipeConfig {
   /// 33.0 to 37.7 mm (median 35, the R-Tee's body).
   double body_min_radius_m = 0.034;
   double body_max_length_m = 0.2;  ///< ... the R-Tee's run with its sockets is 17 cm, m
+  /// Pieces a step cut apart that both fit a circle no wider than this are one pipe again
+  /// (0: every step stays cut), m.
+  double step_rejoin_radius_m = 0.034;
   /// A pipe's ends may be pushed outward along its axis, 1 cm slice by slice, while the points
   /// there lie on its surface and not proud of it (a socket: the object starts), up to this
   /// far, m. Off (0): on the default mission it took as many object points as pipe points
@@ -118,8 +121,9 @@ std::vector<Pipe> mergePipes(std::vector<Pipe> detections, const Points& points,
                              const PipeConfig& config = {});
 
 /// Beyond Algorithm 1: a merged pipe cut where 1 cm slices of its inliers stand
-/// `fitting_step_m` proud of its own surface (a fitting's socket joined to the pipes beside it);
-/// the proud points leave it.
+/// `fitting_step_m` proud of its own surface (a fitting's socket joined to the pipes beside it),
+/// the proud points leaving it, and where the surface under its axis steps (a fitting's body
+/// beside a pipe), unless both sides are long or both pipe-sized (`step_rejoin_radius_m`).
 std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
                                   const PipeConfig& config = {});
 

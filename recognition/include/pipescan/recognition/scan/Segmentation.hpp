@@ -18,9 +18,20 @@ struct SegmentationConfig {
   /// tau_d of lines 10-13: an intersection joins two pipes when it lies this close to an end
   /// of each (the object's size: the longest port-to-centre distance plus a margin).
   double end_distance_m = 0.22;
+  /// Collinear pipes whose facing ends are closer than this are one pipe cut short (by a gap
+  /// in its inliers, a support under it): no object between them. The shortest collinear
+  /// object, the R-Tee's run, holds its pipes' ends 17 cm apart (8 cm seen with its sockets).
+  double min_gap_m = 0.05;
   double parallel_angle_rad = 0.15;    ///< axes within this angle are parallel (collinear pipes)
   double orthogonal_angle_rad = 0.35;  ///< axes within this of 90 degrees are orthogonal
-  double cluster_distance_m = 0.2;     ///< line 16: intersections closer than this are one object
+  /// Connected pipes that leave an object within this angle of each other are one port: two
+  /// pieces of one pipe, or a fitting's body (a valve's union nut, 10 to 27 degrees off its
+  /// run) taken for a pipe beside the real one. A fitting's ports are 90 or 180 degrees apart.
+  double port_angle_rad = 0.5;
+  /// A connected pipe whose middle is within this of the object along its axis runs through
+  /// the object rather than leaving it: a piece of the object's own body, no port.
+  double port_min_offset_m = 0.03;
+  double cluster_distance_m = 0.2;  ///< line 16: intersections closer than this are one object
   /// Line 17: an object at a free pipe end is sought among the points up to this far beyond it.
   double end_search_m = 0.25;
   int min_object_points = 60;  ///< a free end with fewer points beyond it holds no object
@@ -44,6 +55,7 @@ struct Connection {
   Eigen::Vector3f intersection = Eigen::Vector3f::Zero();
   int end_a = 0, end_b = 0;  ///< the pipes' extremities nearest the object (0 or 1)
   bool collinear = false;    ///< parallel axes (a valve or a tee's run), else orthogonal
+  bool continued = false;    ///< collinear ends closer than min_gap_m: one pipe, no object
 };
 
 /// Line 1, Connected(P_i, P_j): the intersection of two pipes' axes when they are coplanar and
@@ -56,9 +68,10 @@ struct ObjectCandidate {
   Eigen::Vector3f position = Eigen::Vector3f::Zero();  ///< scan frame, m
   bool at_intersection = false;  ///< from line 16 (pipes meet), else line 17 (a free end)
   std::vector<int> pipes;        ///< connected pipes, indices into the pipe list
-  int collinear_pairs = 0;       ///< pairs of connected pipes that are collinear
+  int ports = 0;                 ///< directions the connected pipes leave the object in
+  int collinear_pairs = 0;       ///< pairs of ports that are collinear (opposite)
   int orthogonal_pairs = 0;      ///< ... and orthogonal
-  core::Connectivity group = core::Connectivity::kOneOrNone;  ///< Table 4
+  core::Connectivity group = core::Connectivity::kOneOrNone;  ///< Table 4, from the ports
   std::vector<std::size_t> crop;                              ///< scan point indices, ascending
 };
 
