@@ -151,6 +151,24 @@ TEST(Ijcbb, OneMetreJumpDefeatsIcnnButNotIjcbb) {
   EXPECT_LT((ij.T_map_scanner[1].translation() - T1.translation()).norm(), 0.15);
 }
 
+TEST(Ijcbb, ADropoutBeyondTheGateIsFoundByWideningIt) {
+  // A DVL dropout while the vehicle transits: the prediction puts the scan 2.5 m off, beyond
+  // the 1.5 m gate, so no true pair is a candidate. Doubled once (3 m), the gate lets all
+  // seven through and the search finds them; without widening it pairs fewer.
+  const std::vector<Vector3d> world = {{0, 0, 0.3},     {0.6, 0.1, 0.3},  {0.9, 0.8, 0.5},
+                                       {0.2, 1.1, 0.3}, {-0.5, 0.7, 0.9}, {-0.4, -0.6, 0.3},
+                                       {1.3, -0.3, 0.7}};
+  const Isometry3d T_world_E = motion(0.02, {-2.8, 0.2, 2.0});
+  const auto E = seen(world, T_world_E, 0.01, 6);
+  const Isometry3d predicted = motion(0.02, {-2.8, 2.7, 2.0});  // 2.5 m off
+  const auto r = ijcbb(E, world, predicted);
+  EXPECT_EQ(r.pairing, (std::vector<int>{0, 1, 2, 3, 4, 5, 6}));
+  EXPECT_LT((r.T_features_measurements.translation() - T_world_E.translation()).norm(), 0.05);
+  recognition::IjcbbConfig fixed;
+  fixed.gate_widenings = 0;
+  EXPECT_LT(ijcbb(E, world, predicted, fixed).pairs, 7);
+}
+
 TEST(Ijcbb, SearchBudgetEndsWithTheBestSoFar) {
   // Twenty objects on a line at 0.1 m: many hypotheses agree; a tiny budget must still
   // return a valid (jointly compatible) pairing and say it ran out.

@@ -154,9 +154,22 @@ class Search {
 
 IjcbbResult ijcbb(const std::vector<Vector3d>& E, const std::vector<Vector3d>& F,
                   const Isometry3d& T_features_measurements_predicted, const IjcbbConfig& config) {
-  Search search(E, F, T_features_measurements_predicted, config);
-  search.run();
-  return search.result();
+  IjcbbResult best;
+  IjcbbConfig c = config;
+  long nodes = 0;
+  const std::size_t could_pair = std::min(E.size(), F.size());
+  for (int k = 0; k <= std::max(config.gate_widenings, 0); ++k, c.max_offset_m *= 2) {
+    Search search(E, F, T_features_measurements_predicted, c);
+    search.run();
+    IjcbbResult r = search.result();
+    nodes += r.nodes;
+    // A wider gate's hypothesis replaces the narrower one only when it is larger: of equally
+    // large ones the narrower gate's is the smaller motion, which Figure 8 prefers.
+    if (k == 0 || r.pairs > best.pairs) best = std::move(r);
+    if (static_cast<std::size_t>(best.pairs) >= could_pair) break;
+  }
+  best.nodes = nodes;
+  return best;
 }
 
 std::vector<int> icnn(const std::vector<Vector3d>& E, const std::vector<Vector3d>& F,

@@ -21,6 +21,11 @@ struct IjcbbConfig {
   /// m: a bound on the navigation's error (DVL jumps are about 0.3 m, drift a few cm per scan),
   /// loose enough that the association stays navigation-less in the paper's sense.
   double max_offset_m = 1.5;
+  /// A search that leaves any object unpaired that could pair is run again with max_offset_m
+  /// doubled, up to this many times, and a strictly larger hypothesis kept: a DVL dropout
+  /// while the vehicle transits puts a scan 1.5 m a scan off its prediction (random 16's orbit,
+  /// 3.8 m in three scans), where a wrong hypothesis of half the objects fits inside the gate.
+  int gate_widenings = 2;
   /// Pairs whose measurements span less than this across their narrowest direction, m, fix
   /// no rotation (collinear points): the prediction's rotation is kept.
   double min_spread_m = 0.05;
