@@ -4,9 +4,11 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <thread>
 
 #include "../TestUtil.hpp"
@@ -462,10 +464,45 @@ TEST_F(ClosedLoopCommand, TenScansAreTrackedEstimatedAndScoredTheSameWithAnyThre
   for (const char* f : {"report.md", "map.png", "bars-cvfh.png", "heatmap-cvfh-semantic.png",
                         "heatmap-ourcvfh-model.png", "calibration/observation-crops-cvfh.json"})
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  // observations.csv: a row per observation and false detection, and its headline semantic
+  // column gives the headline set-up's CVFH counts.
+  std::istringstream csv(readText(out / "observations.csv"));
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  EXPECT_EQ(line.rfind("scan,candidate,track,instance,class_id,group,range_m,prepared_points,"
+                       "cvfh_descriptor,cvfh_margin,cvfh_used,cvfh_bayesian,cvfh_semantic,",
+                       0),
+            0u)
+      << line;
+  int rows = 0, false_rows = 0;
+  std::array<std::array<int, 6>, 6> semantic{};
+  while (std::getline(csv, line)) {
+    ++rows;
+    // The group is quoted and holds commas: split the fields before and after it.
+    const std::size_t q0 = line.find('"'), q1 = line.find('"', q0 + 1);
+    ASSERT_NE(q1, std::string::npos) << line;
+    std::vector<std::string> head, tail;
+    std::string field;
+    for (std::istringstream in(line.substr(0, q0)); std::getline(in, field, ',');)
+      head.push_back(field);
+    for (std::istringstream in(line.substr(q1 + 2)); std::getline(in, field, ',');)
+      tail.push_back(field);
+    ASSERT_EQ(head.size(), 5u) << line;
+    ASSERT_EQ(tail.size(), 12u) << line;
+    const int truth = std::stoi(head[4]), given = std::stoi(tail[6]);
+    if (truth == 0) ++false_rows;
+    if (truth > 0 && given > 0) ++semantic[truth - 1][given - 1];
+  }
+  EXPECT_EQ(rows, m.at("observations").get<int>() + m.at("false_detections").get<int>());
+  EXPECT_EQ(false_rows, m.at("false_detections").get<int>());
+  const auto& counts = setups.back().at("descriptors").at("cvfh").at("semantic").at("counts");
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) EXPECT_EQ(semantic[i][j], counts[i][j].get<int>()) << i << j;
   // One thread: the same bytes.
   const fs::path one = dir_->path() / "out-1";
   ASSERT_EQ(runPipescan(args(one) + " --threads 1 --quiet").exit_code, 0);
-  for (const char* f : {"metrics.json", "report.md", "map.png", "bars-ourcvfh.png"})
+  for (const char* f :
+       {"metrics.json", "observations.csv", "report.md", "map.png", "bars-ourcvfh.png"})
     EXPECT_EQ(readText(one / f), readText(out / f)) << f;
 }
 
@@ -489,8 +526,8 @@ TEST_F(ClosedLoopCommand, KilledRunResumesToTheSameBytes) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const fs::path whole = dir_->path() / "whole";
   ASSERT_EQ(runPipescan(args(whole) + " --quiet").exit_code, 0);
-  for (const char* f :
-       {"metrics.json", "report.md", "map.png", "calibration/observation-crops-cvfh.json"})
+  for (const char* f : {"metrics.json", "observations.csv", "report.md", "map.png",
+                        "calibration/observation-crops-cvfh.json"})
     EXPECT_EQ(readText(out / f), readText(whole / f)) << f;
 }
 

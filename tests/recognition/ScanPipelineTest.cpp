@@ -120,7 +120,11 @@ TEST(Pipes, MergedPipeIsCutWhereItsInliersStandProud) {
       merged.inliers.push_back(points.size());
       points.emplace_back(x, r * std::sin(phi), 3.0f - r * std::cos(phi));
     }
-  const auto pieces = recognition::splitAtFittings(merged, points);
+  // A lone 4 cm socket is shorter than any fitting; pieces that close are joined again
+  // (tested below), so the join is off here.
+  recognition::PipeConfig config;
+  config.piece_join_gap_m = 0;
+  const auto pieces = recognition::splitAtFittings(merged, points, config);
   ASSERT_EQ(pieces.size(), 2u);
   std::size_t kept = 0;
   for (const Pipe& p : pieces) {
@@ -160,6 +164,14 @@ Pipe noisyRevolution(Points& points, float x0, float x1, Radius radius, float si
       points.emplace_back(x, r * std::sin(phi), 3.0f - r * std::cos(phi));
     }
   return merged;
+}
+
+// How many pipes splitAtFittings makes of noisyRevolution's points (1 mm noise).
+template <typename Radius>
+std::size_t piecesOfRevolution(float x0, float x1, Radius radius, std::mt19937& rng) {
+  Points points;
+  const Pipe merged = noisyRevolution(points, x0, x1, radius, 0.001f, rng);
+  return recognition::splitAtFittings(merged, points).size();
 }
 
 TEST(Pipes, MergedPipeIsCutWhereTheSurfaceUnderItsAxisSteps) {
@@ -215,6 +227,64 @@ TEST(Pipes, MergedPipeIsCutWhereTheSurfaceUnderItsAxisSteps) {
   recognition::PipeConfig keep_cuts;
   keep_cuts.step_rejoin_radius_m = 0;
   EXPECT_EQ(recognition::splitAtFittings(dipped, dip_points, keep_cuts).size(), 3u);
+}
+
+TEST(Pipes, PipeTheMergedAxisMissesBeyondAFittingStaysAndSocketsGo) {
+  // A merged axis fitted on one side of a fitting misses the pipe on the other: from x = 0.15
+  // the pipe's axis lies 5 mm nearer the sensor (a scan's skew), so 35 cm of it stand proud.
+  // Its own circle fit is 32 mm: pipe, kept whole. 1 mm noise.
+  std::mt19937 rng(11);
+  std::normal_distribution<float> noise(0.0f, 0.001f);
+  Points points;
+  Pipe merged = pipeBetween({-0.3f, 0, 3}, {0.5f, 0, 3});
+  for (float x = -0.3f; x <= 0.5f; x += 0.004f)
+    for (float phi = -1.2f; phi <= 1.2f; phi += 0.1f) {
+      const float r = 0.032f + noise(rng), z0 = x > 0.15f ? 2.995f : 3.0f;
+      merged.inliers.push_back(points.size());
+      points.emplace_back(x, r * std::sin(phi), z0 - r * std::cos(phi));
+    }
+  const auto whole = recognition::splitAtFittings(merged, points);
+  ASSERT_EQ(whole.size(), 1u);
+  EXPECT_EQ(whole[0].inliers.size(), merged.inliers.size());
+  // Without the refit the proud 35 cm are cut away.
+  recognition::PipeConfig cut;
+  cut.proud_refit_min_m = 0;
+  const auto short_pipe = recognition::splitAtFittings(merged, points, cut);
+  ASSERT_EQ(short_pipe.size(), 1u);
+  EXPECT_LT(xSpan(short_pipe[0]).second, 0.16f);
+
+  // A socket as long (the Butterfly-Valve's adapters are 8 cm) fits 38.5 mm: still cut.
+  Points socket_points;
+  const Pipe socketed = noisyRevolution(
+      socket_points, -0.3f, 0.3f, [](float x) { return x > 0.2f ? 0.0385f : 0.032f; }, 0.001f, rng);
+  const auto pieces = recognition::splitAtFittings(socketed, socket_points);
+  ASSERT_EQ(pieces.size(), 1u);
+  EXPECT_LT(xSpan(pieces[0]).second, 0.21f);
+}
+
+TEST(Pipes, PiecesCloserThanAFittingAreOnePipe) {
+  // 3 cm standing proud between two 25 cm pieces of one pipe (where a support's leg meets
+  // it): shorter than any fitting, so one pipe again, without the proud points.
+  std::mt19937 rng(5);
+  Points points;
+  const auto radius = [](float x) { return std::abs(x) < 0.015f ? 0.0385f : 0.032f; };
+  const Pipe merged = noisyRevolution(points, -0.26f, 0.26f, radius, 0.001f, rng);
+  const auto one = recognition::splitAtFittings(merged, points);
+  ASSERT_EQ(one.size(), 1u);
+  for (std::size_t i : one[0].inliers) EXPECT_GE(std::abs(points[i].x()), 0.01f);
+  const auto [x0, x1] = xSpan(one[0]);
+  EXPECT_LT(x0, -0.25f);
+  EXPECT_GT(x1, 0.25f);
+  recognition::PipeConfig no_join;
+  no_join.piece_join_gap_m = 0;
+  EXPECT_EQ(recognition::splitAtFittings(merged, points, no_join).size(), 2u);
+  // A fitting's run apart (the R-Tee's sockets hold its pipes' ends 8 cm apart): two pipes.
+  // Pieces shorter than a pipe (a fitting's socket between them) are not joined either.
+  const auto socket = [](float half) {
+    return [half](float x) { return std::abs(x) < half ? 0.0385f : 0.032f; };
+  };
+  EXPECT_EQ(piecesOfRevolution(-0.3f, 0.3f, socket(0.04f), rng), 2u);
+  EXPECT_EQ(piecesOfRevolution(-0.08f, 0.08f, socket(0.015f), rng), 2u);
 }
 
 TEST(Pipes, EndsWalkUpToTheSocketAndTheInteriorTakesItsNoisyPoints) {

@@ -467,6 +467,33 @@ std::string structureReport(const ClosedLoopJob& job, const ClosedLoopResult& r)
     }
   return md;
 }
+
+// One row per observation, for a reader's own analysis: where it was, what it truly is and
+// what each method of the headline set-up made of it.
+std::string observationsCsv(const ClosedLoopJob& job,
+                            const std::vector<std::vector<Observation>>& observations,
+                            const TrackingResult& tracking,
+                            const std::vector<EstimatedClasses>& estimates) {
+  std::string csv = "scan,candidate,track,instance,class_id,group,range_m,prepared_points";
+  for (DescriptorType d : job.descriptors)
+    for (const char* column : {"descriptor", "margin", "used", "bayesian", "semantic"})
+      csv += core::str(",", descriptorName(d), "_", column);
+  csv += "\n";
+  for (std::size_t k = 0; k < observations.size(); ++k)
+    for (std::size_t i = 0; i < observations[k].size(); ++i) {
+      const Observation& o = observations[k][i];
+      csv += core::str(job.scans[k].stem, ",", i, ",", tracking.track_of[k][i], ",", o.instance,
+                       ",", o.class_id, ",\"", core::connectivityName(o.group), "\",",
+                       fixed(o.position.norm(), 3), ",", o.prepared_points);
+      for (std::size_t d = 0; d < estimates.size(); ++d)
+        csv += core::str(",", estimates[d].descriptor[k][i], ",", fixed(o.margin[d], 4), ",",
+                         static_cast<int>(estimates[d].used[k][i]), ",",
+                         estimates[d].bayesian[k][i], ",", estimates[d].semantic[k][i]);
+      csv += "\n";
+    }
+  return csv;
+}
+
 }  // namespace
 
 std::array<std::array<int, 6>, 6> cropConfusionCounts(const std::vector<ScanEvaluation>& scans,
@@ -622,6 +649,8 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
                         {"version", core::version()}};
   fs::create_directories(job.out);
   core::writeFileAtomic(job.out / "metrics.json", metrics.dump(1) + "\n");
+  core::writeFileAtomic(job.out / "observations.csv",
+                        observationsCsv(job, observations, tracking, estimates.back()));
 
   // Figures 12 to 14.
   const std::size_t h = job.setups.size() - 1;

@@ -296,6 +296,32 @@ std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
   std::vector<char> proud(slices, 0);
   for (std::size_t b = 0; b < slices; ++b)
     proud[b] = residual[b].size() >= 3 && median_of[b] > own + config.fitting_step_m;
+  // Sockets stand proud of a pipe (38.5 against 32 mm). So does the pipe beyond a fitting
+  // when the merged axis, fitted on one side, misses it on the other (the scan's skew: 3 to
+  // 6 mm over a metre, and a support's 30 cm of pipe lost). A proud run at least
+  // proud_refit_min_m long whose own circle fit is pipe-sized is that pipe, and stays.
+  if (config.proud_refit_min_m > 0 && config.step_rejoin_radius_m > 0) {
+    const auto shortest = static_cast<std::size_t>(std::round(config.proud_refit_min_m / slice));
+    for (std::size_t b = 0; b < slices;) {
+      if (!proud[b]) {
+        ++b;
+        continue;
+      }
+      std::size_t e = b;  // [b, e]: proud slices, a thin one between two of them included
+      while (e + 1 < slices &&
+             (proud[e + 1] || (residual[e + 1].size() < 3 && e + 2 < slices && proud[e + 2])))
+        ++e;
+      if (e - b + 1 >= shortest) {
+        Pipe run = pipe;
+        run.inliers.clear();
+        for (std::size_t k = 0; k < pipe.inliers.size(); ++k)
+          if (slice_of[k] >= b && slice_of[k] <= e) run.inliers.push_back(pipe.inliers[k]);
+        if (refitRadius(run, points) <= config.step_rejoin_radius_m)
+          std::fill(proud.begin() + b, proud.begin() + e + 1, 0);
+      }
+      b = e + 1;
+    }
+  }
   std::vector<char> step_before = stepsAlong(residual, slice, config);
   // A step with a long piece of pipe on both sides is no fitting (a fitting's body that fits
   // a pipe-sized cylinder is at most 8 cm long, the R-Tee's): the scan's own skew, made while
@@ -342,7 +368,16 @@ std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
     if (out[p].inliers.empty()) continue;
     const bool pipe_sized = config.step_rejoin_radius_m > 0 &&
                             refitRadius(out[p], points) <= config.step_rejoin_radius_m;
-    if (after_step[p] && pipe_sized && last_pipe_sized && !kept.empty()) {
+    setExtent(out[p], points);
+    // Pipe-sized pieces closer than any fitting's length (the shortest, the R-Tee's run, holds
+    // its pipes' ends 8 cm apart) are one pipe that a support's leg, proud of it, cut; both
+    // long enough to be pipes on their own (a fitting's socket fits a pipe's radius too).
+    const float min_length = static_cast<float>(config.min_length_m);
+    const bool near = !kept.empty() && config.piece_join_gap_m > 0 &&
+                      out[p].length() >= min_length && kept.back().length() >= min_length &&
+                      pipe.direction.dot(out[p].ends[0] - kept.back().ends[1]) <
+                          static_cast<float>(config.piece_join_gap_m);
+    if ((after_step[p] || near) && pipe_sized && last_pipe_sized && !kept.empty()) {
       Pipe& last = kept.back();
       last.inliers.insert(last.inliers.end(), out[p].inliers.begin(), out[p].inliers.end());
       last.point = pipe.point;
@@ -350,7 +385,6 @@ std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
       continue;
     }
     last_pipe_sized = pipe_sized;
-    setExtent(out[p], points);
     kept.push_back(std::move(out[p]));
   }
   return kept;

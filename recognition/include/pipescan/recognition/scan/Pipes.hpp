@@ -49,6 +49,10 @@ struct PipeConfig {
   /// A merged pipe is cut where its inliers stand this much proud of its own surface (half
   /// the sockets' 6.5 mm step): a fitting joined to the pipes beside it.
   double fitting_step_m = 0.003;
+  /// ... unless they stand proud over at least this along it and their own circle fit is
+  /// no wider than step_rejoin_radius_m (a socket's is 38.5 mm): the pipe beyond a fitting
+  /// that the merged axis misses, m (0: every proud slice is cut).
+  double proud_refit_min_m = 0.05;
   /// ... and where the median distance from the axis of the jump_window_m on either side of
   /// a point differs by more than this, m: a fitting's body fitted with the pipe beside it
   /// under one compromise axis (the R-Tee's 35 mm body 3 mm proud of the pipe, or the pipe 2
@@ -69,6 +73,11 @@ struct PipeConfig {
   /// Pieces a step cut apart that both fit a circle no wider than this are one pipe again
   /// (0: every step stays cut), m.
   double step_rejoin_radius_m = 0.034;
+  /// ... and so are pipe-sized pieces at least min_length_m long that proud slices cut apart,
+  /// when their facing ends are closer than this (0: never), m: a support's leg under a pipe
+  /// cuts 3 to 5 cm out of it. (Pipes found apart are not joined: a pipe's end can reach 7 cm
+  /// into a Ball-Valve's socket, and two such ends are 5 cm apart across it.)
+  double piece_join_gap_m = 0.05;
   /// A pipe's ends may be pushed outward along its axis, 1 cm slice by slice, while the points
   /// there lie on its surface and not proud of it (a socket: the object starts), up to this
   /// far, m. Off (0): on the default mission it took as many object points as pipe points
@@ -122,8 +131,10 @@ std::vector<Pipe> mergePipes(std::vector<Pipe> detections, const Points& points,
 
 /// Beyond Algorithm 1: a merged pipe cut where 1 cm slices of its inliers stand
 /// `fitting_step_m` proud of its own surface (a fitting's socket joined to the pipes beside it),
-/// the proud points leaving it, and where the surface under its axis steps (a fitting's body
-/// beside a pipe), unless both sides are long or both pipe-sized (`step_rejoin_radius_m`).
+/// the proud points leaving it, unless they are pipe the axis misses (`proud_refit_min_m`),
+/// and where the surface under its axis steps (a fitting's body beside a pipe), unless both
+/// sides are long or both pipe-sized (`step_rejoin_radius_m`); pipe-sized pieces closer than
+/// `piece_join_gap_m` are one again.
 std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
                                   const PipeConfig& config = {});
 
