@@ -31,7 +31,9 @@ struct ClosedLoopArgs {
   fs::path models = core::dataDir() / "models";
   ScannerOptions scanner;
   std::string descriptor = "all", association = "ijcbb", setup = "improved", deskew = "none";
-  int calibration_structures = 6;
+  // Five orbits of 30 scans (about 1300 crops for 36 cells): a sixth cost 12 s of the 3-minute
+  // budget once the database's views were rendered at three distances.
+  int calibration_structures = 5;
   int calibration_scans = 30;
   int max_scans = -1;
   bool png = false;
@@ -202,9 +204,13 @@ recognition::ClosedLoopResult runClosedLoopStages(const ClosedLoopArgs& a, Stage
   // views are rendered by the scanner model (noise, refraction, threshold), as the mission's
   // crops are: against ideal views cut like crops, CVFH of the crops rose on the default
   // mission and four random structures by 1.4 to 12 points (recognition/README.md).
+  // Their views are rendered at three distances (the confusion matrices' 2 to 3.5 m, ends and
+  // middle): a crop's descriptor changes with range, and a mission sees its objects from 2 to
+  // 4 m (against 2.75 m alone, CVFH of the crops 74.6 -> 77.7 % over eight structures).
   ViewDatabaseOptions views{a.models};
   views.mode = paper ? "ideal" : "scanner";
   views.crops = !paper;
+  if (!paper) views.distances_m = {2.0, 2.75, 3.5};
   views.seed = a.common.seed;
   const recognition::ViewDatabase db =
       given_db ? *given_db

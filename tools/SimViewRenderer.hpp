@@ -55,7 +55,7 @@ struct ViewDatabaseOptions {
   std::filesystem::path models;
   std::string mode = "ideal";
   int level = 1;
-  double distance_m = 2.75;
+  std::vector<double> distances_m = {2.75};  ///< one ring of views per distance, m
   double resolution_m = 0.007;
   bool crops = false;
   std::uint64_t seed = 1;
@@ -72,7 +72,7 @@ inline recognition::ViewDatabase buildViewDatabase(const ViewDatabaseOptions& o,
   recognition::DatabaseConfig config;
   config.classes = catalogClasses(sim);
   config.level = o.level;
-  config.distance_m = o.distance_m;
+  config.distances_m = o.distances_m;
   config.crop_views = o.crops;
   config.preprocess = recognition::atResolution(config.preprocess, o.resolution_m);
   config.descriptors = recognition::atResolution(config.descriptors, 0.007, o.resolution_m);

@@ -7,6 +7,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -120,6 +121,38 @@ TEST(Ijcbb, RepetitiveStructureTakesTheSmallMotion) {
   const auto r = ijcbb(E, world, Isometry3d::Identity());
   EXPECT_EQ(r.pairing, (std::vector<int>{0, 1, 3, 4, 6, 7}));
   EXPECT_LT(r.translation_m, 0.2);
+}
+
+TEST(Ijcbb, TwoObjectsOneAboveTheOtherAreNotPairedCrosswise) {
+  // An elbow with a socket 24 cm above it (random structure 22): paired crosswise, every
+  // inter-object distance to the others (all about level) changes by under 10 cm, so Eq. 2
+  // holds for both hypotheses, and a slight tilt of the roto-translation fits the swap about
+  // as well. Where the prediction's tilt is off by about that much (the map's means drift
+  // too), a motion-only tie-break takes the swap; there it swapped them in alternate scans.
+  // The right pairs fit their own roto-translation better (joint distance) and must win.
+  // The others are 0.9 m or more away (nearer, the swap breaks Eq. 2).
+  const std::vector<Vector3d> world = {{-0.8, -0.8, 0.35}, {0.8, -0.8, 0.35}, {0.8, 0.8, 0.35},
+                                       {-0.8, 0.8, 0.35},  {0.0, -0.9, 0.40}, {0.9, 0.0, 0.35},
+                                       {0.1, 0.0, 0.53},   {0.1, 0.0, 0.77}};
+  const Isometry3d T_world_E = motion(0.03, {0.05, -0.04, 0.0});
+  recognition::IjcbbConfig motion_only;
+  motion_only.residual_tie = std::numeric_limits<double>::infinity();
+  int swapped_by_motion_only = 0;
+  for (int k = 0; k <= 40; ++k) {
+    const auto E = seen(world, T_world_E, 0.01, 10 + static_cast<std::uint64_t>(k));
+    // The prediction's tilt off by -0.2 to 0.2 rad about either horizontal axis.
+    Isometry3d predicted = motion(0.03, {0.05, -0.04, 0.0});
+    const double tilt = 0.01 * (k - 20);
+    predicted.linear() =
+        predicted.linear() *
+        Eigen::AngleAxisd(tilt, k % 2 ? Vector3d::UnitX() : Vector3d::UnitY()).toRotationMatrix();
+    const auto r = ijcbb(E, world, predicted);
+    EXPECT_EQ(r.pairing, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7})) << "tilt " << tilt;
+    const auto old = ijcbb(E, world, predicted, motion_only);
+    swapped_by_motion_only += old.pairing[6] == 7 && old.pairing[7] == 6;
+  }
+  // The case is a real one: the motion-only rule swaps in 17 of these 41.
+  EXPECT_GT(swapped_by_motion_only, 0);
 }
 
 TEST(Ijcbb, OneMetreJumpDefeatsIcnnButNotIjcbb) {

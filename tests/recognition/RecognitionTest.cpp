@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <thread>
 
 #include "../TestUtil.hpp"
@@ -186,8 +188,62 @@ TEST(Recognition, DatabaseBuildResumesToTheSameBytes) {
             readText(a / "views" / "cylinder-007.pcd"));
   // Other inputs into the same folder are refused.
   recognition::DatabaseConfig other = shapeConfig();
-  other.distance_m = 3.0;
+  other.distances_m = {3.0};
   EXPECT_THROW(recognition::buildDatabase(kIdentity, other, a), core::InputError);
+}
+
+// The views of several distances: one ring each, numbered after the ones before, each
+// rendered at its own distance with a noise stream of its own.
+TEST(Recognition, DatabaseHoldsARingOfViewsAtEachDistance) {
+  class AtDistance final : public recognition::ViewRenderer {
+   public:
+    View render(int class_id, const Eigen::Vector3d&, double r,
+                std::uint64_t stream) const override {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        streams_.insert(stream);
+      }
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.translation() = Eigen::Vector3d(0, 0, r);
+      return {shape(class_id), T};
+    }
+    std::string description() const override { return "shapes at a distance"; }
+    std::size_t streams() const { return streams_.size(); }
+
+   private:
+    mutable std::mutex mutex_;
+    mutable std::set<std::uint64_t> streams_;
+  } renderer;
+  TempDir dir;
+  recognition::DatabaseConfig config = shapeConfig();
+  config.distances_m = {2.0, 3.5};
+  const auto db = recognition::buildDatabase(renderer, config, dir.path() / "db");
+  const auto sphere = recognition::tessellatedSphere(0);
+  ASSERT_EQ(db.views.size(), 3 * 2 * sphere.size());
+  EXPECT_EQ(renderer.streams(), db.views.size());
+  for (const auto& v : db.views) {
+    const std::size_t ring = static_cast<std::size_t>(v.index) / sphere.size();
+    ASSERT_LT(ring, 2u) << v.index;
+    EXPECT_DOUBLE_EQ(v.distance_m, config.distances_m[ring]);
+    EXPECT_DOUBLE_EQ(v.T_sensor_object.translation().z(), v.distance_m);
+    EXPECT_EQ(v.direction, sphere[static_cast<std::size_t>(v.index) % sphere.size()]);
+  }
+  EXPECT_TRUE(fs::exists(dir.path() / "db" / "views" / "sphere-023.json"));
+  const auto loaded = recognition::loadDatabase(dir.path() / "db");
+  EXPECT_EQ(loaded.config.distances_m, config.distances_m);
+  ASSERT_EQ(loaded.views.size(), db.views.size());
+  EXPECT_DOUBLE_EQ(loaded.views.back().distance_m, 3.5);
+  // A manifest from before several distances names its one distance "distance_m".
+  const fs::path manifest = dir.path() / "db" / "manifest.json";
+  auto j = nlohmann::json::parse(readText(manifest));
+  j["inputs"]["config"].erase("distances_m");
+  j["inputs"]["config"]["distance_m"] = 2.75;
+  std::ofstream(manifest) << j.dump();
+  EXPECT_EQ(recognition::loadDatabase(dir.path() / "db").config.distances_m,
+            std::vector<double>{2.75});
+  j["inputs"]["config"]["distances_m"] = nlohmann::json::array();
+  std::ofstream(manifest) << j.dump();
+  EXPECT_THROW(recognition::loadDatabase(dir.path() / "db"), core::InputError);
 }
 
 TEST(Recognition, BadInputsGiveClearErrors) {

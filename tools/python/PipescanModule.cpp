@@ -8,6 +8,7 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <algorithm>
 #include <memory>
 #include <optional>
 
@@ -289,11 +290,17 @@ PYBIND11_MODULE(_pipescan, m) {
   m.def(
       "build_database",
       [](const fs::path& out, const std::string& mode, int level, bool crops, std::uint64_t seed,
-         std::optional<fs::path> profile, std::optional<fs::path> models) {
+         std::optional<fs::path> profile, std::optional<fs::path> models,
+         const std::vector<double>& distances) {
         if (mode != "ideal" && mode != "scanner")
           throw core::InputError("mode: '" + mode + "' is not ideal or scanner");
         if (level < 0 || level > 3) throw core::InputError("level: 0 to 3");
+        if (distances.empty() || distances.size() > 8 ||
+            std::any_of(distances.begin(), distances.end(),
+                        [](double d) { return !(d >= 0.5 && d <= 10); }))
+          throw core::InputError("distances: 1 to 8 values in [0.5, 10] m");
         tools::ViewDatabaseOptions o;
+        o.distances_m = distances;
         o.models = modelsOr(models);
         o.mode = mode;
         o.level = level;
@@ -306,6 +313,7 @@ PYBIND11_MODULE(_pipescan, m) {
       },
       py::arg("out"), py::arg("mode") = "ideal", py::arg("level") = 1, py::arg("crops") = false,
       py::arg("seed") = 1, py::arg("profile") = py::none(), py::arg("models") = py::none(),
+      py::arg("distances") = std::vector<double>{2.75},
       "`pipescan views`: builds (or resumes) a view database");
 
   m.def(

@@ -1,5 +1,6 @@
 #include "pipescan/recognition/database/ViewDatabase.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -43,9 +44,9 @@ json configJson(const DatabaseConfig& c) {
                        {"axis", {p.axis.x(), p.axis.y(), p.axis.z()}}});
     classes.push_back({{"id", k.id}, {"name", k.name}, {"slug", k.slug}, {"ports", ports}});
   }
-  return {{"classes", classes},         {"level", c.level},
-          {"distance_m", c.distance_m}, {"crop_views", c.crop_views},
-          {"preprocess", c.preprocess}, {"descriptors", c.descriptors}};
+  return {{"classes", classes},           {"level", c.level},
+          {"distances_m", c.distances_m}, {"crop_views", c.crop_views},
+          {"preprocess", c.preprocess},   {"descriptors", c.descriptors}};
 }
 
 std::string viewStem(const ObjectClass& k, int index) {
@@ -114,6 +115,12 @@ DatabaseView viewFromJson(const json& j, const std::string& source) {
   return v;
 }
 
+bool validDistances(const std::vector<double>& distances_m) {
+  return !distances_m.empty() && distances_m.size() <= 8 &&
+         std::all_of(distances_m.begin(), distances_m.end(),
+                     [](double d) { return std::isfinite(d) && d > 0 && d <= 100; });
+}
+
 json readJson(const fs::path& file) {
   return core::readJsonFile(file);
 }
@@ -133,6 +140,7 @@ struct ViewTask {
   const ObjectClass* object;
   int index;
   Eigen::Vector3d direction;
+  double distance_m;
 };
 
 }  // namespace
@@ -190,6 +198,7 @@ std::array<Descriptors, kAllDescriptors.size()> describeAll(const PreparedCloud&
 ViewDatabase buildDatabase(const ViewRenderer& renderer, const DatabaseConfig& config,
                            const fs::path& dir, core::Progress& progress) {
   PIPESCAN_CHECK(!config.classes.empty());
+  PIPESCAN_CHECK(validDistances(config.distances_m));
   const json inputs = {{"pipescan", core::version()},
                        {"config", configJson(config)},
                        {"renderer", renderer.description()}};
@@ -198,8 +207,10 @@ ViewDatabase buildDatabase(const ViewRenderer& renderer, const DatabaseConfig& c
   const auto sphere = tessellatedSphere(config.level);
   std::vector<ViewTask> tasks;
   for (const auto& k : config.classes)
-    for (std::size_t i = 0; i < sphere.size(); ++i)
-      tasks.push_back({&k, static_cast<int>(i), sphere[i]});
+    for (std::size_t d = 0; d < config.distances_m.size(); ++d)
+      for (std::size_t i = 0; i < sphere.size(); ++i)
+        tasks.push_back(
+            {&k, static_cast<int>(d * sphere.size() + i), sphere[i], config.distances_m[d]});
 
   std::vector<DatabaseView> views(tasks.size());
   std::vector<std::string> skipped(tasks.size());
@@ -218,14 +229,14 @@ ViewDatabase buildDatabase(const ViewRenderer& renderer, const DatabaseConfig& c
       progress.advance();
       return;
     }
-    const auto rendered = renderer.render(task.object->id, task.direction, config.distance_m,
+    const auto rendered = renderer.render(task.object->id, task.direction, task.distance_m,
                                           (static_cast<std::uint64_t>(task.object->id) << 20) |
                                               static_cast<std::uint64_t>(task.index));
     DatabaseView& v = views[n];
     v.class_id = task.object->id;
     v.index = task.index;
     v.direction = task.direction;
-    v.distance_m = config.distance_m;
+    v.distance_m = task.distance_m;
     v.T_sensor_object = rendered.T_sensor_object;
     v.cloud = "views/" + stem + ".pcd";
     Points points = rendered.points;
@@ -330,16 +341,17 @@ ViewDatabase loadDatabase(const fs::path& dir) {
       db.config.classes.push_back(c);
     }
     db.config.level = config.at("level").get<int>();
-    db.config.distance_m = config.at("distance_m").get<double>();
+    // Databases made before several distances hold one, as "distance_m".
+    db.config.distances_m = config.contains("distances_m")
+                                ? config.at("distances_m").get<std::vector<double>>()
+                                : std::vector<double>{config.at("distance_m").get<double>()};
     db.config.crop_views = config.value("crop_views", false);
     db.config.preprocess = config.at("preprocess").get<PreprocessConfig>();
     validatePreprocess(db.config.preprocess, manifest_path.string());
     db.config.descriptors = config.at("descriptors").get<DescriptorConfig>();
     validateDescriptors(db.config.descriptors, manifest_path.string());
-    if (!(db.config.level >= 0 && db.config.level <= 3) ||
-        !(std::isfinite(db.config.distance_m) && db.config.distance_m > 0 &&
-          db.config.distance_m <= 100))
-      throw core::InputError("level must be 0 to 3 and distance_m in (0, 100] m",
+    if (!(db.config.level >= 0 && db.config.level <= 3) || !validDistances(db.config.distances_m))
+      throw core::InputError("level must be 0 to 3 and distances_m 1 to 8 values in (0, 100] m",
                              manifest_path.string());
     db.renderer = manifest.at("inputs").at("renderer").get<std::string>();
     for (const auto& file : manifest.at("views")) {

@@ -59,7 +59,7 @@ class Search {
     if (++nodes_ > config_.max_nodes) exhausted_ = true;
     if (exhausted_) return;
     // Bound: pairings so far plus the levels left must reach the best (ties are explored, so
-    // that the smallest motion can decide between equally large hypotheses).
+    // that the fit and then the smallest motion can decide between equally large hypotheses).
     if (pairs_ + static_cast<int>(E_.size() - i) < best_pairs_) return;
     if (i == E_.size()) return leaf();
     for (int j : candidates_[i]) {
@@ -76,12 +76,26 @@ class Search {
   }
 
   void leaf() {
-    const double c = cost(motion(current_));
-    if (pairs_ > best_pairs_ || (pairs_ == best_pairs_ && c < best_cost_)) {
+    const Motion m = motion(current_);
+    const double c = cost(m), d2 = jointDistance(current_, m.T);
+    const bool fits_better = d2 < best_d2_ - config_.residual_tie;
+    const bool fits_as_well = std::abs(d2 - best_d2_) <= config_.residual_tie;
+    if (pairs_ > best_pairs_ ||
+        (pairs_ == best_pairs_ && (fits_better || (fits_as_well && c < best_cost_)))) {
       best_ = current_;
       best_pairs_ = pairs_;
       best_cost_ = c;
+      best_d2_ = d2;
     }
+  }
+
+  // The hypothesis' pairs against its own roto-translation: sum of squared residuals over
+  // residual_sigma_m squared (a swap of two near objects fits worse than the right pairs).
+  double jointDistance(const std::vector<int>& pairing, const Isometry3d& T) const {
+    double sum = 0;
+    for (std::size_t i = 0; i < pairing.size(); ++i)
+      if (pairing[i] >= 0) sum += (T * E_[i] - F_[pairing[i]]).squaredNorm();
+    return sum / (config_.residual_sigma_m * config_.residual_sigma_m);
   }
 
   // Eq. 2 for the new pair (e_i, f_j) against every pair of the hypothesis.
@@ -146,6 +160,7 @@ class Search {
   std::vector<int> current_, best_;
   int pairs_ = 0, best_pairs_ = -1;
   double best_cost_ = std::numeric_limits<double>::infinity();
+  double best_d2_ = std::numeric_limits<double>::infinity();
   long nodes_ = 0;
   bool exhausted_ = false;
 };

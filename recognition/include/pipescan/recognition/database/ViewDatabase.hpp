@@ -54,7 +54,10 @@ struct ObjectClass {
 struct DatabaseConfig {
   std::vector<ObjectClass> classes;  ///< what the database holds, in id order
   int level = 1;                     ///< sphere subdivision: 42 views per object at level 1
-  double distance_m = 2.75;          ///< sensor to object centre (middle of 2 to 3.5 m)
+  /// Sensor to object centre, m: one ring of views per distance (2.75: the middle of 2 to
+  /// 3.5 m). A crop's descriptor changes with range (fewer points, more noise), and a mission
+  /// sees its objects from 2 to 4 m: views at several distances match more of its crops.
+  std::vector<double> distances_m = {2.75};
   /// Views rendered with pipe stubs at the ports and cut by the scan pipeline like a
   /// mission's crops (scan/ViewCrop.hpp); false: the object alone, as the paper's database.
   bool crop_views = false;
@@ -65,7 +68,9 @@ struct DatabaseConfig {
 /// One partial view of one object, in the sensor frame.
 struct DatabaseView {
   int class_id = 0;
-  int index = 0;                                         ///< viewpoint index on the sphere
+  /// The view's number in its class: sphere viewpoint i at the k-th distance is
+  /// k * (viewpoints per sphere) + i.
+  int index = 0;
   Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();  ///< object frame, toward the sensor
   double distance_m = 0.0;
   Eigen::Isometry3d T_sensor_object = Eigen::Isometry3d::Identity();

@@ -29,6 +29,14 @@ struct IjcbbConfig {
   /// Pairs whose measurements span less than this across their narrowest direction, m, fix
   /// no rotation (collinear points): the prediction's rotation is kept.
   double min_spread_m = 0.05;
+  /// Of equally large hypotheses the one whose pairs its own roto-translation fits best wins
+  /// (JCBB's joint distance: the sum of squared residuals over this sigma squared, an object's
+  /// location error in a scan and in its track, m) ...
+  double residual_sigma_m = 0.03;
+  /// ... unless the joint distances differ by less than this, when the smaller motion wins
+  /// (Figure 8's rotations and a repetitive structure's shifts fit equally well). Two objects
+  /// 24 cm apart, one above the other, paired crosswise fit about 30 worse than paired right.
+  double residual_tie = 9.0;
   long max_nodes = 2000000;  ///< search budget; the best hypothesis so far is kept past it
 };
 
