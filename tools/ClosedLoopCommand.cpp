@@ -253,10 +253,10 @@ recognition::ClosedLoopResult runClosedLoopStages(const ClosedLoopArgs& a, Stage
                       {}});
     recognition::EstimationConfig robust;
     robust.min_group_observations = 2;
-    robust.min_group_share = 0.25;
+    robust.min_group_share = 0.4;
     setups.push_back({"crop model + robust semantic",
                       "as 'crop model', a Table 4 group restricting a track only once seen "
-                      "twice and in a quarter of its observations",
+                      "twice and in 40 % of its observations",
                       crops, robust});
     recognition::EstimationConfig reject = robust;
     reject.reject = true;

@@ -328,6 +328,97 @@ TEST(Pipes, EndsWalkUpToTheSocketAndTheInteriorTakesItsNoisyPoints) {
   EXPECT_GT(q.inliers.size(), 0.98 * pipe_points);
 }
 
+// Two pieces of one pipe along x at 3 m, 12 cm apart, a wall 0.5 m behind, and in the gap:
+// nothing (the wall seen through it), a plate 0.5 m in front hiding it, the pipe's own
+// surface (points no piece holds), or a socket (38.5 mm).
+enum class InGap { kNothing, kOccluder, kPipe, kSocket };
+
+struct GapScene {
+  Points points;
+  std::vector<Pipe> pipes;
+  std::vector<std::size_t> candidates;     // all but the wall
+  std::size_t gap_begin = 0, gap_end = 0;  // the points put in the gap
+};
+
+GapScene gapScene(InGap in_gap) {
+  std::mt19937 rng(13);
+  GapScene g;
+  const float r = 0.032f, z = 3.0f, half = 0.06f;
+  for (const auto& [x0, x1] : {std::pair{-0.5f, -half}, std::pair{half, 0.5f}}) {
+    Pipe p = pipeBetween({x0, 0, z}, {x1, 0, z});
+    const std::size_t begin = g.points.size();
+    addCylinder(g.points, p.ends[0], p.ends[1], r, 0.004f, 0.001f, rng);
+    for (std::size_t i = begin; i < g.points.size(); ++i) p.inliers.push_back(i);
+    g.pipes.push_back(p);
+  }
+  g.gap_begin = g.points.size();
+  if (in_gap == InGap::kPipe || in_gap == InGap::kSocket)
+    addCylinder(g.points, {-half, 0, z}, {half, 0, z}, in_gap == InGap::kPipe ? r : 0.0385f, 0.004f,
+                0.001f, rng);
+  const float plate_z = 2.5f, plate_half = half * plate_z / z;  // it hides the gap exactly
+  if (in_gap == InGap::kOccluder)
+    for (float x = -plate_half; x <= plate_half; x += 0.004f)
+      for (float y = -0.1f; y <= 0.1f; y += 0.004f) g.points.emplace_back(x, y, plate_z);
+  g.gap_end = g.points.size();
+  for (std::size_t i = 0; i < g.points.size(); ++i) g.candidates.push_back(i);
+  // The wall where neither the pipe (in the gap only when there is one) nor the plate hides it.
+  const float wall_z = z + 0.5f;
+  for (float x = -0.6f; x <= 0.6f; x += 0.005f)
+    for (float y = -0.3f; y <= 0.3f; y += 0.005f) {
+      const float xp = x * z / wall_z, yp = y * z / wall_z;  // the ray at the pipe's depth
+      const bool pipe_there =
+          std::abs(yp) < r && std::abs(xp) < 0.5f &&
+          (std::abs(xp) >= half || in_gap == InGap::kPipe || in_gap == InGap::kSocket);
+      const bool plate_there = in_gap == InGap::kOccluder &&
+                               std::abs(x * plate_z / wall_z) <= plate_half &&
+                               std::abs(y * plate_z / wall_z) <= 0.1f;
+      if (!pipe_there && !plate_there) g.points.emplace_back(x, y, wall_z);
+    }
+  return g;
+}
+
+TEST(Pipes, GapHiddenByAnOccluderOrFullOfPipeIsBridgedAndOthersAreNot) {
+  // Hidden behind a plate: one pipe across. The rays through the gap reach the wall, or
+  // meet a socket there: two pipes (a valve's, a tee's sockets hold their pipes apart).
+  for (InGap in_gap : {InGap::kOccluder, InGap::kPipe, InGap::kNothing, InGap::kSocket}) {
+    GapScene g = gapScene(in_gap);
+    const std::size_t held = g.pipes[0].inliers.size() + g.pipes[1].inliers.size();
+    recognition::bridgeGaps(g.pipes, g.points, g.candidates);
+    const bool bridged = in_gap == InGap::kOccluder || in_gap == InGap::kPipe;
+    ASSERT_EQ(g.pipes.size(), bridged ? 1u : 2u) << static_cast<int>(in_gap);
+    if (!bridged) continue;
+    const auto [x0, x1] = xSpan(g.pipes[0]);
+    EXPECT_NEAR(x0, -0.5f, 0.01f);
+    EXPECT_NEAR(x1, 0.5f, 0.01f);
+    // The pipe's own points in the gap join it (all but the 2 % of its noise beyond the
+    // point band); a plate's points never do.
+    const std::size_t taken = g.pipes[0].inliers.size() - held;
+    if (in_gap == InGap::kPipe)
+      EXPECT_GT(taken, 0.9 * (g.gap_end - g.gap_begin));
+    else
+      EXPECT_EQ(taken, 0u);
+  }
+  // The gap full of pipe, but a third pipe's end 7 cm from it, its axis through the gap (a
+  // tee's branch): the tee sits there, two pipes.
+  {
+    GapScene g = gapScene(InGap::kPipe);
+    std::mt19937 rng(17);
+    Pipe branch = pipeBetween({0, 0.07f, 3}, {0, 0.4f, 3});
+    const std::size_t begin = g.points.size();
+    addCylinder(g.points, branch.ends[0], branch.ends[1], 0.032f, 0.004f, 0.001f, rng);
+    for (std::size_t i = begin; i < g.points.size(); ++i) branch.inliers.push_back(i);
+    g.pipes.push_back(branch);
+    recognition::bridgeGaps(g.pipes, g.points, g.candidates);
+    EXPECT_EQ(g.pipes.size(), 3u);
+  }
+  // Off: never bridged.
+  recognition::PipeConfig off;
+  off.bridge_max_gap_m = 0;
+  GapScene g = gapScene(InGap::kOccluder);
+  recognition::bridgeGaps(g.pipes, g.points, g.candidates, off);
+  EXPECT_EQ(g.pipes.size(), 2u);
+}
+
 TEST(Pipes, OverlappingCollinearRunsMergeAndParallelPipesStayApart) {
   const Points none;
   // Two detections of one pipe (Figure 4): collinear within 5 mm, overlapping by 5 cm.

@@ -73,7 +73,9 @@ void ransacRunsIn(Cloud::Ptr cloud, Normals::Ptr normals, const PipeConfig& conf
   for (int round = 0; round < config.max_pipes && cloud->size() >= min_inliers; ++round) {
     // A cylinder's second sample drawn near its first: two points of one pipe, not of two
     // surfaces across the scan (most random pairs would give radii outside the limits).
-    auto tree = std::make_shared<pclcloud::SerialKdTree>();
+    // Unsorted: the second sample is drawn at random among the neighbours, so their order by
+    // distance is not needed, and sorting them was a third of RANSAC's time.
+    auto tree = std::make_shared<pclcloud::SerialKdTree>(false);
     tree->setInputCloud(cloud);
     sac.setSamplesMaxDist(config.sample_distance_m, tree);
     sac.setInputCloud(cloud);
@@ -491,6 +493,194 @@ void extendToFittings(std::vector<Pipe>& pipes, const Points& points,
   }
 }
 
+namespace {
+
+// What the rays in a gap of a pipe's axis say, 1 cm slice by slice (bridgeGaps).
+struct GapRays {
+  std::vector<int> rays;                    // rays that would meet the pipe's surface in the slice
+  std::vector<int> through;                 // ... and went on beyond it
+  std::vector<int> on_line;                 // ... and stopped well before it, near the axis
+  std::vector<std::vector<float>> surface;  // ... and stopped on it: distance to the surface
+};
+
+// Where the lines a + s u and b + t v (u, v unit) pass closest: (s, t, sin^2 of their angle),
+// the standard closed form of the shortest segment between two lines.
+struct Closest {
+  float s, t, sin2;
+};
+Closest closestApproach(const Eigen::Vector3f& a, const Eigen::Vector3f& u,
+                        const Eigen::Vector3f& b, const Eigen::Vector3f& v) {
+  const float B = u.dot(v), sin2 = 1 - B * B;
+  const Eigen::Vector3f w = a - b;
+  const float D = u.dot(w), E = v.dot(w);
+  if (!(sin2 > 0)) return {0, E, 0};
+  return {(B * E - D) / sin2, (E - B * D) / sin2, sin2};
+}
+
+constexpr float kGapSlice = 0.01f;
+constexpr std::size_t kGapFitPoints = 30;  // surface points in a gap worth a circle fit
+
+// Each scan point is the end of a ray from the sensor at the origin. Where the ray passes
+// closest to the axis inside the gap [g0, g1) (along the axis from `point`), well within the
+// pipe's silhouette, a pipe there would have stopped it at its surface.
+GapRays raysInGap(const Eigen::Vector3f& point, const Eigen::Vector3f& direction, float g0,
+                  float g1, const Points& points, const PipeConfig& config) {
+  const auto radius = static_cast<float>(config.radius_m);
+  const auto slices = static_cast<std::size_t>(std::ceil((g1 - g0) / kGapSlice));
+  GapRays out;
+  out.rays.assign(slices, 0);
+  out.through.assign(slices, 0);
+  out.on_line.assign(slices, 0);
+  out.surface.resize(slices);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f& p = points[i];
+    const float range = p.norm();
+    if (!(range > 0)) continue;
+    const Eigen::Vector3f u = p / range;
+    // The closest approach of the ray s u and the axis point + t direction (both unit).
+    const auto [s, t, sin2] = closestApproach(Eigen::Vector3f::Zero(), u, point, direction);
+    if (sin2 < 0.09f) continue;  // a ray within 17 degrees of the axis: no clear crossing
+    if (t < g0 || t >= g1 || s <= 0) continue;
+    const float miss = (s * u - (point + t * direction)).norm();
+    if (miss > 0.6f * radius) continue;  // grazing rays meet the surface at a slant: noisy
+    const float hit = s - std::sqrt(radius * radius - miss * miss) / std::sqrt(sin2);
+    const auto k = std::min(static_cast<std::size_t>((t - g0) / kGapSlice), slices - 1);
+    ++out.rays[k];
+    if (range > hit + config.bridge_through_m) {
+      ++out.through[k];
+      continue;
+    }
+    const Eigen::Vector3f d = p - point;
+    const float off_axis = (d - direction.dot(d) * direction).norm();
+    if (range < hit - config.bridge_occluder_m) {
+      if (off_axis < config.bridge_clearance_m) ++out.on_line[k];
+      continue;  // an occluder: it says nothing of the pipe
+    }
+    out.surface[k].push_back(off_axis - radius);
+  }
+  return out;
+}
+
+// The gap is one pipe's when no slice contradicts it and at least half the slices had rays.
+bool pipeAcross(const GapRays& g, const PipeConfig& config) {
+  // The two slices at each end are left out: a pipe's end as found is ragged (an occluder's
+  // edge, mixed returns, a RANSAC end short of the socket), and a fitting is longer than
+  // that (a socket is 3 cm deep).
+  constexpr std::size_t kEnd = 2;
+  if (g.rays.size() < 2 * kEnd + 1) return false;
+  std::size_t seen = 0;
+  for (std::size_t k = kEnd; k + kEnd < g.rays.size(); ++k) {
+    if (g.rays[k] == 0) continue;  // between two scan lines, or no return at all
+    ++seen;
+    if (g.through[k] >= 2 || g.on_line[k] >= 2) return false;
+    const auto& e = g.surface[k];
+    const auto on = std::count_if(e.begin(), e.end(),
+                                  [&](float r) { return std::abs(r) <= config.bridge_fitting_m; });
+    // Most of the slice's surface returns off the pipe's surface: a socket, a spigot or a
+    // body around the axis (a leg beside the pipe leaves most of its face in view).
+    if (e.size() >= 3 && static_cast<std::size_t>(on) * 2 < e.size()) return false;
+  }
+  return seen * 2 >= g.rays.size() - 2 * kEnd;
+}
+
+// Another pipe runs into the gap from..to: its axis meets the gap's inside it and one of
+// its ends is near (a tee's branch). Nearest points of the two lines as in Algorithm 2's
+// Connected().
+bool branchInGap(const std::vector<Pipe>& pipes, std::size_t i, std::size_t j,
+                 const Eigen::Vector3f& from, const Eigen::Vector3f& direction, float span,
+                 const PipeConfig& config) {
+  for (std::size_t q = 0; q < pipes.size(); ++q) {
+    if (q == i || q == j) continue;
+    const Pipe& p = pipes[q];
+    const auto [s, t, sin2] = closestApproach(from, direction, p.point, p.direction);
+    if (sin2 < 0.01f) continue;  // parallel: no crossing
+    if (s < 0 || s > span) continue;
+    const Eigen::Vector3f on_gap = from + s * direction;
+    if ((on_gap - (p.point + t * p.direction)).norm() > config.bridge_branch_axis_m) continue;
+    const float end = std::min((p.ends[0] - on_gap).norm(), (p.ends[1] - on_gap).norm());
+    if (end <= config.bridge_branch_end_m) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+void bridgeGaps(std::vector<Pipe>& pipes, const Points& points,
+                const std::vector<std::size_t>& candidates, const PipeConfig& config) {
+  if (config.bridge_max_gap_m <= 0) return;
+  std::vector<char> free(points.size(), 0);
+  for (std::size_t i : candidates) free[i] = 1;
+  for (const Pipe& p : pipes)
+    for (std::size_t i : p.inliers) free[i] = 0;
+  // Pairs in index order; a joined pipe takes the first one's place and may join again.
+  for (bool joined = true; joined;) {
+    joined = false;
+    for (std::size_t i = 0; i < pipes.size() && !joined; ++i)
+      for (std::size_t j = i + 1; j < pipes.size() && !joined; ++j) {
+        const Pipe& a = pipes[i];
+        const Pipe& b = pipes[j];
+        // Collinear as Algorithm 1 judges it (line 6).
+        if (std::abs(a.direction.dot(b.direction)) < std::cos(config.merge_angle_rad) ||
+            axisDistance(a, b.point) > config.merge_offset_m ||
+            axisDistance(b, a.point) > config.merge_offset_m)
+          continue;
+        // The gap along the axis of the better supported one.
+        const Pipe& axis = a.inliers.size() >= b.inliers.size() ? a : b;
+        const Pipe& other = &axis == &a ? b : a;
+        const float a0 = along(axis, axis.ends[0]), a1 = along(axis, axis.ends[1]);
+        const float b0 = std::min(along(axis, other.ends[0]), along(axis, other.ends[1]));
+        const float b1 = std::max(along(axis, other.ends[0]), along(axis, other.ends[1]));
+        const float g0 = b0 >= a1 ? a1 : b1, g1 = b0 >= a1 ? b0 : a0;
+        if (g1 - g0 < 2 * kGapSlice || g1 - g0 > config.bridge_max_gap_m) continue;
+        // The gap's axis from one facing end to the other: each end lies on its own pipe's
+        // axis, and a line drawn between them is truer across the gap than either axis
+        // carried on (a 10 cm piece's axis may lean by a degree: 3 mm over 15 cm).
+        auto facing = [&](const Pipe& p, float t) {
+          const bool first =
+              std::abs(along(axis, p.ends[0]) - t) <= std::abs(along(axis, p.ends[1]) - t);
+          return first ? p.ends[0] : p.ends[1];
+        };
+        const Eigen::Vector3f from = facing(b0 >= a1 ? axis : other, g0);
+        const Eigen::Vector3f to = facing(b0 >= a1 ? other : axis, g1);
+        const float span = (to - from).norm();
+        if (!(span >= 2 * kGapSlice)) continue;
+        const Eigen::Vector3f direction = (to - from) / span;
+        if (branchInGap(pipes, i, j, from, direction, span, config)) continue;
+        if (!pipeAcross(raysInGap(from, direction, 0.0f, span, points, config), config)) continue;
+        // The free points on the surface in the gap, within the point band. Where they are
+        // many, their own circle must be pipe-sized: an R-Tee's run (35 mm) stands only 3 mm
+        // proud, within a slice's tolerance, when the pipes' ends reach into its sockets.
+        Pipe gap;
+        gap.point = from + 0.5f * span * direction;
+        gap.direction = direction;
+        gap.radius = static_cast<float>(config.radius_m);
+        for (std::size_t k : candidates) {
+          if (!free[k]) continue;
+          const Eigen::Vector3f d = points[k] - from;
+          const float t = direction.dot(d);
+          if (t < 0 || t > span) continue;
+          const float e = (d - t * direction).norm() - gap.radius;
+          if (e >= -config.point_band_inner_m && e <= config.point_band_outer_m)
+            gap.inliers.push_back(k);
+        }
+        if (gap.inliers.size() >= kGapFitPoints && config.body_min_radius_m > 0 &&
+            refitRadius(gap, points) > config.body_min_radius_m)
+          continue;
+        Pipe joined_pipe = axis;
+        joined_pipe.inliers.insert(joined_pipe.inliers.end(), other.inliers.begin(),
+                                   other.inliers.end());
+        joined_pipe.inliers.insert(joined_pipe.inliers.end(), gap.inliers.begin(),
+                                   gap.inliers.end());
+        for (std::size_t k : gap.inliers) free[k] = 0;
+        std::sort(joined_pipe.inliers.begin(), joined_pipe.inliers.end());
+        setExtent(joined_pipe, points);
+        pipes[i] = std::move(joined_pipe);
+        pipes.erase(pipes.begin() + static_cast<std::ptrdiff_t>(j));
+        joined = true;
+      }
+  }
+}
+
 float axisDistance(const Pipe& pipe, const Eigen::Vector3f& p) {
   const Eigen::Vector3f d = p - pipe.point;
   return (d - pipe.direction.dot(d) * pipe.direction).norm();
@@ -592,6 +782,8 @@ PipeResult detectPipes(const Points& points, const std::vector<std::size_t>& can
           p.inliers.size() >= static_cast<std::size_t>(config.min_points) &&
           !fittingPiece(p, points, config))
         out.pipes.push_back(std::move(p));
+  // Pipes hidden in part are one again before their interior is judged.
+  bridgeGaps(out.pipes, points, candidates, config);
   // The interior first: its margin is measured from the ends RANSAC found, which stop short
   // of the sockets; the extension then walks up to them.
   absorbInterior(out.pipes, points, candidates, config);

@@ -94,6 +94,29 @@ struct PipeConfig {
   double interior_band_outer_m = 0.009;
   double interior_band_inner_m = 0.009;  ///< ... and inside it (no spigot there either)
   double interior_margin_m = 0.05;
+  /// Two collinear pipes whose facing ends are at most this far apart are one pipe when
+  /// nothing the scanner saw contradicts it along the gap (0: never), m: a leg or an object in
+  /// front of a pipe hides a piece of it, and Algorithm 1 alone leaves two pipes (and two
+  /// free ends that look like objects). See bridgeGaps.
+  double bridge_max_gap_m = 0.25;
+  /// A return this much nearer than the pipe's surface on its ray, and further than
+  /// bridge_clearance_m from the axis, is an occluder: it hides the gap, m.
+  double bridge_occluder_m = 0.05;
+  /// ... nearer than that to the axis it is something on the pipe's line (a valve's body, a
+  /// butterfly valve's disc is 0.12 m across): the gap is not bridged, m.
+  double bridge_clearance_m = 0.15;
+  /// A return this much beyond the pipe's surface on its ray sees through the gap: there is no
+  /// pipe, m.
+  double bridge_through_m = 0.03;
+  /// A return within this of the pipe's surface is on it; a 1 cm slice of the gap where most
+  /// returns are further outside (a socket, 6.5 mm proud; a body) or inside (a spigot, 7 mm)
+  /// is a fitting, m.
+  double bridge_fitting_m = 0.002;
+  /// A third pipe whose axis passes this close to the gap's, inside the gap, ... , m
+  double bridge_branch_axis_m = 0.04;
+  /// ... with an end this close to the gap, enters a fitting there (an R-Tee's branch): the
+  /// gap is not bridged, m (Algorithm 2's tau_d for lines and for ends).
+  double bridge_branch_end_m = 0.22;
 };
 
 struct Pipe {
@@ -124,6 +147,15 @@ void absorbInterior(std::vector<Pipe>& pipes, const Points& points,
 /// first slice that stands proud of it (PipeConfig::max_extension_m).
 void extendToFittings(std::vector<Pipe>& pipes, const Points& points,
                       const std::vector<std::size_t>& candidates, const PipeConfig& config = {});
+
+/// Joins collinear pipes across a gap of at most PipeConfig::bridge_max_gap_m that the scan
+/// explains with a pipe: each ray of `points` (the whole scan, sensor at the origin) that would
+/// meet the pipe's surface in the gap either meets it there, with no socket or spigot on it,
+/// or stops well before it at an occluder away from the axis, or there is no ray; a ray that
+/// passes through where the pipe would be, or meets something on its line, keeps them apart.
+/// The free `candidates` on the surface in the gap join the pipe.
+void bridgeGaps(std::vector<Pipe>& pipes, const Points& points,
+                const std::vector<std::size_t>& candidates, const PipeConfig& config = {});
 
 /// Algorithm 1, lines 5-10: merges the collinear, overlapping detections of one pipe.
 std::vector<Pipe> mergePipes(std::vector<Pipe> detections, const Points& points,
