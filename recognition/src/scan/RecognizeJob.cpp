@@ -28,17 +28,16 @@ namespace pipescan::recognition {
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PlaneConfig, voxel_m, distance_threshold_m, min_share,
                                    normal_radius_m, normal_weight, max_planes, max_iterations,
                                    support_radius_m)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PipeConfig, voxel_m, normal_radius_m, radius_m,
-                                   radius_tolerance_m, fit_tolerance_m, distance_threshold_m,
-                                   normal_weight, point_band_inner_m, point_band_outer_m, chunk_m,
-                                   chunk_passes, chunk_min_inliers, min_points, min_length_m,
-                                   run_gap_m, max_pipes, max_iterations, sample_distance_m,
-                                   merge_angle_rad, merge_offset_m, merge_overlap_m, fitting_step_m,
-                                   proud_refit_min_m, fitting_jump_m, jump_window_m,
-                                   jump_min_points, jump_significance, step_long_side_m,
-                                   body_min_radius_m, body_max_length_m, step_rejoin_radius_m,
-                                   piece_join_gap_m, max_extension_m, extension_stop_m,
-                                   interior_band_outer_m, interior_band_inner_m, interior_margin_m)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(
+    PipeConfig, voxel_m, normal_radius_m, radius_m, radius_tolerance_m, fit_tolerance_m,
+    distance_threshold_m, normal_weight, point_band_inner_m, point_band_outer_m, chunk_m,
+    chunk_passes, chunk_min_inliers, min_points, min_length_m, run_gap_m, max_pipes, max_iterations,
+    sample_distance_m, merge_angle_rad, merge_offset_m, merge_overlap_m, fitting_step_m,
+    proud_refit_min_m, fitting_jump_m, jump_window_m, jump_min_points, jump_significance,
+    step_long_side_m, body_min_radius_m, body_max_length_m, step_rejoin_radius_m, piece_join_gap_m,
+    max_extension_m, extension_stop_m, interior_band_outer_m, interior_band_inner_m,
+    interior_margin_m, bridge_max_gap_m, bridge_occluder_m, bridge_clearance_m, bridge_through_m,
+    bridge_fitting_m, bridge_branch_axis_m, bridge_branch_end_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(SegmentationConfig, line_distance_m, end_distance_m, min_gap_m,
                                    parallel_angle_rad, orthogonal_angle_rad, port_angle_rad,
                                    port_min_offset_m, cluster_distance_m, end_search_m,
