@@ -203,12 +203,16 @@ float along(const Pipe& pipe, const Eigen::Vector3f& p) {
   return pipe.direction.dot(p - pipe.point);
 }
 
+// Algorithm 1, line 6: Colinear(Pj, Pk).
+bool collinear(const Pipe& a, const Pipe& b, const PipeConfig& config) {
+  return std::abs(a.direction.dot(b.direction)) >= std::cos(config.merge_angle_rad) &&
+         axisDistance(a, b.point) <= config.merge_offset_m &&
+         axisDistance(b, a.point) <= config.merge_offset_m;
+}
+
 // Algorithm 1, line 6: Colinear(Pj, Pk) and Overlapped(Pj, Pk).
 bool duplicates(const Pipe& a, const Pipe& b, const PipeConfig& config) {
-  if (std::abs(a.direction.dot(b.direction)) < std::cos(config.merge_angle_rad)) return false;
-  if (axisDistance(a, b.point) > config.merge_offset_m ||
-      axisDistance(b, a.point) > config.merge_offset_m)
-    return false;
+  if (!collinear(a, b, config)) return false;
   const float a0 = along(a, a.ends[0]), a1 = along(a, a.ends[1]);
   const float b0 = std::min(along(a, b.ends[0]), along(a, b.ends[1]));
   const float b1 = std::max(along(a, b.ends[0]), along(a, b.ends[1]));
@@ -619,11 +623,7 @@ void bridgeGaps(std::vector<Pipe>& pipes, const Points& points,
       for (std::size_t j = i + 1; j < pipes.size() && !joined; ++j) {
         const Pipe& a = pipes[i];
         const Pipe& b = pipes[j];
-        // Collinear as Algorithm 1 judges it (line 6).
-        if (std::abs(a.direction.dot(b.direction)) < std::cos(config.merge_angle_rad) ||
-            axisDistance(a, b.point) > config.merge_offset_m ||
-            axisDistance(b, a.point) > config.merge_offset_m)
-          continue;
+        if (!collinear(a, b, config)) continue;  // as Algorithm 1 judges it (line 6)
         // The gap along the axis of the better supported one.
         const Pipe& axis = a.inliers.size() >= b.inliers.size() ? a : b;
         const Pipe& other = &axis == &a ? b : a;
