@@ -285,6 +285,35 @@ TEST(Pipes, PiecesCloserThanAFittingAreOnePipe) {
   };
   EXPECT_EQ(piecesOfRevolution(-0.3f, 0.3f, socket(0.04f), rng), 2u);
   EXPECT_EQ(piecesOfRevolution(-0.08f, 0.08f, socket(0.015f), rng), 2u);
+  // An R-Tee's run between two 25 cm pipes: its sockets (4 cm) stand proud, and of the 9 cm
+  // of run between them only a third of the points lie within the point band (the run stands
+  // 3 mm proud of the pipes), 190 or so: too few for a pipe of its own, so it joins neither.
+  const auto tee = [](float x) {
+    const float a = std::abs(x);
+    return a < 0.045f ? 0.033f : a < 0.085f ? 0.0385f : 0.032f;
+  };
+  Pipe run = noisyRevolution(points, -0.33f, 0.33f, tee, 0.001f, rng);
+  std::vector<std::size_t> band;
+  for (std::size_t k = 0; k < run.inliers.size(); ++k)
+    if (std::abs(points[run.inliers[k]].x()) >= 0.045f || k % 3 == 0)
+      band.push_back(run.inliers[k]);
+  run.inliers = band;
+  // Whether a piece holds both run points and pipe points.
+  const auto mixed = [&](const std::vector<Pipe>& pieces) {
+    return std::any_of(pieces.begin(), pieces.end(), [&](const Pipe& p) {
+      bool in_run = false, in_pipe = false;
+      for (std::size_t i : p.inliers) {
+        in_run |= std::abs(points[i].x()) < 0.045f;
+        in_pipe |= std::abs(points[i].x()) > 0.085f;
+      }
+      return in_run && in_pipe;
+    });
+  };
+  EXPECT_FALSE(mixed(recognition::splitAtFittings(run, points)));
+  // Any piece long enough counting (as before): the run joins a pipe.
+  recognition::PipeConfig any_piece;
+  any_piece.min_points = 0;
+  EXPECT_TRUE(mixed(recognition::splitAtFittings(run, points, any_piece)));
 }
 
 TEST(Pipes, EndsWalkUpToTheSocketAndTheInteriorTakesItsNoisyPoints) {
@@ -340,21 +369,26 @@ struct GapScene {
   std::size_t gap_begin = 0, gap_end = 0;  // the points put in the gap
 };
 
-GapScene gapScene(InGap in_gap) {
+// `sigma`: the points' noise, m; `carried`: how far the two pipes' axes lie from their points
+// (as a merge's best supported detection leaves the pieces cut from it), m.
+GapScene gapScene(InGap in_gap, float sigma = 0.001f,
+                  const Eigen::Vector3f& carried = Eigen::Vector3f::Zero()) {
   std::mt19937 rng(13);
   GapScene g;
   const float r = 0.032f, z = 3.0f, half = 0.06f;
   for (const auto& [x0, x1] : {std::pair{-0.5f, -half}, std::pair{half, 0.5f}}) {
     Pipe p = pipeBetween({x0, 0, z}, {x1, 0, z});
     const std::size_t begin = g.points.size();
-    addCylinder(g.points, p.ends[0], p.ends[1], r, 0.004f, 0.001f, rng);
+    addCylinder(g.points, p.ends[0], p.ends[1], r, 0.004f, sigma, rng);
     for (std::size_t i = begin; i < g.points.size(); ++i) p.inliers.push_back(i);
+    p.point += carried;
+    for (auto& e : p.ends) e += carried;
     g.pipes.push_back(p);
   }
   g.gap_begin = g.points.size();
   if (in_gap == InGap::kPipe || in_gap == InGap::kSocket)
     addCylinder(g.points, {-half, 0, z}, {half, 0, z}, in_gap == InGap::kPipe ? r : 0.0385f, 0.004f,
-                0.001f, rng);
+                sigma, rng);
   const float plate_z = 2.5f, plate_half = half * plate_z / z;  // it hides the gap exactly
   if (in_gap == InGap::kOccluder)
     for (float x = -plate_half; x <= plate_half; x += 0.004f)
@@ -417,6 +451,61 @@ TEST(Pipes, GapHiddenByAnOccluderOrFullOfPipeIsBridgedAndOthersAreNot) {
   GapScene g = gapScene(InGap::kOccluder);
   recognition::bridgeGaps(g.pipes, g.points, g.candidates, off);
   EXPECT_EQ(g.pipes.size(), 2u);
+}
+
+TEST(Pipes, GapIsReadOnTheAxisFittedToBothPipesThroughTheScansNoise) {
+  // Both pipes carry an axis 1.4 cm off their points, and the points are as noisy as a scan's
+  // at 4 m (3 mm): read along the carried axis, the gap's pipe would stand 1 cm proud like a
+  // socket, and no return would lie within 2 mm of it. Along the axis one pipe-sized cylinder
+  // fits to both, the pipe in the gap is a pipe and the socket a socket.
+  const Eigen::Vector3f carried(0, 0.012f, -0.007f);
+  for (InGap in_gap : {InGap::kPipe, InGap::kSocket, InGap::kNothing}) {
+    GapScene g = gapScene(in_gap, 0.003f, carried);
+    recognition::bridgeGaps(g.pipes, g.points, g.candidates);
+    const bool bridged = in_gap == InGap::kPipe;
+    ASSERT_EQ(g.pipes.size(), bridged ? 1u : 2u) << static_cast<int>(in_gap);
+    if (!bridged) continue;
+    // The joined pipe lies on the fitted axis: within 2 mm of the true one at both ends (the
+    // fit's error over some 15 000 points with 3 mm noise is well under a millimetre).
+    for (const Eigen::Vector3f& end : {Eigen::Vector3f(-0.5f, 0, 3), Eigen::Vector3f(0.5f, 0, 3)})
+      EXPECT_LT(recognition::axisDistance(g.pipes[0], end), 0.002f) << end.transpose();
+  }
+  // Two parallel pipes 2.5 cm apart (within Algorithm 1's 3 cm): no pipe-sized cylinder fits
+  // both, so no gap between them is read at all.
+  GapScene g = gapScene(InGap::kPipe);
+  for (std::size_t i : g.pipes[1].inliers) g.points[i].y() += 0.025f;
+  g.pipes[1].point.y() += 0.025f;
+  for (auto& e : g.pipes[1].ends) e.y() += 0.025f;
+  recognition::bridgeGaps(g.pipes, g.points, g.candidates);
+  EXPECT_EQ(g.pipes.size(), 2u);
+}
+
+TEST(Pipes, APieceGetsItsOwnAxisWhereTheMergedOneMissesIt) {
+  std::mt19937 rng(29);
+  Points points;
+  const Eigen::Vector3f a(-0.15f, 0.1f, 3.2f), b(0.15f, 0.1f, 3.2f);
+  addCylinder(points, a, b, 0.032f, 0.004f, 0.002f, rng);
+  Pipe truth = pipeBetween(a, b);
+  for (std::size_t i = 0; i < points.size(); ++i) truth.inliers.push_back(i);
+  // The merged axis 1.5 cm off and 2 degrees askew: the piece's own cylinder replaces it.
+  Pipe piece = truth;
+  piece.point += Eigen::Vector3f(0, 0.01f, 0.011f);
+  piece.direction = Eigen::AngleAxisf(0.035f, Eigen::Vector3f::UnitZ()) * truth.direction;
+  recognition::refitAxis(piece, points);
+  EXPECT_LT(recognition::axisDistance(piece, a), 0.001f);
+  EXPECT_LT(recognition::axisDistance(piece, b), 0.001f);
+  EXPECT_NEAR(xSpan(piece).first, -0.15f, 0.005f);
+  EXPECT_NEAR(xSpan(piece).second, 0.15f, 0.005f);
+  // An axis within refit_offset_m of its points is kept as it is; one further off than
+  // Algorithm 1's collinear offset (3 cm) is another pipe's and is kept too.
+  for (const Eigen::Vector3f& off :
+       {Eigen::Vector3f(0, 0.002f, 0), Eigen::Vector3f(0, 0.045f, 0)}) {
+    Pipe kept = truth;
+    kept.point += off;
+    recognition::refitAxis(kept, points);
+    EXPECT_EQ(kept.point, truth.point + off);
+    EXPECT_EQ(kept.direction, truth.direction);
+  }
 }
 
 TEST(Pipes, OverlappingCollinearRunsMergeAndParallelPipesStayApart) {

@@ -13,6 +13,8 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <unsupported/Eigen/NonLinearOptimization>
+#include <unsupported/Eigen/NumericalDiff>
 #include <utility>
 
 #include "../PclCloud.hpp"
@@ -192,6 +194,85 @@ float refitRadius(const Pipe& pipe, const Points& points) {
   return fitted.size() == 3 && fitted.allFinite() ? std::abs(fitted[2]) : pipe.radius;
 }
 
+// The residuals of a pipe-sized cylinder to a piece's points (distance to the axis minus the
+// known radius), for Eigen's Levenberg-Marquardt. Parameters: the axis point's offset (a, b) across
+// the start axis at its middle and the direction's tilt (alpha, beta) towards the same two
+// directions.
+struct AxisResiduals {
+  using Scalar = float;
+  using InputType = Eigen::VectorXf;
+  using ValueType = Eigen::VectorXf;
+  using JacobianType = Eigen::MatrixXf;
+  enum { InputsAtCompileTime = Eigen::Dynamic, ValuesAtCompileTime = Eigen::Dynamic };
+  const std::vector<Eigen::Vector3f>& q;  // the points, relative to the start axis' middle
+  Eigen::Vector3f u, v, w;                // across, across, along the start axis
+  float radius;
+  int inputs() const { return 4; }
+  int values() const { return static_cast<int>(q.size()); }
+  Eigen::Vector3f point(const Eigen::VectorXf& x) const { return x[0] * u + x[1] * v; }
+  Eigen::Vector3f direction(const Eigen::VectorXf& x) const {
+    return (w + x[2] * u + x[3] * v).normalized();
+  }
+  int operator()(const Eigen::VectorXf& x, Eigen::VectorXf& f) const {
+    const Eigen::Vector3f p = point(x), d = direction(x);
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      const Eigen::Vector3f r = q[i] - p;
+      f[static_cast<Eigen::Index>(i)] = (r - d.dot(r) * d).norm() - radius;
+    }
+    return 0;
+  }
+};
+
+float medianAbs(std::vector<float> e) {
+  for (float& x : e) x = std::abs(x);
+  std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2), e.end());
+  return e[e.size() / 2];
+}
+
+// Median distance of points[indices] from the pipe-sized cylinder about `line`'s axis, m.
+float offSurface(const Pipe& line, const std::vector<std::size_t>& indices, const Points& points,
+                 const PipeConfig& config) {
+  std::vector<float> e;
+  e.reserve(indices.size());
+  for (std::size_t i : indices)
+    e.push_back(axisDistance(line, points[i]) - static_cast<float>(config.radius_m));
+  return e.empty() ? 0.0f : medianAbs(std::move(e));
+}
+
+// The pipe-sized cylinder (the known radius, §2.3) that fits a pipe's inliers best, from its
+// axis: Eigen's Levenberg-Marquardt on the points' distances to the axis.
+struct AxisFit {
+  Eigen::Vector3f point, direction;
+  float before = 0, after = 0;  // median |distance to the axis - radius|, m, before and after
+  float shift = 0;              // how far the axis moved at the pipe's middle, m
+};
+// No fit when the axis already fits within `good_enough`, m.
+AxisFit fitAxis(const Pipe& pipe, const Points& points, const PipeConfig& config,
+                float good_enough = 0) {
+  std::vector<Eigen::Vector3f> q;
+  q.reserve(pipe.inliers.size());
+  for (std::size_t i : pipe.inliers) q.push_back(points[i] - pipe.point);
+  const Eigen::Vector3f w = pipe.direction, u = w.unitOrthogonal(), v = w.cross(u);
+  AxisResiduals residuals{q, u, v, w, static_cast<float>(config.radius_m)};
+  Eigen::VectorXf x = Eigen::VectorXf::Zero(4), f(residuals.values());
+  AxisFit out{pipe.point, pipe.direction};
+  residuals(x, f);
+  out.before = out.after = medianAbs({f.data(), f.data() + f.size()});
+  if (out.before <= good_enough) return out;
+  Eigen::NumericalDiff<AxisResiduals> diff(residuals);
+  Eigen::LevenbergMarquardt<Eigen::NumericalDiff<AxisResiduals>, float> lm(diff);
+  lm.minimize(x);
+  if (!x.allFinite()) return out;
+  residuals(x, f);
+  const float after = medianAbs({f.data(), f.data() + f.size()});
+  if (!(after < out.before)) return out;
+  out.after = after;
+  out.point = pipe.point + residuals.point(x);
+  out.direction = residuals.direction(x);
+  out.shift = residuals.point(x).norm();
+  return out;
+}
+
 // A short piece whose own fit is wider than a pipe: a fitting's body or run (the R-Tee's,
 // 35 mm under 38.5 mm sockets, 17 cm at most) that a pipe-sized cylinder took in.
 bool fittingPiece(const Pipe& pipe, const Points& points, const PipeConfig& config) {
@@ -266,6 +347,21 @@ std::vector<char> stepsAlong(const std::vector<std::vector<float>>& residual, fl
 }
 
 }  // namespace
+
+// A piece cut from a merged pipe carries the axis of the merge's best supported detection,
+// which a chain of collinear detections may have pulled off this piece (2 cm at the far end of
+// a metre). Where its points say so, the piece gets its own pipe-sized cylinder, if that stays
+// within what Algorithm 1 calls collinear.
+void refitAxis(Pipe& pipe, const Points& points, const PipeConfig& config) {
+  if (config.refit_offset_m <= 0 || pipe.inliers.size() < 50) return;
+  const AxisFit fit = fitAxis(pipe, points, config, static_cast<float>(config.refit_offset_m));
+  if (fit.before <= config.refit_offset_m || fit.shift > config.merge_offset_m ||
+      fit.direction.dot(pipe.direction) < std::cos(config.merge_angle_rad))
+    return;
+  pipe.point = fit.point;
+  pipe.direction = fit.direction;
+  setExtent(pipe, points);
+}
 
 // A fitting's socket or body seen from one side fits a 32 mm cylinder with a shifted axis, and
 // Algorithm 1 then joins it to the pipes on either side: one "pipe" through a valve. Against
@@ -377,10 +473,14 @@ std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
     setExtent(out[p], points);
     // Pipe-sized pieces closer than any fitting's length (the shortest, the R-Tee's run, holds
     // its pipes' ends 8 cm apart) are one pipe that a support's leg, proud of it, cut; both
-    // long enough to be pipes on their own (a fitting's socket fits a pipe's radius too).
+    // long enough and with points enough to be pipes on their own (a fitting's socket fits a
+    // pipe's radius too).
     const float min_length = static_cast<float>(config.min_length_m);
+    const auto min_points = static_cast<std::size_t>(config.min_points);
     const bool near = !kept.empty() && config.piece_join_gap_m > 0 &&
                       out[p].length() >= min_length && kept.back().length() >= min_length &&
+                      out[p].inliers.size() >= min_points &&
+                      kept.back().inliers.size() >= min_points &&
                       pipe.direction.dot(out[p].ends[0] - kept.back().ends[1]) <
                           static_cast<float>(config.piece_join_gap_m);
     if ((after_step[p] || near) && pipe_sized && last_pipe_sized && !kept.empty()) {
@@ -578,11 +678,14 @@ bool pipeAcross(const GapRays& g, const PipeConfig& config) {
     ++seen;
     if (g.through[k] >= 2 || g.on_line[k] >= 2) return false;
     const auto& e = g.surface[k];
-    const auto on = std::count_if(e.begin(), e.end(),
-                                  [&](float r) { return std::abs(r) <= config.bridge_fitting_m; });
-    // Most of the slice's surface returns off the pipe's surface: a socket, a spigot or a
-    // body around the axis (a leg beside the pipe leaves most of its face in view).
-    if (e.size() >= 3 && static_cast<std::size_t>(on) * 2 < e.size()) return false;
+    // The slice's median surface return off the pipe's surface: a socket, a spigot or a body
+    // around the axis (a leg beside the pipe leaves most of its face in view). The median,
+    // not each return: the scan's noise at 4 m (2 to 3 mm) spreads them as wide as a socket.
+    if (e.size() >= 3) {
+      auto m = e;
+      std::nth_element(m.begin(), m.begin() + static_cast<std::ptrdiff_t>(m.size() / 2), m.end());
+      if (std::abs(m[m.size() / 2]) > config.bridge_fitting_m) return false;
+    }
   }
   return seen * 2 >= g.rays.size() - 2 * kEnd;
 }
@@ -624,27 +727,38 @@ void bridgeGaps(std::vector<Pipe>& pipes, const Points& points,
         const Pipe& a = pipes[i];
         const Pipe& b = pipes[j];
         if (!collinear(a, b, config)) continue;  // as Algorithm 1 judges it (line 6)
-        // The gap along the axis of the better supported one.
+        // The gap along the axis of the better supported one first (no fit needed where it is
+        // out of range), then along the axis fitted to both.
         const Pipe& axis = a.inliers.size() >= b.inliers.size() ? a : b;
         const Pipe& other = &axis == &a ? b : a;
-        const float a0 = along(axis, axis.ends[0]), a1 = along(axis, axis.ends[1]);
-        const float b0 = std::min(along(axis, other.ends[0]), along(axis, other.ends[1]));
-        const float b1 = std::max(along(axis, other.ends[0]), along(axis, other.ends[1]));
-        const float g0 = b0 >= a1 ? a1 : b1, g1 = b0 >= a1 ? b0 : a0;
-        if (g1 - g0 < 2 * kGapSlice || g1 - g0 > config.bridge_max_gap_m) continue;
-        // The gap's axis from one facing end to the other: each end lies on its own pipe's
-        // axis, and a line drawn between them is truer across the gap than either axis
-        // carried on (a 10 cm piece's axis may lean by a degree: 3 mm over 15 cm).
-        auto facing = [&](const Pipe& p, float t) {
-          const bool first =
-              std::abs(along(axis, p.ends[0]) - t) <= std::abs(along(axis, p.ends[1]) - t);
-          return first ? p.ends[0] : p.ends[1];
+        auto gapAlong = [&](const Pipe& line) {
+          const float a0 = along(line, axis.ends[0]), a1 = along(line, axis.ends[1]);
+          const float b0 = std::min(along(line, other.ends[0]), along(line, other.ends[1]));
+          const float b1 = std::max(along(line, other.ends[0]), along(line, other.ends[1]));
+          return b0 >= a1 ? std::make_pair(a1, b0) : std::make_pair(b1, a0);
         };
-        const Eigen::Vector3f from = facing(b0 >= a1 ? axis : other, g0);
-        const Eigen::Vector3f to = facing(b0 >= a1 ? other : axis, g1);
-        const float span = (to - from).norm();
-        if (!(span >= 2 * kGapSlice)) continue;
-        const Eigen::Vector3f direction = (to - from) / span;
+        {
+          const auto [g0, g1] = gapAlong(axis);
+          if (g1 - g0 < 2 * kGapSlice || g1 - g0 > config.bridge_max_gap_m) continue;
+        }
+        // One pipe through both: the pipe-sized cylinder that fits their points together. Its
+        // axis is truer across the gap than either piece's carried on (a 10 cm piece's axis
+        // may lean by a degree or two: 5 mm over 15 cm).
+        Pipe joint = axis;
+        joint.inliers.insert(joint.inliers.end(), other.inliers.begin(), other.inliers.end());
+        const AxisFit fit = fitAxis(joint, points, config);
+        joint.point = fit.point;
+        joint.direction = fit.direction;
+        // Each piece on it: a compromise axis, tilted between two pipes offset side by side,
+        // fits their points together half well but neither's.
+        if (offSurface(joint, a.inliers, points, config) > config.bridge_joint_fit_m ||
+            offSurface(joint, b.inliers, points, config) > config.bridge_joint_fit_m)
+          continue;
+        const auto [g0, g1] = gapAlong(joint);
+        if (g1 - g0 < 2 * kGapSlice) continue;
+        const float span = g1 - g0;
+        const Eigen::Vector3f direction = joint.direction;
+        const Eigen::Vector3f from = joint.point + g0 * direction;
         if (branchInGap(pipes, i, j, from, direction, span, config)) continue;
         if (!pipeAcross(raysInGap(from, direction, 0.0f, span, points, config), config)) continue;
         // The free points on the surface in the gap, within the point band. Where they are
@@ -666,9 +780,7 @@ void bridgeGaps(std::vector<Pipe>& pipes, const Points& points,
         if (gap.inliers.size() >= kGapFitPoints && config.body_min_radius_m > 0 &&
             refitRadius(gap, points) > config.body_min_radius_m)
           continue;
-        Pipe joined_pipe = axis;
-        joined_pipe.inliers.insert(joined_pipe.inliers.end(), other.inliers.begin(),
-                                   other.inliers.end());
+        Pipe joined_pipe = std::move(joint);
         joined_pipe.inliers.insert(joined_pipe.inliers.end(), gap.inliers.begin(),
                                    gap.inliers.end());
         for (std::size_t k : gap.inliers) free[k] = 0;
@@ -775,13 +887,17 @@ PipeResult detectPipes(const Points& points, const std::vector<std::size_t>& can
     setExtent(p, points);
     out.detections.push_back(std::move(p));
   }
-  // A pipe is judged whole: after merging, cut at fittings, long enough and with enough points.
-  for (Pipe& merged : mergePipes(out.detections, points, config))
-    for (Pipe& p : splitAtFittings(merged, points, config))
+  // A pipe is judged whole: after merging, cut at fittings, each piece on its own axis, long
+  // enough and with enough points.
+  for (Pipe& merged : mergePipes(out.detections, points, config)) {
+    for (Pipe& p : splitAtFittings(merged, points, config)) {
+      refitAxis(p, points, config);
       if (p.length() >= config.min_length_m &&
           p.inliers.size() >= static_cast<std::size_t>(config.min_points) &&
           !fittingPiece(p, points, config))
         out.pipes.push_back(std::move(p));
+    }
+  }
   // Pipes hidden in part are one again before their interior is judged.
   bridgeGaps(out.pipes, points, candidates, config);
   // The interior first: its margin is measured from the ends RANSAC found, which stop short

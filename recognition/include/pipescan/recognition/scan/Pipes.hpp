@@ -35,9 +35,10 @@ struct PipeConfig {
   int chunk_min_inliers = 40;  ///< voxel points a RANSAC round needs in a chunk
   int min_points = 300;        ///< scan points a merged pipe needs
   /// Shorter pipes are fittings' sockets and bodies, m. Random structures hold pipes from
-  /// 10 cm between fittings (9.8 cm in view); 12 cm lost every one of them (random 11: pipe
-  /// recall 0.676 -> 0.693 with 8 cm alone).
-  double min_length_m = 0.08;
+  /// 10 cm between fittings (8 to 9.8 cm in view, found 7.5 to 8 cm long: RANSAC's ends stop
+  /// short of the sockets); a fitting's socket or run that fits a pipe-sized cylinder is
+  /// stopped by its radius (body_min_radius_m). Random 12's pipe recall: 0.872 at 8 cm, 0.898.
+  double min_length_m = 0.065;
   double run_gap_m = 0.05;         ///< inliers further apart along the axis are separate runs
   int max_pipes = 40;              ///< RANSAC rounds per chunk at most
   int max_iterations = 200;        ///< RANSAC iterations per round (samples drawn near each other)
@@ -45,6 +46,10 @@ struct PipeConfig {
   // Algorithm 1's Colinear() and Overlapped(); chunk pieces of one pipe fit a little apart.
   double merge_angle_rad = 0.15;  ///< axes within this angle are parallel ...
   double merge_offset_m = 0.03;   ///< ... and collinear when each passes this close to the other
+  /// A piece cut from a merged pipe whose inliers lie further than this from the merged axis's
+  /// cylinder (median of |distance - radius|), m, gets its own axis (refitAxis): 0 = never.
+  /// A pipe's own fit leaves about 2 mm at 3 to 4 m.
+  double refit_offset_m = 0.004;
   double merge_overlap_m = 0.03;  ///< runs overlap, or leave a gap below this, along the axis
   /// A merged pipe is cut where its inliers stand this much proud of its own surface (half
   /// the sockets' 6.5 mm step): a fitting joined to the pipes beside it.
@@ -73,10 +78,12 @@ struct PipeConfig {
   /// Pieces a step cut apart that both fit a circle no wider than this are one pipe again
   /// (0: every step stays cut), m.
   double step_rejoin_radius_m = 0.034;
-  /// ... and so are pipe-sized pieces at least min_length_m long that proud slices cut apart,
-  /// when their facing ends are closer than this (0: never), m: a support's leg under a pipe
-  /// cuts 3 to 5 cm out of it. (Pipes found apart are not joined: a pipe's end can reach 7 cm
-  /// into a Ball-Valve's socket, and two such ends are 5 cm apart across it.)
+  /// ... and so are pipe-sized pieces that could each be a pipe on their own (min_length_m,
+  /// min_points) that proud slices cut apart, when their facing ends are closer than this (0:
+  /// never), m: a support's leg under a pipe cuts 3 to 5 cm out of it. (Pipes found apart are
+  /// not joined: a pipe's end can reach 7 cm into a Ball-Valve's socket, and two such ends are
+  /// 5 cm apart across it. The middle of an R-Tee's run between its sockets, 7 to 8 cm, keeps
+  /// only a few of its surface's points within the band: 167 at 2.9 m on random 16.)
   double piece_join_gap_m = 0.05;
   /// A pipe's ends may be pushed outward along its axis, 1 cm slice by slice, while the points
   /// there lie on its surface and not proud of it (a socket: the object starts), up to this
@@ -108,10 +115,13 @@ struct PipeConfig {
   /// A return this much beyond the pipe's surface on its ray sees through the gap: there is no
   /// pipe, m.
   double bridge_through_m = 0.03;
-  /// A return within this of the pipe's surface is on it; a 1 cm slice of the gap where most
-  /// returns are further outside (a socket, 6.5 mm proud; a body) or inside (a spigot, 7 mm)
-  /// is a fitting, m.
-  double bridge_fitting_m = 0.002;
+  /// A 1 cm slice of the gap whose median surface return lies further than this outside the
+  /// pipe's surface (a socket, 6.5 mm proud; a body) or inside it (a spigot, 7 mm) is a
+  /// fitting, m.
+  double bridge_fitting_m = 0.003;
+  /// Two pieces are one pipe only if one pipe-sized cylinder fits both: the median distance of
+  /// each one's points from its surface at most this, m (the scan's noise at 4 m: 2 to 3 mm).
+  double bridge_joint_fit_m = 0.004;
   /// A third pipe whose axis passes this close to the gap's, inside the gap, ... , m
   double bridge_branch_axis_m = 0.04;
   /// ... with an end this close to the gap, enters a fitting there (an R-Tee's branch): the
@@ -149,7 +159,8 @@ void extendToFittings(std::vector<Pipe>& pipes, const Points& points,
                       const std::vector<std::size_t>& candidates, const PipeConfig& config = {});
 
 /// Joins collinear pipes across a gap of at most PipeConfig::bridge_max_gap_m that the scan
-/// explains with a pipe: each ray of `points` (the whole scan, sensor at the origin) that would
+/// explains with a pipe: one pipe-sized cylinder fits both (PipeConfig::bridge_joint_fit_m),
+/// and along its axis each ray of `points` (the whole scan, sensor at the origin) that would
 /// meet the pipe's surface in the gap either meets it there, with no socket or spigot on it,
 /// or stops well before it at an occluder away from the axis, or there is no ray; a ray that
 /// passes through where the pipe would be, or meets something on its line, keeps them apart.
@@ -169,6 +180,12 @@ std::vector<Pipe> mergePipes(std::vector<Pipe> detections, const Points& points,
 /// `piece_join_gap_m` are one again.
 std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
                                   const PipeConfig& config = {});
+
+/// A piece of a merged pipe whose inliers lie further than PipeConfig::refit_offset_m (median)
+/// from the pipe-sized cylinder about its axis gets the pipe-sized cylinder that fits them best
+/// (Levenberg-Marquardt on point and direction, the radius known), unless that moves the axis
+/// further than Algorithm 1's collinear test allows; its ends follow.
+void refitAxis(Pipe& pipe, const Points& points, const PipeConfig& config = {});
 
 /// Distance from p to the infinite axis of `pipe`.
 float axisDistance(const Pipe& pipe, const Eigen::Vector3f& p);
