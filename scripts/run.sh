@@ -18,8 +18,8 @@ mkdir -p out
 "$pipescan" scan "$scene" --seed 1 --yaw-rate 1 --out out/scan-yaw.pcd --png out/scan-yaw-error.png --color error
 # The closed loop (issue 16), twice: the paper's set-up (ideal database, the isolated-view SYN
 # P(Z|X)), then the improved one (scanner views cut like crops, P(Z|X) measured on crops of random
-# structures, unrecognisable views left out), which also scores the paper's SYN P(Z|X) on its
-# crops so that each step shows on its own.
+# structures per band of the descriptor's margin, unrecognisable views left out), which also
+# scores the paper's SYN P(Z|X) on its crops so that each step shows on its own.
 "$pipescan" closed-loop --setup paper --seed 1 --out out/closed-loop-paper
 "$pipescan" closed-loop --seed 1 --confusion out/closed-loop-paper/confusion --png --out out/closed-loop
 "$pipescan" bench scan

@@ -25,6 +25,12 @@ namespace {
 namespace fs = std::filesystem;
 using recognition::DescriptorType;
 
+// The improved set-up's second margin band starts here. On the default mission's calibration
+// crops CVFH was right on 95 % of the kept views with a margin of 1.2 or more and on 49 % of
+// those from 1.05 to 1.2 (OUR-CVFH 94 and 56 %); one P(Z|X) for both made every view count
+// as an average one.
+constexpr double kSureMargin = 1.2;
+
 struct ClosedLoopArgs {
   CommonOptions common;
   fs::path scene, trajectory, out, db, confusion;
@@ -108,16 +114,20 @@ std::vector<recognition::ObservationModel> syntheticModels(const recognition::Vi
   return loadModels(dir, types, "observation-");
 }
 
-// P(Z|X) measured on the pipeline's own crops: missions around random structures (seeds of
-// their own, so never the structure being scored), recognised with the same database.
-std::vector<recognition::ObservationModel> cropModels(const recognition::ViewDatabase& db,
-                                                      const ClosedLoopArgs& a,
-                                                      const recognition::RecognizeJob& base,
-                                                      const sim::ScannerProfile& profile,
-                                                      const fs::path& dir,
-                                                      core::Progress& progress) {
+// The crops' observation models: P(Z|X) measured on the pipeline's own crops, from missions
+// around random structures (seeds of their own, so never the structure being scored),
+// recognised with the same database.
+struct CropModels {
+  std::vector<recognition::ObservationModel> every_view;  ///< every described crop
+  std::vector<recognition::ObservationModel> banded;      ///< kept crops, per margin band
+};
+
+CropModels cropModels(const recognition::ViewDatabase& db, const ClosedLoopArgs& a,
+                      const recognition::RecognizeJob& base,
+                      const recognition::EstimationConfig& kept, const sim::ScannerProfile& profile,
+                      const fs::path& dir, core::Progress& progress) {
   const sim::MissionSpec orbit = sim::loadMission(core::dataDir() / "scenes" / "random-orbit.yaml");
-  std::vector<std::array<std::array<int, 6>, 6>> counts(base.pipeline.descriptors.size());
+  std::vector<std::vector<recognition::Observation>> crops;
   std::string sources;
   for (int s = 1; s <= a.calibration_structures; ++s) {
     const std::uint64_t seed = 1000 * a.common.seed + static_cast<std::uint64_t>(s);
@@ -134,22 +144,25 @@ std::vector<recognition::ObservationModel> cropModels(const recognition::ViewDat
     job.out = here / "recognize";
     job.png = false;
     job.poses = false;  // only the classes are counted here
-    const auto result = recognition::runRecognize(db, job, progress);
-    for (std::size_t d = 0; d < counts.size(); ++d) {
-      const auto here = recognition::cropConfusionCounts(result.evaluations, d);
-      for (int i = 0; i < 6; ++i)
-        for (int j = 0; j < 6; ++j) counts[d][i][j] += here[i][j];
-    }
+    recognition::runRecognize(db, job, progress);
+    // Read back as the scored mission's are, so margins and classes are the estimation's.
+    for (const auto& scan : job.scans)
+      crops.push_back(recognition::readObservations(job.out / (scan.stem + ".json"),
+                                                    base.pipeline.descriptors));
     sources += core::str(sources.empty() ? "" : ", ", "random structure ", seed);
   }
-  std::vector<recognition::ObservationModel> out;
-  for (std::size_t d = 0; d < counts.size(); ++d) {
-    out.push_back(recognition::observationModelFromCounts(
-        counts[d], core::str("crops of ", a.calibration_scans, "-scan orbits around ", sources)));
-    recognition::writeObservationModel(
-        out.back(), recognition::descriptorName(base.pipeline.descriptors[d]),
-        dir / core::str("observation-crops-",
-                        recognition::descriptorName(base.pipeline.descriptors[d]), ".json"));
+  const std::string source =
+      core::str("crops of ", a.calibration_scans, "-scan orbits around ", sources);
+  CropModels out;
+  for (std::size_t d = 0; d < base.pipeline.descriptors.size(); ++d) {
+    const std::string name = recognition::descriptorName(base.pipeline.descriptors[d]);
+    out.every_view.push_back(recognition::measureObservationModel(crops, d, {}, {}, source));
+    recognition::writeObservationModel(out.every_view.back(), name,
+                                       dir / core::str("observation-crops-", name, ".json"));
+    out.banded.push_back(recognition::measureObservationModel(
+        crops, d, kept, {kSureMargin}, source + ", the kept views per margin band"));
+    recognition::writeObservationModel(out.banded.back(), name,
+                                       dir / core::str("observation-crops-bands-", name, ".json"));
   }
   return out;
 }
@@ -245,25 +258,32 @@ recognition::ClosedLoopResult runClosedLoopStages(const ClosedLoopArgs& a, Stage
                         "every described view",
                         given_syn,
                         {}});
-    const auto crops = cropModels(db, a, job, profile, a.out / "calibration", *progress);
-    setups.push_back({"crop model",
-                      "P(Z|X) measured on crops of other structures, every "
-                      "described view",
-                      crops,
-                      {}});
     recognition::EstimationConfig robust;
     robust.min_group_observations = 2;
     robust.min_group_share = 0.4;
+    recognition::EstimationConfig reject = robust;
+    reject.reject = true;
+    const CropModels crops =
+        cropModels(db, a, job, reject, profile, a.out / "calibration", *progress);
+    setups.push_back({"crop model",
+                      "P(Z|X) measured on crops of other structures, every "
+                      "described view",
+                      crops.every_view,
+                      {}});
     setups.push_back({"crop model + robust semantic",
                       "as 'crop model', a Table 4 group restricting a track only once seen "
                       "twice and in 40 % of its observations",
-                      crops, robust});
-    recognition::EstimationConfig reject = robust;
-    reject.reject = true;
-    setups.push_back({"improved",
+                      crops.every_view, robust});
+    setups.push_back({"rejection",
                       "as 'crop model + robust semantic', views with too few points or no "
-                      "margin between the best two classes left out (§5.4.4)",
-                      crops, reject});
+                      "margin between the best two classes left out (§5.4.4); a track with "
+                      "none kept yet gives the descriptor's class",
+                      crops.every_view, reject});
+    setups.push_back({"improved",
+                      core::str("as 'rejection', P(Z|X) measured on the crops' kept views per "
+                                "band of the margin (under ",
+                                kSureMargin, " and from it)"),
+                      crops.banded, reject});
   }
   clock.lap(paper ? "SYN confusion" : "calibration (P(Z|X) from crops)");
   progress->finish();

@@ -496,19 +496,6 @@ std::string observationsCsv(const ClosedLoopJob& job,
 
 }  // namespace
 
-std::array<std::array<int, 6>, 6> cropConfusionCounts(const std::vector<ScanEvaluation>& scans,
-                                                      std::size_t d) {
-  std::array<std::array<int, 6>, 6> counts{};
-  for (const ScanEvaluation& e : scans)
-    for (const ObjectMatch& m : e.matches) {
-      // A crop that could not be described has no prediction at all.
-      if (d >= m.predicted.size() || m.predicted[d] < 1 || m.predicted[d] > 6) continue;
-      if (m.class_id < 1 || m.class_id > 6) continue;
-      ++counts[m.class_id - 1][m.predicted[d] - 1];
-    }
-  return counts;
-}
-
 ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
   PIPESCAN_CHECK(!job.setups.empty());
   for (const auto& s : job.setups) PIPESCAN_CHECK_EQ(s.models.size(), job.descriptors.size());
@@ -600,9 +587,9 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
         methods[kMethodNames[k]] = classScoresJson(method(r.scores[s][d], k));
         methods[kMethodNames[k]]["by_range"] = rangeJson(r.scores[s][d].by_range[k]);
       }
-      json P = json::array();
-      for (const auto& row : job.setups[s].models[d].P) P.push_back(row);
-      methods["observation_model"] = {{"source", job.setups[s].models[d].source}, {"P", P}};
+      const ObservationModel& model = job.setups[s].models[d];
+      methods["observation_model"] = observationModelJson(model);
+      methods["observation_model"]["source"] = model.source;
       per_descriptor[descriptorName(job.descriptors[d])] = methods;
     }
     const EstimationConfig& e = job.setups[s].estimation;

@@ -1,5 +1,7 @@
 #include "pipescan/recognition/estimation/ObjectEstimation.hpp"
 
+#include <algorithm>
+
 #include "pipescan/core/Error.hpp"
 
 namespace pipescan::recognition {
@@ -11,7 +13,42 @@ bool usable(const Observation& o, std::size_t d, const EstimationConfig& config)
   return o.prepared_points >= config.min_prepared_points && o.margin[d] >= config.min_margin;
 }
 
+bool contains(const std::vector<int>& classes, int c) {
+  return std::find(classes.begin(), classes.end(), c) != classes.end();
+}
+
 }  // namespace
+
+ObservationModel measureObservationModel(const std::vector<std::vector<Observation>>& scans,
+                                         std::size_t d, const EstimationConfig& config,
+                                         const std::vector<double>& band_margins,
+                                         const std::string& source) {
+  std::vector<double> starts = {config.reject ? config.min_margin : 1.0};
+  for (double m : band_margins) {
+    PIPESCAN_CHECK_GT(m, starts.back());
+    starts.push_back(m);
+  }
+  ClassCounts all{};
+  std::vector<ClassCounts> per_band(starts.size(), ClassCounts{});
+  std::vector<std::size_t> views(starts.size(), 0);
+  for (const auto& objects : scans)
+    for (const Observation& o : objects) {
+      PIPESCAN_CHECK_LT(d, o.described.size());
+      if (o.class_id < 1 || o.class_id > 6 || !usable(o, d, config)) continue;
+      ++all[o.class_id - 1][o.described[d] - 1];
+      // The band it falls in: the last whose start it reaches (a margin under the first
+      // start only without rejection, where the first starts at 1, the smallest margin).
+      std::size_t b = 0;
+      while (b + 1 < starts.size() && o.margin[d] >= starts[b + 1]) ++b;
+      ++per_band[b][o.class_id - 1][o.described[d] - 1];
+      ++views[b];
+    }
+  ObservationModel m = observationModelFromCounts(all, source);
+  if (!band_margins.empty())
+    for (std::size_t b = 0; b < starts.size(); ++b)
+      m.bands.push_back({starts[b], views[b], probabilitiesFromCounts(per_band[b])});
+  return m;
+}
 
 EstimatedClasses estimateClasses(const std::vector<std::vector<Observation>>& scans,
                                  const TrackingResult& tracking, std::size_t d,
@@ -35,13 +72,20 @@ EstimatedClasses estimateClasses(const std::vector<std::vector<Observation>>& sc
       // The connectivity is the segmentation's, whatever the descriptor made of the crop.
       evidence[t].add(o.group);
       if (usable(o, d, config)) {
-        posterior[t].update(model, o.described[d]);
+        posterior[t].update(model.forMargin(o.margin[d]), o.described[d]);
         out.used[k][i] = 1;
       }
+      const std::vector<int> compatible =
+          evidence[t].compatible(config.min_group_observations, config.min_group_share);
       out.descriptor[k][i] = o.described[d];
+      if (posterior[t].observations == 0 && config.reject && config.descriptor_until_kept) {
+        // Nothing kept yet: the posterior is the uniform prior, which names no class.
+        out.bayesian[k][i] = o.described[d];
+        out.semantic[k][i] = contains(compatible, o.described[d]) ? o.described[d] : 0;
+        continue;
+      }
       out.bayesian[k][i] = posterior[t].mostLikely(all);  // Algorithm 4, line 18
-      out.semantic[k][i] = posterior[t].mostLikely(
-          evidence[t].compatible(config.min_group_observations, config.min_group_share));
+      out.semantic[k][i] = posterior[t].mostLikely(compatible);
     }
   }
   return out;

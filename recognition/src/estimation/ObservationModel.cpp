@@ -9,18 +9,65 @@
 #include "pipescan/core/JsonFile.hpp"
 
 namespace pipescan::recognition {
+namespace {
 
 using nlohmann::json;
+using Matrix = ObservationModel::Matrix;
 
-ObservationModel observationModelFromCounts(const std::array<std::array<int, 6>, 6>& counts,
-                                            const std::string& source) {
-  ObservationModel m;
-  m.source = source;
+// One P(Z|X) as written: rows and columns in the order of `ids`, each row a distribution
+// with no cell 0. `key` names it in errors ("P", "bands[1].P").
+Matrix readMatrix(const json& P, const std::vector<int>& ids, const std::string& key,
+                  const std::string& name) {
+  const auto rows = P.get<std::vector<std::vector<double>>>();
+  if (rows.size() != 6) throw core::InputError(key + " must cover the six classes 1..6", name);
+  Matrix m{};
+  for (std::size_t r = 0; r < 6; ++r) {
+    if (rows[r].size() != 6)
+      throw core::InputError(core::str(key, " row ", r, ": not 6 values"), name);
+    double sum = 0;
+    for (std::size_t c = 0; c < 6; ++c) {
+      const double v = rows[r][c];
+      if (!std::isfinite(v) || v <= 0 || v > 1)
+        throw core::InputError(core::str(key, "[", r, "][", c, "] = ", v, " is not in (0, 1]"),
+                               name);
+      m[ids[r] - 1][ids[c] - 1] = v;
+      sum += v;
+    }
+    if (std::abs(sum - 1.0) > 1e-6)
+      throw core::InputError(core::str(key, " row ", r, " sums to ", sum, ", not 1"), name);
+  }
+  return m;
+}
+
+json matrixJson(const Matrix& m) {
+  json P = json::array();
+  for (const auto& row : m) P.push_back(row);
+  return P;
+}
+
+}  // namespace
+
+const Matrix& ObservationModel::forMargin(double margin) const {
+  if (bands.empty()) return P;
+  std::size_t b = 0;
+  while (b + 1 < bands.size() && margin >= bands[b + 1].min_margin) ++b;
+  return bands[b].P;
+}
+
+Matrix probabilitiesFromCounts(const ClassCounts& counts) {
+  Matrix P{};
   for (int i = 0; i < 6; ++i) {
     double total = 6.0;
     for (int j = 0; j < 6; ++j) total += counts[i][j];
-    for (int j = 0; j < 6; ++j) m.P[i][j] = (counts[i][j] + 1.0) / total;
+    for (int j = 0; j < 6; ++j) P[i][j] = (counts[i][j] + 1.0) / total;
   }
+  return P;
+}
+
+ObservationModel observationModelFromCounts(const ClassCounts& counts, const std::string& source) {
+  ObservationModel m;
+  m.source = source;
+  m.P = probabilitiesFromCounts(counts);
   return m;
 }
 
@@ -31,28 +78,27 @@ ObservationModel loadObservationModel(const std::filesystem::path& file) {
   m.source = name;
   try {
     const auto ids = j.at("class_ids").get<std::vector<int>>();
-    const auto P = j.at("P").get<std::vector<std::vector<double>>>();
-    if (ids.size() != 6 || P.size() != 6)
-      throw core::InputError("class_ids and P must cover the six classes 1..6", name);
     std::vector<int> sorted = ids;
     std::sort(sorted.begin(), sorted.end());
     if (sorted != std::vector<int>{1, 2, 3, 4, 5, 6})
       throw core::InputError("class_ids must hold each of the classes 1..6 once", name);
-    for (std::size_t r = 0; r < 6; ++r) {
-      const int i = ids[r] - 1;
-      if (i < 0 || i > 5) throw core::InputError(core::str("class_ids: no class ", ids[r]), name);
-      if (P[r].size() != 6) throw core::InputError(core::str("P row ", r, ": not 6 values"), name);
-      double sum = 0;
-      for (std::size_t c = 0; c < 6; ++c) {
-        const int jc = ids[c] - 1;
-        const double v = P[r][c];
-        if (!std::isfinite(v) || v <= 0 || v > 1)
-          throw core::InputError(core::str("P[", r, "][", c, "] = ", v, " is not in (0, 1]"), name);
-        m.P[i][jc] = v;
-        sum += v;
+    m.P = readMatrix(j.at("P"), ids, "P", name);
+    if (j.contains("bands")) {
+      double last = 0;
+      for (std::size_t b = 0; b < j.at("bands").size(); ++b) {
+        const json& band = j["bands"][b];
+        const std::string key = core::str("bands[", b, "]");
+        ObservationModel::Band out;
+        out.min_margin = band.at("min_margin").get<double>();
+        if (!std::isfinite(out.min_margin) || out.min_margin < 1 || out.min_margin <= last)
+          throw core::InputError(core::str(key, ".min_margin = ", out.min_margin,
+                                           ": margins are 1 or more, in ascending order"),
+                                 name);
+        last = out.min_margin;
+        out.views = band.value("views", std::size_t{0});
+        out.P = readMatrix(band.at("P"), ids, key + ".P", name);
+        m.bands.push_back(out);
       }
-      if (std::abs(sum - 1.0) > 1e-6)
-        throw core::InputError(core::str("P row ", r, " sums to ", sum, ", not 1"), name);
     }
   } catch (const json::exception& e) {
     throw core::InputError(core::str("key missing or of the wrong type: ", e.what()), name);
@@ -60,15 +106,26 @@ ObservationModel loadObservationModel(const std::filesystem::path& file) {
   return m;
 }
 
+json observationModelJson(const ObservationModel& model) {
+  json j = {{"P", matrixJson(model.P)}};
+  if (model.bands.empty()) return j;
+  json bands = json::array();
+  for (const auto& b : model.bands)
+    bands.push_back({{"min_margin", b.min_margin}, {"views", b.views}, {"P", matrixJson(b.P)}});
+  j["bands"] = bands;
+  j["bands_meaning"] =
+      "P(Z|X) of the views whose margin (second-best class distance over the best's) is "
+      "min_margin or more, up to the next band's";
+  return j;
+}
+
 void writeObservationModel(const ObservationModel& model, const std::string& descriptor,
                            const std::filesystem::path& file) {
-  json P = json::array();
-  for (const auto& row : model.P) P.push_back(row);
-  const json j = {{"descriptor", descriptor},
-                  {"class_ids", {1, 2, 3, 4, 5, 6}},
-                  {"meaning", "P[i][j] = P(Z = class j recognised | X = class i true)"},
-                  {"P", P},
-                  {"source", model.source}};
+  json j = observationModelJson(model);
+  j["descriptor"] = descriptor;
+  j["class_ids"] = {1, 2, 3, 4, 5, 6};
+  j["meaning"] = "P[i][j] = P(Z = class j recognised | X = class i true)";
+  j["source"] = model.source;
   core::writeFileAtomic(file, j.dump(2) + "\n");
 }
 

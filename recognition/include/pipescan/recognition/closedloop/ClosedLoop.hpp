@@ -92,12 +92,6 @@ std::vector<Observation> readObservations(const std::filesystem::path& recogniti
 /// atomically; the same bytes for the same inputs.
 ClosedLoopResult runClosedLoop(const ClosedLoopJob& job);
 
-/// The crops' confusion of descriptor `d` over scored scans (true class x recognised class,
-/// every matched candidate that was described): counted on other structures' missions, the
-/// observation model that fits the crops.
-std::array<std::array<int, 6>, 6> cropConfusionCounts(const std::vector<ScanEvaluation>& scans,
-                                                      std::size_t d);
-
 /// The paper's figures the report stands beside: Table 5 (average recognition, percent) and
 /// Table 6 (accuracy, recall, precision of classes 1, 2, 3, 5, 6 and their average).
 struct PaperRow {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "pipescan/core/Connectivity.hpp"
@@ -44,6 +45,10 @@ struct EstimationConfig {
   /// with 2 collinear in 14 %) one wrong sighting locks an object out of its class for good.
   int min_group_observations = 1;
   double min_group_share = 0.0;
+  /// With `reject`: a track none of whose views has counted yet gives the view's own
+  /// descriptor class (the semantic estimate only where its groups allow it), not "no
+  /// estimate". Off: 0 until a view counts.
+  bool descriptor_until_kept = true;
 };
 
 /// Per observation ([scan][object]) the class each method gives it: the descriptor alone, and
@@ -53,6 +58,16 @@ struct EstimatedClasses {
   std::vector<std::vector<int>> descriptor, bayesian, semantic;
   std::vector<std::vector<char>> used;  ///< whether the observation updated its track
 };
+
+/// Issue 16: P(Z|X) of descriptor `d` counted on observations of known class (the crops of
+/// calibration missions), over the views `config` lets count (Laplace's rule as
+/// observationModelFromCounts). With `band_margins` (ascending, each above the first band's
+/// start: the rejection's min_margin, or 1 without it) the model also holds one P(Z|X) per
+/// margin band, the estimation reading each view's from its band.
+ObservationModel measureObservationModel(const std::vector<std::vector<Observation>>& scans,
+                                         std::size_t d, const EstimationConfig& config,
+                                         const std::vector<double>& band_margins,
+                                         const std::string& source);
 
 /// Runs the estimation of descriptor `d` over the scans in order, tracks from `tracking`.
 EstimatedClasses estimateClasses(const std::vector<std::vector<Observation>>& scans,

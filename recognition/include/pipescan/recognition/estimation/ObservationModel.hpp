@@ -1,8 +1,11 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <filesystem>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
+#include <vector>
 
 namespace pipescan::recognition {
 
@@ -10,19 +13,40 @@ namespace pipescan::recognition {
 /// recognised | X = class i+1 true). Every row sums to 1 and no cell is 0, so no observation
 /// can make a class impossible.
 struct ObservationModel {
-  std::array<std::array<double, 6>, 6> P{};
+  using Matrix = std::array<std::array<double, 6>, 6>;
+  /// One P(Z|X) for the views whose margin (second-best class distance over the best's) is
+  /// `min_margin` or more, up to the next band's.
+  struct Band {
+    double min_margin = 1.0;
+    std::size_t views = 0;  ///< the views it was counted on (0: not counted, given)
+    Matrix P{};
+  };
+  Matrix P{};  ///< every view
+  /// Issue 16: P(Z|X) per band of the margin, ascending; empty: P for every view. A crop
+  /// recognised with a clear margin is right far more often than one that could be either
+  /// (the default mission's calibration crops: 95 % at 1.2 or more, 49 % from 1.05 to 1.2).
+  std::vector<Band> bands;
   std::string source;  ///< where it came from, for the report
+
+  /// The matrix for a view recognised with `margin`: its band's (the first band's below
+  /// them all), P without bands.
+  const Matrix& forMargin(double margin) const;
 };
 
 /// Row-normalised counts with one added to every cell (Laplace's rule, as
 /// ConfusionMatrix::observationModel does): counts[i][j] = observations of true class i+1
 /// recognised as j+1.
-ObservationModel observationModelFromCounts(const std::array<std::array<int, 6>, 6>& counts,
-                                            const std::string& source);
+using ClassCounts = std::array<std::array<int, 6>, 6>;
+ObservationModel::Matrix probabilitiesFromCounts(const ClassCounts& counts);
+ObservationModel observationModelFromCounts(const ClassCounts& counts, const std::string& source);
 
 /// Reads `pipescan confusion`'s observation-<d>.json (keys class_ids and P) or a closed loop's
-/// crop-measured model (the same keys). Throws core::InputError naming the file and the key.
+/// crop-measured model (the same keys, and optionally `bands`: min_margin, views and P each).
+/// Throws core::InputError naming the file and the key.
 ObservationModel loadObservationModel(const std::filesystem::path& file);
+
+/// The model's matrices as loadObservationModel reads them: P, and bands when it has them.
+nlohmann::json observationModelJson(const ObservationModel& model);
 
 /// Writes the model in the format loadObservationModel reads, atomically.
 void writeObservationModel(const ObservationModel& model, const std::string& descriptor,
