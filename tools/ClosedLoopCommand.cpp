@@ -26,8 +26,8 @@ namespace fs = std::filesystem;
 using recognition::DescriptorType;
 
 // The improved set-up's second margin band starts here. On the default mission's calibration
-// crops CVFH was right on 95 % of the kept views with a margin of 1.2 or more and on 49 % of
-// those from 1.05 to 1.2 (OUR-CVFH 94 and 56 %); one P(Z|X) for both made every view count
+// crops CVFH is right on 96 % of the kept views with a margin of 1.2 or more and on 52 % of
+// those from 1.05 to 1.2 (OUR-CVFH 96 and 57 %); one P(Z|X) for both made every view count
 // as an average one.
 constexpr double kSureMargin = 1.2;
 

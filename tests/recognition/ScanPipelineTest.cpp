@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <random>
 #include <set>
 
@@ -645,6 +646,48 @@ TEST(Segmentation, ObjectAtAFreePipeEndAndNoneAtAnEmptyOne) {
   EXPECT_EQ(c.group, core::Connectivity::kOneOrNone);
   // On the pipe's axis, as far out as the points' mean (6 cm).
   EXPECT_LT((c.position - Eigen::Vector3f(0.06f, 0, 3)).norm(), 0.005f) << c.position.transpose();
+}
+
+TEST(Segmentation, ASocketGoesToItsObjectAndAPipeOnATiltedAxisStays) {
+  // A 30 cm pipe along x ending at x = 0, an object's block 6 cm beyond. Its axis is 1.7
+  // degrees off, as Algorithm 1's merge can leave one through a fitting: the points' distance
+  // from it ramps by 0.3 mm a centimetre toward the object (on the default mission's scan 0 an
+  // Elbow's crop took 8 cm of such a pipe, 1437 of its points, as if it were a socket). With a
+  // 3 cm socket (6.5 mm proud) at the end, that socket goes to the object and the pipe stays.
+  auto crop = [](bool socket, const recognition::SegmentationConfig& config) {
+    std::mt19937 rng(5);
+    Points points;
+    const Pipe pipe = noisyRevolution(
+        points, -0.3f, 0.0f,
+        [socket](float x) {
+          return 0.032f + 0.03f * (x + 0.15f) + (socket && x > -0.03f ? 0.0065f : 0.0f);
+        },
+        0.001f, rng);
+    std::vector<std::size_t> remaining(points.size());
+    std::iota(remaining.begin(), remaining.end(), 0);
+    addBlock(points, remaining, {0.06f, 0, 3});
+    const auto objects = recognition::segmentObjects(points, remaining, {pipe}, config);
+    EXPECT_EQ(objects.size(), 1u);
+    // The depths into the pipe of the pipe's points the crop holds.
+    std::vector<float> depths;
+    if (objects.size() == 1)
+      for (std::size_t i : objects[0].crop)
+        if (i < pipe.inliers.size()) depths.push_back(-points[i].x());
+    return depths;
+  };
+  EXPECT_TRUE(crop(false, {}).empty());
+  const auto with_socket = crop(true, {});
+  ASSERT_FALSE(with_socket.empty());
+  // The socket's 3 cm, to within a slice, and nothing of the pipe beyond it.
+  EXPECT_GT(*std::max_element(with_socket.begin(), with_socket.end()), 0.02f);
+  EXPECT_LT(*std::max_element(with_socket.begin(), with_socket.end()), 0.04f);
+  // Measured against the median of the whole pipe (socket_reference_m 0, the old rule), the
+  // ramp's last centimetres stand proud and are taken.
+  recognition::SegmentationConfig median_only;
+  median_only.socket_reference_m = 0;
+  const auto ramp = crop(false, median_only);
+  ASSERT_FALSE(ramp.empty());
+  EXPECT_GT(*std::max_element(ramp.begin(), ramp.end()), 0.05f);
 }
 
 TEST(ViewCrop, ViewWithPipeStubsIsCutToTheObject) {

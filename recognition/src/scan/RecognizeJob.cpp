@@ -44,7 +44,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(SegmentationConfig, line_distance_m, end_dist
                                    port_min_offset_m, cluster_distance_m, end_search_m,
                                    min_object_points, min_separation_m, crop_radius_m,
                                    cluster_tolerance_m, cluster_voxel_m, reach_m, socket_search_m,
-                                   socket_step_m)
+                                   socket_step_m, socket_reference_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PoseConfig, classes, voxel_m, coarse_voxel_m, roll_seeds,
                                    pair_angle_tolerance_rad, coarse_seeds, coarse_iterations,
                                    coarse_distance_m, fine_iterations, fine_distance_m, inlier_m,

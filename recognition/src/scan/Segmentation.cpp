@@ -5,6 +5,7 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -27,6 +28,52 @@ float along(const Pipe& p, const Eigen::Vector3f& q) {
 
 int nearestEnd(const Pipe& p, const Eigen::Vector3f& q) {
   return (q - p.ends[0]).squaredNorm() <= (q - p.ends[1]).squaredNorm() ? 0 : 1;
+}
+
+constexpr float kSliceM = 0.01f;  // the socket walk's slices along the pipe
+
+float median(std::vector<float> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Where a pipe's own surface lies (distance from its axis minus its radius) at a depth into it
+// from one end.
+struct OwnSurface {
+  float intercept = 0, slope = 0;
+  float at(float depth) const { return intercept + slope * depth; }
+};
+
+// From the inliers deeper than the socket search, as (depth, residual): a line through the 1 cm
+// slices' medians from socket_search_m to socket_reference_m beyond it, no nearer the other end
+// than socket_search_m (its socket); with fewer than four such slices, the median of them all.
+OwnSurface ownSurface(std::vector<std::pair<float, float>> far, float length,
+                      const SegmentationConfig& config) {
+  std::sort(far.begin(), far.end());
+  const float to = std::min(static_cast<float>(config.socket_search_m + config.socket_reference_m),
+                            length - static_cast<float>(config.socket_search_m));
+  Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+  int slices = 0;
+  for (std::size_t a = 0; a < far.size() && far[a].first < to;) {
+    std::size_t b = a;
+    std::vector<float> r;
+    while (b < far.size() && far[b].first < far[a].first + kSliceM) r.push_back(far[b++].second);
+    if (r.size() >= 10) {
+      const Eigen::Vector2d x(1.0, 0.5 * (far[a].first + far[b - 1].first));
+      normal += x * x.transpose();
+      rhs += x * median(r);
+      ++slices;
+    }
+    a = b;
+  }
+  if (config.socket_reference_m <= 0 || slices < 4) {
+    std::vector<float> all;
+    for (const auto& f : far) all.push_back(f.second);
+    return {median(all), 0};
+  }
+  const Eigen::Vector2d line = normal.ldlt().solve(rhs);
+  return {static_cast<float>(line[0]), static_cast<float>(line[1])};
 }
 
 // A pipe pair's intersection (line 21) with the pipes and their ends that it joins.
@@ -263,29 +310,28 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
       const Pipe& pipe = pipes[p];
       const Eigen::Vector3f e = pipe.ends[end], o = outward(pipe, end);
       std::vector<std::pair<float, float>> depth_residual;  // (depth into the pipe, residual)
-      std::vector<float> far;
+      std::vector<std::pair<float, float>> far;
       for (std::size_t i : pipe.inliers) {
         const Eigen::Vector3f d = points[i] - e;
         const float depth = -o.dot(d);
         const float residual = axisDistance(pipe, points[i]) - pipe.radius;
         if (depth > config.socket_search_m)
-          far.push_back(residual);
+          far.push_back({depth, residual});
         else
           depth_residual.push_back({depth, residual});
       }
       if (far.size() < 20) continue;  // too short a pipe to know its own surface
-      std::nth_element(far.begin(), far.begin() + far.size() / 2, far.end());
-      const float own = far[far.size() / 2];
+      const OwnSurface own = ownSurface(far, pipe.length(), config);
       std::sort(depth_residual.begin(), depth_residual.end());
-      const float bin = 0.01f;
       float socket_end = 0;
       for (std::size_t a = 0; a < depth_residual.size();) {
         std::size_t b = a;
         std::vector<float> r;
-        while (b < depth_residual.size() && depth_residual[b].first < depth_residual[a].first + bin)
+        while (b < depth_residual.size() &&
+               depth_residual[b].first < depth_residual[a].first + kSliceM)
           r.push_back(depth_residual[b++].second);
-        std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
-        if (r[r.size() / 2] < own + config.socket_step_m) break;
+        const float middle = 0.5f * (depth_residual[a].first + depth_residual[b - 1].first);
+        if (median(r) < own.at(middle) + config.socket_step_m) break;
         socket_end = depth_residual[b - 1].first;
         a = b;
       }

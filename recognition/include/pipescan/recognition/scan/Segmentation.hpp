@@ -48,6 +48,11 @@ struct SegmentationConfig {
   double socket_search_m = 0.08;
   /// ... while they stand this much proud of the pipe's own surface (half the 6.5 mm step).
   double socket_step_m = 0.003;
+  /// The pipe's own surface near the end: a straight line through the medians of the 1 cm
+  /// slices this far beyond socket_search_m (an axis a degree or two off the pipe makes the
+  /// distance from it a ramp along the pipe; a socket is a step above the ramp); 0: the
+  /// median of every inlier deeper than socket_search_m.
+  double socket_reference_m = 0.12;
 };
 
 /// A pipe pair joined through an object (Algorithm 2, lines 1-15).
