@@ -507,6 +507,13 @@ TEST(ObservationModel, LoadsWhatItWritesAndNamesABadFile) {
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("bands[1].min_margin"), std::string::npos) << e.what();
   }
+  // A negative count of views is refused too (it would read as a huge one).
+  text = core::readFile(dir.path() / "banded.json");
+  const auto views = text.find("\"views\": 10");
+  ASSERT_NE(views, std::string::npos) << text;
+  text.replace(views, std::string("\"views\": 10").size(), "\"views\": -3");
+  core::writeFileAtomic(dir.path() / "negative.json", text);
+  EXPECT_THROW(recognition::loadObservationModel(dir.path() / "negative.json"), core::InputError);
   core::writeFileAtomic(dir.path() / "bad.json", R"({"class_ids": [1,2,3,4,5,6], "P": [[1]]})");
   try {
     recognition::loadObservationModel(dir.path() / "bad.json");

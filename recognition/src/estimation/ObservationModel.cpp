@@ -84,6 +84,8 @@ ObservationModel loadObservationModel(const std::filesystem::path& file) {
       throw core::InputError("class_ids must hold each of the classes 1..6 once", name);
     m.P = readMatrix(j.at("P"), ids, "P", name);
     if (j.contains("bands")) {
+      if (!j["bands"].is_array())
+        throw core::InputError("bands is not a list of {min_margin, views, P}", name);
       double last = 0;
       for (std::size_t b = 0; b < j.at("bands").size(); ++b) {
         const json& band = j["bands"][b];
@@ -95,7 +97,11 @@ ObservationModel loadObservationModel(const std::filesystem::path& file) {
                                            ": margins are 1 or more, in ascending order"),
                                  name);
         last = out.min_margin;
-        out.views = band.value("views", std::size_t{0});
+        if (band.contains("views")) {
+          if (!band["views"].is_number_unsigned())
+            throw core::InputError(key + ".views is not a count of views", name);
+          out.views = band["views"].get<std::size_t>();
+        }
         out.P = readMatrix(band.at("P"), ids, key + ".P", name);
         m.bands.push_back(out);
       }
