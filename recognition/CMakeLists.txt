@@ -26,6 +26,7 @@ pipescan_add_library(recognition
     src/scan/Segmentation.cpp
     src/scan/ViewCrop.cpp
     src/SerialKdTree.cpp
+    src/VoxelGrid.cpp
     src/scoring/ClosedLoopScore.cpp
     src/scoring/ScanEvaluation.cpp
     src/scoring/TwinScore.cpp

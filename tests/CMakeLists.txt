@@ -11,6 +11,7 @@ add_executable(pipescan_tests
   core/AtomicFileTest.cpp
   core/ImageTest.cpp
   core/LabelledCloudTest.cpp
+  core/PoseJsonTest.cpp
   core/ParallelTest.cpp
   core/RandomTest.cpp
   core/RpyTest.cpp
@@ -21,6 +22,7 @@ add_executable(pipescan_tests
   recognition/RecognitionTest.cpp
   recognition/ScanPipelineTest.cpp
   recognition/SerialKdTreeTest.cpp
+  recognition/VoxelGridTest.cpp
   recognition/ClosedLoopTest.cpp
   recognition/PoseTest.cpp
   recognition/TwinTest.cpp
@@ -45,6 +47,13 @@ target_compile_definitions(pipescan_tests PRIVATE
 add_dependencies(pipescan_tests pipescan pipescan_kill_shim)
 pipescan_target_options(pipescan_tests)
 gtest_discover_tests(pipescan_tests DISCOVERY_TIMEOUT 60)
+
+# Every option of every subcommand given hostile values (empty, nan, inf, -1, 1e300, a name too
+# long for a file, a folder, /dev/null): refused in one line naming it, or accepted.
+add_test(NAME CLI.EveryOptionRefusesOrAcceptsHostileValues
+  COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/option_values.py
+    $<TARGET_FILE:pipescan> ${PROJECT_SOURCE_DIR})
+set_tests_properties(CLI.EveryOptionRefusesOrAcceptsHostileValues PROPERTIES TIMEOUT 900)
 
 # Architecture: recognition must run on real scans, so it never includes or links sim.
 add_test(NAME Architecture.RecognitionDoesNotUseSim

@@ -281,13 +281,15 @@ void registerBenchCommand(CLI::App& app) {
   auto a = std::make_shared<BenchArgs>();
   auto* scan =
       bench->add_subcommand("scan", "Time the default scan against bare Embree on the same rays");
-  scan->add_option("SCENE", a->scene, "Scene YAML")->capture_default_str();
+  scan->add_option("SCENE", a->scene, "Scene YAML")->check(inputFile())->capture_default_str();
   scan->add_option("--repeats", a->repeats, "Timed repeats (the median is reported)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   scan->add_flag("--json", a->json,
                  "One JSON object: points, scan_ms, bare_embree_ms, ratio, stages_ms");
-  scan->add_option("--models", a->models, "Model catalog folder")->capture_default_str();
+  scan->add_option("--models", a->models, "Model catalog folder")
+      ->check(inputFolder())
+      ->capture_default_str();
   addProfileOption(scan, a->scanner);
   addThreadsOption(scan, a->common);
   scan->callback([a] { runBenchScan(*a); });
@@ -296,13 +298,17 @@ void registerBenchCommand(CLI::App& app) {
   m->repeats = 3;
   auto* mission = bench->add_subcommand(
       "mission", "Time the default 100-scan mission, written to a temporary folder");
-  mission->add_option("SCENE", m->scene, "Scene YAML")->capture_default_str();
-  mission->add_option("--trajectory", m->trajectory, "Mission YAML")->capture_default_str();
+  mission->add_option("SCENE", m->scene, "Scene YAML")->check(inputFile())->capture_default_str();
+  mission->add_option("--trajectory", m->trajectory, "Mission YAML")
+      ->check(inputFile())
+      ->capture_default_str();
   mission->add_option("--repeats", m->repeats, "Timed repeats (the median is reported)")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
   mission->add_flag("--json", m->json, "One JSON object: scans, mission_s, scan_ms, mb_per_scan");
-  mission->add_option("--models", m->models, "Model catalog folder")->capture_default_str();
+  mission->add_option("--models", m->models, "Model catalog folder")
+      ->check(inputFolder())
+      ->capture_default_str();
   addThreadsOption(mission, m->common);
   mission->callback([m] { runBenchMission(*m); });
 
@@ -315,7 +321,9 @@ void registerBenchCommand(CLI::App& app) {
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
   pipeline->add_flag("--json", pl->json, "One JSON object: scan_s, stages_s, mission_100_s");
-  pipeline->add_option("--models", pl->models, "Model catalog folder")->capture_default_str();
+  pipeline->add_option("--models", pl->models, "Model catalog folder")
+      ->check(inputFolder())
+      ->capture_default_str();
   addThreadsOption(pipeline, pl->common);
   pipeline->callback([pl] { runBenchPipeline(*pl); });
 
@@ -323,7 +331,9 @@ void registerBenchCommand(CLI::App& app) {
   auto* recognition = bench->add_subcommand(
       "recognition", "Time building the level-1 view database and a 6 x 100-view confusion matrix");
   recognition->add_flag("--json", r->json, "One JSON object: database_s, confusion_s, recalls");
-  recognition->add_option("--models", r->models, "Model catalog folder")->capture_default_str();
+  recognition->add_option("--models", r->models, "Model catalog folder")
+      ->check(inputFolder())
+      ->capture_default_str();
   addThreadsOption(recognition, r->common);
   recognition->callback([r] { runBenchRecognition(*r); });
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/OutputFolder.hpp"
 #include "pipescan/core/Paths.hpp"
@@ -66,15 +67,78 @@ CLI::Validator outputPath(core::OutputKind kind) {
       "");
 }
 
+// Every value an option takes: given, so that `--profile ''` is not the default in disguise,
+// and, since any text may name a file, no part between slashes longer than a file name may be
+// (the kernel's NAME_MAX, 255 bytes) and no longer than a path may be (PATH_MAX, 4096 bytes).
+std::string valueProblem(const std::string& value) {
+  if (value.empty()) return "must not be empty";
+  if (value.size() >= 4096)
+    return core::str("is ", value.size(), " bytes long, too long for a path");
+  std::size_t part = 0;
+  for (const char c : value) {
+    part = c == '/' ? 0 : part + 1;
+    if (part > 255)
+      return "has a part longer than 255 bytes between slashes, too long for a file name";
+  }
+  return {};
+}
+
+CLI::Validator usableValue() {
+  return CLI::Validator([](std::string& value) { return valueProblem(value); }, "");
+}
+
 void hardenOptions(CLI::App* app) {
   for (CLI::Option* option : app->get_options()) {
+    if (option->get_type_size_max() == 0) continue;  // a flag
     const std::string type = option->get_type_name();
+    option->check(usableValue());
     if (type.rfind("FLOAT", 0) == 0) option->check(finiteNumber());
   }
   for (CLI::App* sub : app->get_subcommands([](CLI::App*) { return true; })) hardenOptions(sub);
 }
 
 }  // namespace
+
+CLI::Validator inputFile() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        if (std::string problem = valueProblem(value); !problem.empty()) return problem;
+        try {
+          core::checkInputFile(value);
+        } catch (const core::InputError& e) {
+          return e.what();
+        }
+        return {};
+      },
+      "");
+}
+
+CLI::Validator inputFolder() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        if (std::string problem = valueProblem(value); !problem.empty()) return problem;
+        std::error_code ec;
+        const auto status = std::filesystem::status(value, ec);
+        if (status.type() == std::filesystem::file_type::not_found)
+          return value + ": folder not found";
+        if (ec) return core::str(value, ": cannot open folder (", ec.message(), ")");
+        if (status.type() != std::filesystem::file_type::directory)
+          return value + ": is not a folder";
+        return {};
+      },
+      "");
+}
+
+CLI::Validator inputFileOrFolder() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        std::error_code ec;
+        if (std::filesystem::is_directory(value, ec)) return {};
+        std::string file = value;
+        return inputFile()(file);
+      },
+      "");
+}
 
 CLI::Validator outputFile() {
   return outputPath(core::OutputKind::kFile);
@@ -112,12 +176,16 @@ void addProfileOption(CLI::App* app, ScannerOptions& options) {
       ->transform(
           [](const std::string& given) {
             // A bare name that is no file names a shipped profile (sim/profiles/<name>.yaml).
-            if (given.find_first_of("/.") != std::string::npos || std::filesystem::exists(given))
+            // Names no file can have are left to the checks after this one to refuse.
+            std::error_code ec;
+            if (!valueProblem(given).empty() || given.find_first_of("/.") != std::string::npos ||
+                std::filesystem::exists(given, ec))
               return given;
             const auto shipped = core::dataDir() / "sim" / "profiles" / (given + ".yaml");
-            return std::filesystem::exists(shipped) ? shipped.string() : given;
+            return std::filesystem::exists(shipped, ec) ? shipped.string() : given;
           },
-          "", "");
+          "", "")
+      ->check(inputFile());
 }
 
 void addScannerOptions(CLI::App* app, ScannerOptions& options) {

@@ -24,6 +24,11 @@ struct CommonOptions {
   int threads = 0;         ///< worker threads, 0 = all cores
 };
 
+/// Input checks at parsing, so the error names the option: a regular file within the input size
+/// limit (core::checkInputFile), or an existing folder.
+CLI::Validator inputFile();
+CLI::Validator inputFolder();
+CLI::Validator inputFileOrFolder();
 /// `--out` and `--png` checks (core::outputPathProblem): refused at parsing, before any work.
 CLI::Validator outputFile();
 CLI::Validator outputFolder();

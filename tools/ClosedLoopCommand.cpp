@@ -408,17 +408,21 @@ void registerClosedLoopCommand(CLI::App& app) {
   auto a = std::make_shared<ClosedLoopArgs>();
   auto* cmd = app.add_subcommand("closed-loop", commandDescription("closed-loop"));
   cmd->add_option("SCENE", a->scene,
-                  "Scene YAML (default: the test structure and the test mission)");
+                  "Scene YAML (default: the test structure and the test mission)")
+      ->check(inputFile());
   cmd->add_option("--trajectory", a->trajectory,
                   "Mission YAML (default with a SCENE: scenes/random-orbit.yaml, an orbit "
-                  "around the tank's axis, where random structures stand)");
+                  "around the tank's axis, where random structures stand)")
+      ->check(inputFile());
   cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")
       ->required()
       ->check(outputFolder());
-  cmd->add_option("--db", a->db, "View database (default: built into the output folder)");
+  cmd->add_option("--db", a->db, "View database (default: built into the output folder)")
+      ->check(inputFolder());
   cmd->add_option("--confusion", a->confusion,
                   "Folder with `pipescan confusion`'s observation-<d>.json (the SYN P(Z|X)); "
-                  "default with --setup paper: computed into the output folder");
+                  "default with --setup paper: computed into the output folder")
+      ->check(inputFolder());
   cmd->add_option("--descriptor", a->descriptor, "cvfh, ourcvfh or all")
       ->check(CLI::IsMember({"cvfh", "ourcvfh", "all"}))
       ->capture_default_str();
@@ -442,7 +446,9 @@ void registerClosedLoopCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--scans", a->max_scans, "Only the mission's first N scans (default: all)")
       ->check(CLI::Range(1, 1000000));
-  cmd->add_option("--models", a->models, "Model catalog folder")->capture_default_str();
+  cmd->add_option("--models", a->models, "Model catalog folder")
+      ->check(inputFolder())
+      ->capture_default_str();
   addScannerOptions(cmd, a->scanner);
   addDeskewOption(cmd, a->deskew);
   cmd->add_flag("--png", a->png, "Also a picture per scan like the paper's Figure 6");

@@ -3,10 +3,12 @@
 
 #include "Cli.hpp"
 #include "Commands.hpp"
+#include "pipescan/core/LabelledCloud.hpp"
 
 extern "C" __attribute__((visibility("default"))) void pipescan_register_module_commands(
     CLI::App* app) {
   using namespace pipescan::tools;
+  pipescan::core::quietPclConsole();
   registerScanCommand(*app);
   registerMissionCommand(*app);
   registerViewsCommand(*app);

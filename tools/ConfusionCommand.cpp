@@ -115,7 +115,9 @@ void runConfusion(const ConfusionArgs& a) {
 void registerConfusionCommand(CLI::App& app) {
   auto a = std::make_shared<ConfusionArgs>();
   auto* cmd = app.add_subcommand("confusion", commandDescription("confusion"));
-  cmd->add_option("--db", a->db, "View database folder (pipescan views)")->required();
+  cmd->add_option("--db", a->db, "View database folder (pipescan views)")
+      ->required()
+      ->check(inputFolder());
   cmd->add_option("--out", a->out, "Output folder")->required()->check(outputFolder());
   cmd->add_option("--descriptor", a->descriptor, "cvfh, ourcvfh, vfh, esf or all")
       ->check(CLI::IsMember({"cvfh", "ourcvfh", "vfh", "esf", "all"}))
@@ -153,8 +155,11 @@ void registerConfusionCommand(CLI::App& app) {
       ->check(CLI::Range(1e-4, 1.0));
   cmd->add_option("--min-points", a->min_points, "Smallest smooth region, points")
       ->check(CLI::Range(3, 1000000));
-  cmd->add_option("--models", a->models, "Model catalog folder")->capture_default_str();
-  cmd->add_option("--profile", a->profile, "Scanner profile YAML (as the database was built)");
+  cmd->add_option("--models", a->models, "Model catalog folder")
+      ->check(inputFolder())
+      ->capture_default_str();
+  cmd->add_option("--profile", a->profile, "Scanner profile YAML (as the database was built)")
+      ->check(inputFile());
   addSeedOption(cmd, a->common);
   addThreadsOption(cmd, a->common);
   addQuietOption(cmd, a->common);

@@ -34,7 +34,9 @@ void registerExportCommand(CLI::App& app) {
   auto* bag = cmd->add_subcommand("rosbag",
                                   "A mission folder as a ROS 1 bag: PointCloud2 per scan, "
                                   "Odometry (true and navigation), tf and tf_static");
-  bag->add_option("MISSION_DIR", a->mission, "A `pipescan mission` output folder")->required();
+  bag->add_option("MISSION_DIR", a->mission, "A `pipescan mission` output folder")
+      ->required()
+      ->check(inputFolder());
   bag->add_option("--out", a->out, "The bag file (written atomically)")
       ->required()
       ->check(outputFile());

@@ -39,7 +39,8 @@ void registerMergeCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("merge", commandDescription("merge"));
   cmd->add_option("CELL", a->cells,
                   "closed-loop output folders (or their metrics.json), in any order")
-      ->required();
+      ->required()
+      ->check(inputFileOrFolder());
   cmd->add_option("--out", a->out,
                   "Output folder: table.csv, by-range.csv, by-class.csv, "
                   "report.md and the figures")

@@ -48,9 +48,10 @@ void runMissionCommand(const MissionArgs& a) {
 void registerMissionCommand(CLI::App& app) {
   auto a = std::make_shared<MissionArgs>();
   auto* cmd = app.add_subcommand("mission", commandDescription("mission"));
-  cmd->add_option("SCENE", a->scene, "Scene YAML")->required();
+  cmd->add_option("SCENE", a->scene, "Scene YAML")->required()->check(inputFile());
   cmd->add_option("--trajectory", a->trajectory, "Mission YAML: trajectory, mount, navigation")
-      ->required();
+      ->required()
+      ->check(inputFile());
   cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")
       ->required()
       ->check(outputFolder());
@@ -58,7 +59,9 @@ void registerMissionCommand(CLI::App& app) {
   addScannerOptions(cmd, a->scanner);
   cmd->add_option("--scans", a->max_scans, "Only the first N scans (default: all)")
       ->check(CLI::Range(0, 1000000));
-  cmd->add_option("--models", a->models, "Model catalog folder")->capture_default_str();
+  cmd->add_option("--models", a->models, "Model catalog folder")
+      ->check(inputFolder())
+      ->capture_default_str();
   addSeedOption(cmd, a->common);
   addThreadsOption(cmd, a->common);
   addQuietOption(cmd, a->common);

@@ -81,9 +81,12 @@ void registerModelsCommand(CLI::App& app) {
   auto* check = models->add_subcommand(
       "check", "Load a model through assimp and print size, triangles, topology and ports");
   check->add_option("FILE", check_args->file, "Mesh file (glb, gltf, stl, obj, ply, ...)")
-      ->required();
-  check->add_option("--sidecar", check_args->sidecar,
-                    "YAML with class id, name, unit scale and ports (models/README.md)");
+      ->required()
+      ->check(inputFile());
+  check
+      ->add_option("--sidecar", check_args->sidecar,
+                   "YAML with class id, name, unit scale and ports (models/README.md)")
+      ->check(inputFile());
   check->callback([check_args] { runCheck(*check_args); });
 }
 

@@ -50,8 +50,11 @@ void registerRecognizeCommand(CLI::App& app) {
   auto a = std::make_shared<RecognizeArgs>();
   auto* cmd = app.add_subcommand("recognize", commandDescription("recognize"));
   cmd->add_option("input", a->input, "A PCD (x y z in the sensor frame) or a mission folder")
-      ->required();
-  cmd->add_option("--db", a->db, "View database folder (pipescan views)")->required();
+      ->required()
+      ->check(inputFileOrFolder());
+  cmd->add_option("--db", a->db, "View database folder (pipescan views)")
+      ->required()
+      ->check(inputFolder());
   cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")->required()->check(outputFolder());
   cmd->add_option("--descriptor", a->descriptor, "cvfh, ourcvfh or all")
       ->check(CLI::IsMember({"cvfh", "ourcvfh", "all"}))

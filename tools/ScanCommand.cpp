@@ -89,7 +89,7 @@ void runScan(const ScanArgs& a) {
 void registerScanCommand(CLI::App& app) {
   auto a = std::make_shared<ScanArgs>();
   auto* scan = app.add_subcommand("scan", commandDescription("scan"));
-  scan->add_option("SCENE", a->scene, "Scene YAML")->required();
+  scan->add_option("SCENE", a->scene, "Scene YAML")->required()->check(inputFile());
   scan->add_option("--out", a->out,
                    "Output cloud (.pcd binary, or .ply); a .json sidecar beside it")
       ->required()
@@ -118,7 +118,9 @@ void registerScanCommand(CLI::App& app) {
   scan->add_option("--color", a->color, "Picture colours: label or error")
       ->check(CLI::IsMember({"label", "error"}))
       ->capture_default_str();
-  scan->add_option("--models", a->models, "Model catalog folder")->capture_default_str();
+  scan->add_option("--models", a->models, "Model catalog folder")
+      ->check(inputFolder())
+      ->capture_default_str();
   addSeedOption(scan, a->common);
   addThreadsOption(scan, a->common);
   addQuietOption(scan, a->common);

@@ -27,7 +27,9 @@ struct SceneArgs {
 };
 
 void addModelsOption(CLI::App* app, SceneArgs& args) {
-  app->add_option("--models", args.models, "Model catalog folder")->capture_default_str();
+  app->add_option("--models", args.models, "Model catalog folder")
+      ->check(inputFolder())
+      ->capture_default_str();
 }
 
 void runCheck(const SceneArgs& args) {
@@ -115,7 +117,7 @@ void registerSceneCommand(CLI::App& app) {
   auto args = std::make_shared<SceneArgs>();
 
   auto* check = scene->add_subcommand("check", "Validate a scene and print its summary");
-  check->add_option("SCENE", args->scene, "Scene YAML")->required();
+  check->add_option("SCENE", args->scene, "Scene YAML")->required()->check(inputFile());
   addModelsOption(check, *args);
   check->callback([args] { runCheck(*args); });
 
@@ -136,7 +138,7 @@ void registerSceneCommand(CLI::App& app) {
   random->callback([args] { runRandom(*args); });
 
   auto* exp = scene->add_subcommand("export", "Write the assembled scene as binary glTF");
-  exp->add_option("SCENE", args->scene, "Scene YAML")->required();
+  exp->add_option("SCENE", args->scene, "Scene YAML")->required()->check(inputFile());
   exp->add_option("--out", args->out, "Output .glb")->required()->check(outputFile());
   exp->add_flag("--no-tank", args->no_tank, "Leave out the floor and walls");
   addModelsOption(exp, *args);
@@ -144,7 +146,7 @@ void registerSceneCommand(CLI::App& app) {
   exp->callback([args] { runExport(*args); });
 
   auto* render = scene->add_subcommand("render", "Ray-trace a shaded picture, objects by class");
-  render->add_option("SCENE", args->scene, "Scene YAML")->required();
+  render->add_option("SCENE", args->scene, "Scene YAML")->required()->check(inputFile());
   render->add_option("--out", args->out, "Output .png")->required()->check(outputFile());
   addVec3(render, "--from", args->from,
           "Eye position X,Y,Z in metres (default: three-quarter view)");

@@ -43,7 +43,9 @@ void registerViewsCommand(CLI::App& app) {
   cmd->add_option("--out", a->out, "Database folder (a killed build resumes into it)")
       ->required()
       ->check(outputFolder());
-  cmd->add_option("--models", a->db.models, "Model catalog folder")->capture_default_str();
+  cmd->add_option("--models", a->db.models, "Model catalog folder")
+      ->check(inputFolder())
+      ->capture_default_str();
   cmd->add_option("--mode", a->db.mode,
                   "ideal (noiseless, no refraction, like CAD renders) or scanner (full model)")
       ->check(CLI::IsMember({"ideal", "scanner"}))
@@ -60,7 +62,8 @@ void registerViewsCommand(CLI::App& app) {
   cmd->add_option("--resolution", a->db.resolution_m, "Voxel grid of the stored descriptors, m")
       ->check(CLI::Range(0.001, 0.05))
       ->capture_default_str();
-  cmd->add_option("--profile", a->profile, "Scanner profile YAML (default: the paper's device)");
+  cmd->add_option("--profile", a->profile, "Scanner profile YAML (default: the paper's device)")
+      ->check(inputFile());
   cmd->add_flag("--crops", a->db.crops,
                 "Views of each object with pipe stubs at its ports, cut by the scan pipeline like "
                 "a mission's crops (for 'pipescan recognize')");

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <filesystem>
+#include <new>
 
 #include "Cli.hpp"
 #include "Commands.hpp"
@@ -44,21 +46,32 @@ int main(int argc, char** argv) {
     for (const auto* sub : app.get_subcommands([](CLI::App*) { return true; }))
       known = known || sub->get_name() == argv[1];
     if (!known) {
-      std::fprintf(stderr, "pipescan: unknown subcommand '%s' (see 'pipescan --help')\n", argv[1]);
+      std::fprintf(stderr, "pipescan: unknown subcommand '%s' (see 'pipescan --help')\n",
+                   pipescan::core::printable(argv[1]).c_str());
       return 2;
     }
   }
+  // Every failure ends as one line: 2 for what the user gave, 1 for the environment (a disk, a
+  // permission, a library that failed), with the path where one is known.
+  using pipescan::core::printable;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-    std::fprintf(stderr, "pipescan: %s (see 'pipescan --help')\n", e.what());
+    std::fprintf(stderr, "pipescan: %s (see 'pipescan --help')\n", printable(e.what()).c_str());
     return 2;
   } catch (const pipescan::core::InputError& e) {
     std::fprintf(stderr, "pipescan: %s\n", e.what());
     return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::fprintf(stderr, "pipescan: error: %s: %s\n", printable(e.path1().string()).c_str(),
+                 printable(e.code().message()).c_str());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "pipescan: error: out of memory\n");
+    return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "pipescan: error: %s\n", e.what());
+    std::fprintf(stderr, "pipescan: error: %s\n", printable(e.what()).c_str());
     return 1;
   }
   return 0;

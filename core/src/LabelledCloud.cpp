@@ -222,17 +222,17 @@ void checkHeader(const std::filesystem::path& path, std::uintmax_t file_bytes) {
 
 }  // namespace
 
+void quietPclConsole() {
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+}
+
 LabelledCloud readPcd(const std::filesystem::path& path) {
   // A folder or a device would send PCL's header reader into an endless loop, and PCL
   // allocates what the header declares before it reads a point: both are checked first.
   const std::uintmax_t file_bytes = checkInputFile(path, kMaxPcdBytes);
   checkHeader(path, file_bytes);
   // PCL's reader prints its own lines for what InputError says below in one.
-  static const bool quiet = [] {
-    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-    return true;
-  }();
-  (void)quiet;
+  quietPclConsole();
   pcl::PCLPointCloud2 c;
   pcl::PCDReader reader;
   // PCL 1.13's read() crashes on a file without a valid header: check the header first.

@@ -26,15 +26,9 @@ inline Cloud::Ptr toPcl(const Points& points) {
   return cloud;
 }
 
-inline Cloud::Ptr voxelGrid(const Cloud::Ptr& cloud, double leaf_m) {
-  auto out = std::make_shared<Cloud>();
-  pcl::VoxelGrid<pcl::PointXYZ> grid;
-  grid.setInputCloud(cloud);
-  const auto leaf = static_cast<float>(leaf_m);
-  grid.setLeafSize(leaf, leaf, leaf);
-  grid.filter(*out);
-  return out;
-}
+/// PCL's voxel grid (one point per occupied cube of `leaf_m`, at the centroid of its points),
+/// also on clouds too wide for PCL's 32-bit voxel index (VoxelGrid.cpp).
+Cloud::Ptr voxelGrid(const Cloud::Ptr& cloud, double leaf_m);
 
 /// Normals within `radius_m`, turned toward the sensor at the origin (NaN where too few
 /// neighbours).

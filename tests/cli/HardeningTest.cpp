@@ -262,5 +262,114 @@ TEST(Hardening, AResumedMissionRedoesADamagedScanAndDropsScansBeyondTheCount) {
   expectSameFolders(damaged, whole);
 }
 
+TEST(Hardening, StationTimesTheClockCannotTellApartAreRefused) {
+  TempDir dir;
+  const fs::path out = dir.path() / "m";
+  const std::string mission = "mission " + kScene + " --out " + out.string() + " --trajectory ";
+  // 1e-300 s once gave two waypoints one time and aborted the trajectory's own check.
+  expectRefused(mission + missionWith(dir.path(), "hold_s: 2.5", "hold_s: 1e-300").string(),
+                "mission.yaml:16: hold_s must be 0.001 to 86400 s (got 1e-300)", out);
+  expectRefused(mission + missionWith(dir.path(), "transit_s: 2.0", "transit_s: 1e-300").string(),
+                "transit_s must be 0.001 to 86400 s", out);
+  expectRefused(
+      mission +
+          missionWith(dir.path(), "transit_s: 2.0", "transit_s: 2\n    start_s: 1e300").string(),
+      "start_s must be 0 to 1e+07 s", out);
+  writeText(dir.path() / "listed.yaml",
+            "trajectory:\n  waypoints:\n    - {t: 1e300, position: [0, 0, 2]}\n"
+            "    - {t: 1e300, position: [1, 0, 2]}\n");
+  expectRefused(mission + (dir.path() / "listed.yaml").string(), "t must be within +-1e+07 s", out);
+}
+
+TEST(Hardening, AResumedMissionRedoesAScanWhoseSidecarLostAKey) {
+  TempDir dir;
+  const std::string command =
+      "mission " + kScene + " --trajectory " + kMission + " --scans 2 --threads 2 --quiet --out ";
+  const fs::path edited = dir.path() / "edited", whole = dir.path() / "whole";
+  ASSERT_EQ(runPipescan(command + whole.string()).exit_code, 0);
+  ASSERT_EQ(runPipescan(command + edited.string()).exit_code, 0);
+  // The cloud's size and checksum still match the sidecar; only objects_in_view is gone.
+  const fs::path sidecar = edited / "scans" / "scan-0001.json";
+  std::string text = readText(sidecar);
+  const std::size_t key = text.find("\"objects_in_view\"");
+  ASSERT_NE(key, std::string::npos);
+  text.replace(key, std::string("\"objects_in_view\"").size(), "\"objects_lost\"");
+  writeText(sidecar, text);
+  const RunResult r = runPipescan(command + edited.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  expectSameFolders(edited, whole);
+}
+
+TEST(Hardening, EmptyAndOverLongOptionValuesAreRefusedByName) {
+  TempDir dir;
+  const fs::path out = dir.path() / "s.pcd", m = dir.path() / "m";
+  const std::string scan = "scan " + kScene + " --out " + out.string() + " ";
+  const std::string mission = "mission " + kScene + " --out " + m.string() + " ";
+  expectRefused(scan + "--profile ''", "--profile: must not be empty", out);
+  expectRefused(mission + "--trajectory " + kMission + " --profile ''",
+                "--profile: must not be empty", m);
+  expectRefused(mission + "--trajectory ''", "--trajectory: must not be empty", m);
+  expectRefused(scan + "--models ''", "--models: must not be empty", out);
+  expectRefused("confusion --db " + dir.path().string() + " --sweep-noise ''",
+                "--sweep-noise: must not be empty", dir.path() / "nothing");
+  const std::string long_name(300, 'p');
+  expectRefused(scan + "--profile " + (dir.path() / long_name).string(),
+                "--profile: has a part longer than 255 bytes", out);
+  expectRefused(mission + "--trajectory " + (dir.path() / long_name).string(),
+                "--trajectory: has a part longer than 255 bytes", m);
+  expectRefused("scene check " + (dir.path() / long_name).string(),
+                "SCENE: has a part longer than 255 bytes", dir.path() / "nothing");
+  // Inputs are checked where they are given, so the line names the option too.
+  expectRefused(scan + "--profile /dev/null", "--profile: /dev/null: is not a regular file", out);
+  expectRefused(mission + "--trajectory " + dir.path().string(), "--trajectory: ", m);
+  expectRefused(scan + "--models /dev/null", "--models: /dev/null: is not a folder", out);
+}
+
+TEST(Hardening, MessagesNameTheFileAndStayOnOneLine) {
+  TempDir dir;
+  const fs::path out = dir.path() / "s.pcd";
+  // The reconstruction believes the mirror 50 m off: its laser sheet never crosses the camera's
+  // view, so the pinhole model cannot be calibrated; the error names the profile's file.
+  const fs::path far = dir.path() / "far-baseline.yaml";
+  writeText(far, "calibration_error: {baseline_m: 50}\n");
+  expectRefused("scan " + kScene + " --reconstruction pinhole --profile " + far.string() +
+                    " --out " + out.string(),
+                far.string() + ": the camera sees only", out);
+  expectRefused("mission " + kScene + " --trajectory " + kMission +
+                    " --reconstruction pinhole --profile " + far.string() + " --out " +
+                    (dir.path() / "m").string(),
+                far.string() + ": the camera sees only", dir.path() / "m");
+  // A key with a NUL and a newline in it is quoted escaped, on the one line.
+  const fs::path nul = dir.path() / "nul.yaml";
+  writeText(nul, "\"bad\\0key\\nhere\": 1\n");
+  expectRefused("scan " + kScene + " --profile " + nul.string() + " --out " + out.string(),
+                "unknown key 'bad\\x00key\\x0ahere'", out);
+  // Pipes 8 m long cannot fit the 1.4 m box: what was asked for is wrong, so exit 2.
+  expectRefused("scene random --max-pipe 0x1p3 --out " + (dir.path() / "r.yaml").string(),
+                "could place only", dir.path() / "r.yaml");
+}
+
+TEST(Hardening, PclPrintsNothingOfItsOwn) {
+  TempDir dir;
+  // Points reconstructed 50 m and more out: a voxel grid over that extent overflows PCL's
+  // index, which PCL says in lines of its own unless its console is silenced.
+  const fs::path far = dir.path() / "far-baseline.yaml";
+  writeText(far, "calibration_error: {baseline_m: 50}\n");
+  const fs::path scan = dir.path() / "s.pcd";
+  ASSERT_EQ(runPipescan("scan " + kScene + " --quiet --profile " + far.string() + " --out " +
+                        scan.string())
+                .exit_code,
+            0);
+  const RunResult db =
+      runPipescan("views --level 0 --quiet --threads 2 --out " + (dir.path() / "db").string());
+  ASSERT_EQ(db.exit_code, 0) << db.err;
+  const RunResult r =
+      runPipescan("recognize " + scan.string() + " --quiet --db " + (dir.path() / "db").string() +
+                  " --out " + (dir.path() / "r").string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("[pcl::"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace pipescan::test

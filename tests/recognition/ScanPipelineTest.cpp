@@ -10,6 +10,7 @@
 #include <set>
 
 #include "../TestUtil.hpp"
+#include "../support/FlatDatabase.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/LabelledCloud.hpp"
 #include "pipescan/core/Labels.hpp"
@@ -17,6 +18,7 @@
 #include "pipescan/recognition/database/Classifier.hpp"
 #include "pipescan/recognition/scan/Pipes.hpp"
 #include "pipescan/recognition/scan/Planes.hpp"
+#include "pipescan/recognition/scan/ScanPipeline.hpp"
 #include "pipescan/recognition/scan/Segmentation.hpp"
 #include "pipescan/recognition/scan/ViewCrop.hpp"
 #include "pipescan/sim/mission/ObjectViews.hpp"
@@ -719,6 +721,33 @@ TEST(ViewCrop, ViewWithPipeStubsIsCutToTheObject) {
   const sim::ObjectViewRenderer lone(sourceDir() / "models", sim::ViewMode::kIdeal);
   for (const auto& q : lone.render(3, Eigen::Vector3d(0.3, -0.5, 0.8).normalized(), 2.75, 0).cloud)
     EXPECT_EQ(q.label, 3u);
+}
+
+// Clouds no scanner makes, through the whole pipeline: each must end (here, in well under the
+// suite's timeout) with no object found, or with core::InputError, never a crash or a hang.
+TEST(ScanPipeline, DegenerateCloudsEndWithoutObjects) {
+  const recognition::ViewDatabase db = flatDatabase();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> centimetre(-0.005f, 0.005f);
+  recognition::Points identical(100000, Eigen::Vector3f(0.1f, -0.2f, 2.0f));
+  recognition::Points blob(1000000);
+  for (auto& p : blob)
+    p = Eigen::Vector3f(centimetre(rng), centimetre(rng), 2.0f + centimetre(rng));
+  // A helix 1e30 m across: squared distances overflow a float.
+  recognition::Points huge;
+  for (int i = 0; i < 20000; ++i) {
+    const float a = 0.001f * static_cast<float>(i);
+    huge.emplace_back(1e30f * std::cos(a), 1e30f * std::sin(a), 1e30f * 0.1f * a);
+  }
+  for (const auto* cloud : {&identical, &blob, &huge}) {
+    try {
+      const auto r = recognition::recognizeScan(*cloud, db);
+      EXPECT_TRUE(r.objects.empty()) << r.objects.size() << " objects in " << cloud->size();
+      EXPECT_TRUE(r.pipes.pipes.empty()) << r.pipes.pipes.size() << " pipes in " << cloud->size();
+    } catch (const core::InputError& e) {
+      SUCCEED() << e.what();
+    }
+  }
 }
 
 TEST(Classify, RefusesEmptyNanAndAllZeroQueries) {

@@ -123,6 +123,7 @@ std::shared_ptr<recognition::ViewDatabase> loadDb(const fs::path& dir) {
 PYBIND11_MODULE(_pipescan, m) {
   m.doc() = "pipescan: synthetic laser scans of subsea pipe structures and their recognition";
   m.attr("__version__") = core::version();
+  core::quietPclConsole();
   PYBIND11_NUMPY_DTYPE(core::LabelledPoint, x, y, z, intensity, label, instance, line, t, gx, gy,
                        gz);
   static py::exception<core::InputError> input_error(m, "InputError", PyExc_ValueError);

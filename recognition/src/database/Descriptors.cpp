@@ -9,9 +9,9 @@
 
 #include <cmath>
 
-#include "../PclConsole.hpp"
 #include "../SerialKdTree.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/LabelledCloud.hpp"
 
 namespace pipescan::recognition {
 namespace {
@@ -109,7 +109,7 @@ Descriptors describe(const PreparedCloud& cloud, DescriptorType type,
   PIPESCAN_CHECK_EQ(cloud.points.size(), cloud.normals.size());
   PIPESCAN_CHECK_EQ(cloud.points.size(), cloud.curvature.size());
   checkPoints(cloud.points, source);
-  quietPcl();
+  core::quietPclConsole();
   Descriptors out;
   if (type == DescriptorType::kEsf) {
     out.push_back(describeEsf(cloud.points));

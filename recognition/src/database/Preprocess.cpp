@@ -2,14 +2,15 @@
 
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/statistical_outlier_removal.h>
-#include <pcl/filters/voxel_grid.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
 #include <cmath>
 
+#include "../PclCloud.hpp"
 #include "../SerialKdTree.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/LabelledCloud.hpp"
 
 namespace pipescan::recognition {
 namespace {
@@ -43,16 +44,8 @@ PreparedCloud preprocess(const Points& points, const PreprocessConfig& config,
                          const std::string& source) {
   checkPoints(points, source);
   validatePreprocess(config, source);
-  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  cloud->reserve(points.size());
-  for (const auto& p : points) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-
-  auto voxels = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  pcl::VoxelGrid<pcl::PointXYZ> grid;
-  grid.setInputCloud(cloud);
-  const auto leaf = static_cast<float>(config.voxel_m);
-  grid.setLeafSize(leaf, leaf, leaf);
-  grid.filter(*voxels);
+  core::quietPclConsole();
+  const auto voxels = pclcloud::voxelGrid(pclcloud::toPcl(points), config.voxel_m);
 
   auto kept = voxels;
   if (config.outlier_neighbours > 0 &&

@@ -18,8 +18,8 @@
 #include <utility>
 
 #include "../PclCloud.hpp"
-#include "../PclConsole.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/LabelledCloud.hpp"
 #include "pipescan/core/Parallel.hpp"
 
 namespace pipescan::recognition {
@@ -835,7 +835,7 @@ std::vector<Pipe> mergePipes(std::vector<Pipe> detections, const Points& points,
 
 PipeResult detectPipes(const Points& points, const std::vector<std::size_t>& candidates,
                        const PipeConfig& config) {
-  quietPcl();  // RANSAC prints a line for each degenerate sample
+  core::quietPclConsole();  // RANSAC prints a line for each degenerate sample
   PIPESCAN_CHECK_GT(config.voxel_m, 0.0);
   PIPESCAN_CHECK_GT(config.normal_radius_m, 0.0);
   PIPESCAN_CHECK_GT(config.radius_m, config.radius_tolerance_m);

@@ -11,8 +11,8 @@
 #include <cmath>
 
 #include "../PclCloud.hpp"
-#include "../PclConsole.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/LabelledCloud.hpp"
 #include "pipescan/core/Parallel.hpp"
 
 namespace pipescan::recognition {
@@ -24,7 +24,7 @@ using pclcloud::Normals;
 }  // namespace
 
 PlaneResult segmentPlanes(const Points& points, const PlaneConfig& config) {
-  quietPcl();  // RANSAC prints a line for each degenerate sample
+  core::quietPclConsole();  // RANSAC prints a line for each degenerate sample
   PIPESCAN_CHECK_GT(config.voxel_m, 0.0);
   PIPESCAN_CHECK_GT(config.distance_threshold_m, 0.0);
   PlaneResult out;

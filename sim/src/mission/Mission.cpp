@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
@@ -152,13 +153,22 @@ VehicleTrajectory missionTrajectory(const MissionSpec& mission, std::uint64_t se
 
 namespace {
 
-bool completeScan(const fs::path& cloud_path, const fs::path& sidecar_path) {
+// The sidecar of a scan an earlier run finished, or nothing when the scan must be simulated
+// again: the sidecar is written after its cloud and records the cloud's size and checksum, so a
+// scan is kept only when both are there, agree, and the sidecar holds every key read below.
+std::optional<json> finishedScanSidecar(const fs::path& cloud_path, const fs::path& sidecar_path) {
   try {
-    const json sidecar = json::parse(core::readFile(sidecar_path));
-    return core::matchesRecord(cloud_path, sidecar.at("cloud_bytes").get<std::uintmax_t>(),
-                               sidecar.at("cloud_fnv1a").get<std::string>());
+    json sidecar = json::parse(core::readFile(sidecar_path));
+    if (!core::matchesRecord(cloud_path, sidecar.at("cloud_bytes").get<std::uintmax_t>(),
+                             sidecar.at("cloud_fnv1a").get<std::string>()))
+      return std::nullopt;
+    (void)sidecar.at("t_start_s").get<double>();
+    if (!sidecar.at("objects_in_view").is_array()) return std::nullopt;
+    (void)poseFromJson(sidecar.at("T_world_scanner_true"));
+    (void)poseFromJson(sidecar.at("T_world_scanner_assumed"));
+    return sidecar;
   } catch (const std::exception&) {
-    return false;  // missing, unreadable or from before sizes were recorded: redo it
+    return std::nullopt;  // missing, unreadable, edited or from an older format: redo it
   }
 }
 
@@ -196,14 +206,14 @@ MissionSummary runMission(const Scene& scene, const MissionSpec& mission,
   checkTrajectory(scene, mission, navigation);
   checkParticleLoad(scene, profile);  // before anything is written
   const NavigationEstimate estimate(navigation);
+  // Built before anything is written: a profile that cannot be calibrated is refused here.
+  const RayScene rays(scene);
+  const Scanner scanner(profile, scene.water, config.reconstruction);
 
   core::claimOutputFolder(out_dir, key, "mission.key", {"scans"});
   const fs::path scan_dir = out_dir / "scans";
   removeScansFrom(scan_dir, scan_times.size());
   core::writeFileAtomic(out_dir / "navigation.csv", navigationCsv(navigation));
-
-  const RayScene rays(scene);
-  const Scanner scanner(profile, scene.water, config.reconstruction);
   const std::vector<ObjectTruth> truths = objectTruth(scene);
   MissionSummary summary;
   summary.jumps = navigation.jumps.size();
@@ -216,9 +226,8 @@ MissionSummary runMission(const Scene& scene, const MissionSpec& mission,
     const fs::path cloud_path = scan_dir / (stem + ".pcd");
     const fs::path sidecar_path = scan_dir / (stem + ".json");
     core::LabelledCloud cloud;
-    // The sidecar is written after its cloud and records the cloud's size and checksum: a scan
-    // is kept only when both are there and agree (a damaged one is simulated again).
-    if (completeScan(cloud_path, sidecar_path)) {
+    std::optional<json> sidecar = finishedScanSidecar(cloud_path, sidecar_path);
+    if (sidecar) {
       cloud = core::readPcd(cloud_path);
       ++summary.resumed;
     } else {
@@ -246,17 +255,17 @@ MissionSummary runMission(const Scene& scene, const MissionSpec& mission,
                    {"objects_in_view", objectsInView(scan, truths)}};
       writeScan(scan, cloud_path, meta);
       cloud = std::move(scan.points);
+      sidecar = json::parse(core::readFile(sidecar_path));
     }
-    const json sidecar = json::parse(core::readFile(sidecar_path));
-    placed.push_back(placeForPicture(cloud, sidecar));
+    placed.push_back(placeForPicture(cloud, *sidecar));
     summary.points += cloud.size();
     summary.cloud_bytes += fs::file_size(cloud_path);
     scan_list.push_back({{"index", i},
-                         {"t_start_s", sidecar.at("t_start_s")},
+                         {"t_start_s", sidecar->at("t_start_s")},
                          {"cloud", "scans/" + stem + ".pcd"},
                          {"sidecar", "scans/" + stem + ".json"},
                          {"points", cloud.size()},
-                         {"objects_in_view", sidecar.at("objects_in_view").size()}});
+                         {"objects_in_view", sidecar->at("objects_in_view").size()}});
     files.push_back("scans/" + stem + ".pcd");
     files.push_back("scans/" + stem + ".json");
     progress.advance();

@@ -15,6 +15,13 @@ namespace {
 constexpr int kMaxStations = 10000;
 constexpr double kMaxNavigationSamples = 1e6;
 constexpr double kMaxDistanceM = 1e4;
+// Station times: at least a millisecond (as between listed waypoints: closer ones ask for
+// speeds beyond any vehicle, and below about 1e-16 of the clock two waypoints share a time),
+// at most a day a station, and every time within 1e7 s (four months) of zero, where a double
+// still resolves 2e-9 s.
+constexpr double kMinStepS = 1e-3;
+constexpr double kMaxStationS = 86400.0;
+constexpr double kMaxTimeS = 1e7;
 
 constexpr double kDeg = M_PI / 180.0;
 
@@ -62,6 +69,15 @@ class MissionParser {
     const double v = nonNegative(map, key, fallback);
     if (map[key] && v > max)
       r_.fail(map[key], core::str(key, " must be at most ", max, " ", unit, " (got ", v, ")"));
+    return v;
+  }
+  // A hold, transit or start time in seconds, `min` to `max`.
+  double seconds(const YAML::Node& map, const char* key, double fallback, double min,
+                 double max) const {
+    if (!map[key]) return fallback;
+    const double v = r_.number(map[key], key);
+    if (!(v >= min && v <= max))
+      r_.fail(map[key], core::str(key, " must be ", min, " to ", max, " s (got ", v, ")"));
     return v;
   }
   int count(const YAML::Node& map, const char* key, int fallback) const {
@@ -115,9 +131,9 @@ class MissionParser {
     c.stations = count(n, "stations", c.stations);
     c.laps = positive(n, "laps", c.laps);
     c.start_angle_rad = number(n, "start_angle_deg", c.start_angle_rad / kDeg) * kDeg;
-    c.hold_s = positive(n, "hold_s", c.hold_s);
-    c.transit_s = positive(n, "transit_s", c.transit_s);
-    c.start_s = nonNegative(n, "start_s", c.start_s);
+    c.hold_s = seconds(n, "hold_s", c.hold_s, kMinStepS, kMaxStationS);
+    c.transit_s = seconds(n, "transit_s", c.transit_s, kMinStepS, kMaxStationS);
+    c.start_s = seconds(n, "start_s", c.start_s, 0.0, kMaxTimeS);
     return orbitWaypoints(c);
   }
 
@@ -136,9 +152,9 @@ class MissionParser {
     c.height_m = number(n, "height", c.height_m);
     c.rows = count(n, "rows", c.rows);
     c.stations_per_row = count(n, "stations_per_row", c.stations_per_row);
-    c.hold_s = positive(n, "hold_s", c.hold_s);
-    c.transit_s = positive(n, "transit_s", c.transit_s);
-    c.start_s = nonNegative(n, "start_s", c.start_s);
+    c.hold_s = seconds(n, "hold_s", c.hold_s, kMinStepS, kMaxStationS);
+    c.transit_s = seconds(n, "transit_s", c.transit_s, kMinStepS, kMaxStationS);
+    c.start_s = seconds(n, "start_s", c.start_s, 0.0, kMaxTimeS);
     return lawnmowerWaypoints(c);
   }
 
@@ -150,6 +166,8 @@ class MissionParser {
       if (!w["t"] || !w["position"]) r_.fail(w, "a waypoint needs t and position");
       Waypoint p;
       p.t_s = r_.number(w["t"], "t");
+      if (std::abs(p.t_s) > kMaxTimeS)
+        r_.fail(w["t"], core::str("t must be within +-", kMaxTimeS, " s (got ", p.t_s, ")"));
       // At least 1 ms apart: closer waypoints ask for speeds beyond any vehicle (1e-320 s
       // apart once gave infinite velocities and NaN poses).
       if (!out.empty() && !(p.t_s >= out.back().t_s + 1e-3))
@@ -281,9 +299,9 @@ MissionSpec parseMission(const std::string& yaml_text, const std::filesystem::pa
                   samples, " navigation samples, more than ", kMaxNavigationSamples),
         file.string());
   for (const Waypoint& w : m.waypoints)
-    if (!(w.position_m.cwiseAbs().maxCoeff() <= kMaxDistanceM) || !(std::abs(w.t_s) <= 1e7))
-      throw core::InputError(core::str("a waypoint at t = ", w.t_s, " s lies beyond ", kMaxDistanceM,
-                                       " m or 1e7 s"),
+    if (!(w.position_m.cwiseAbs().maxCoeff() <= kMaxDistanceM) || !(std::abs(w.t_s) <= kMaxTimeS))
+      throw core::InputError(core::str("a waypoint at t = ", w.t_s, " s lies beyond ",
+                                       kMaxDistanceM, " m or ", kMaxTimeS, " s"),
                              file.string());
   return m;
 }

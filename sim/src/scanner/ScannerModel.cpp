@@ -245,7 +245,7 @@ PinholeCalibration calibratePinhole(const ScannerGeometry& g, double min_range, 
     throw core::InputError(core::str("the camera sees only ", camera_samples.size(),
                                      " calibration points of the laser sheet (more than 10 needed):"
                                      " check the ports, the mirror and the camera"),
-                           "scanner profile");
+                           p.source);
   // Camera: u - cx = fx X / (Z - cz); linear in fx, fy for a given cz; golden-section on cz.
   auto fit = [&](double cz, double& fx, double& fy) {
     double sxx = 0, sxu = 0, syy = 0, syv = 0;

@@ -284,6 +284,7 @@ ScannerProfile parseProfileFile(const std::filesystem::path& file) {
     }
   }
   validateProfile(p, source);
+  p.source = source;
   return p;
 }
 }  // namespace

@@ -157,13 +157,15 @@ std::string randomSceneYaml(std::uint64_t seed, const RandomSceneConfig& c,
   if (c.objects < 1 || c.objects > 40)
     throw core::InputError(core::str("--objects must be 1 to 40 (got ", c.objects, ")"));
   if (!(c.min_pipe_m > 0 && c.max_pipe_m >= c.min_pipe_m))
-    throw core::InputError("pipe lengths must satisfy 0 < min <= max");
+    throw core::InputError(core::str("pipe lengths must satisfy 0 < --min-pipe <= --max-pipe (got ",
+                                     c.min_pipe_m, " and ", c.max_pipe_m, " m)"));
   double weight_sum = 0;
   for (double w : c.class_weights) {
-    if (!(w >= 0)) throw core::InputError("class weights must not be negative");
+    if (!(w >= 0)) throw core::InputError("--classes: class weights must not be negative");
     weight_sum += w;
   }
-  if (!(weight_sum > 0)) throw core::InputError("at least one class weight must be positive");
+  if (!(weight_sum > 0))
+    throw core::InputError("--classes: at least one class weight must be positive");
 
   core::Rng rng(seed, 0x5CE4E);
   ModelLibrary library(models_dir);
@@ -187,8 +189,14 @@ std::string randomSceneYaml(std::uint64_t seed, const RandomSceneConfig& c,
     if (static_cast<int>(plan.size()) == c.objects) break;
   }
   if (static_cast<int>(plan.size()) < c.objects)
-    throw std::runtime_error(core::str("could place only ", plan.size(), " of ", c.objects,
-                                       " objects in the size box: ask for fewer or a larger box"));
+    // What was asked for does not fit (pipes longer than the box, too many objects): the
+    // input's fault, named by its options.
+    throw core::InputError(core::str("could place only ", plan.size(), " of ", c.objects,
+                                     " objects with pipes of ", c.min_pipe_m, " to ", c.max_pipe_m,
+                                     " m in a box of ", c.size_m.x(), " x ", c.size_m.y(), " x ",
+                                     c.size_m.z(),
+                                     " m: ask for fewer --objects, a larger --size "
+                                     "or shorter pipes (--min-pipe, --max-pipe)"));
 
   // Centre the structure on x = y = 0 and stand it above the floor, room left for legs.
   const auto box = scene.structureBounds();

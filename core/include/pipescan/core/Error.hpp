@@ -8,7 +8,7 @@ namespace pipescan::core {
 
 /// A problem with what the user gave us (a file, an option, a value): the tools turn it into
 /// one line on stderr and exit code 2. `what()` is "file:line: reason", "file: reason" or
-/// "reason", whichever parts are known.
+/// "reason", whichever parts are known, with control bytes escaped (core::printable).
 class InputError : public std::runtime_error {
  public:
   explicit InputError(const std::string& reason, const std::string& file = {}, int line = 0);
@@ -22,6 +22,10 @@ class InputError : public std::runtime_error {
   int line_;
   std::string reason_;
 };
+
+/// `text` with every control byte (newline, tab, NUL, ...) written as \xNN, so that a message
+/// quoting a user's bytes stays one line on a terminal. Bytes from 0x80 (UTF-8) are kept.
+std::string printable(const std::string& text);
 
 /// Formats anything streamable into a string: `throw InputError(str("radius ", r, " < 0"))`.
 template <typename... Args>

@@ -21,6 +21,11 @@ struct LabelledPoint {
 
 using LabelledCloud = std::vector<LabelledPoint>;
 
+/// Silences PCL's console for the whole process: its warnings and errors (a voxel grid's leaf
+/// too small, a reader's complaint) would reach the user despite --quiet and beside the one
+/// line our own error says. Each entry point (the command's module, the Python module) calls it.
+void quietPclConsole();
+
 /// Binary PCD written with PCL (PCDWriter), atomically.
 void writePcd(const LabelledCloud& cloud, const std::filesystem::path& path);
 /// Binary little-endian PLY written with PCL (PLYWriter), atomically.

@@ -65,6 +65,10 @@ struct ScannerProfile {
   // The sensor effects beyond the geometry (issue 20), all off by default.
   SensorEffects sensor;
 
+  /// Where the profile was read from (its file), named by errors found after loading, such as
+  /// a camera that cannot be calibrated against the laser sheet. Not part of the device.
+  std::string source = "the built-in profile";
+
   bool hasDistortion() const { return distortion != std::array<double, 4>{0.0, 0.0, 0.0, 0.0}; }
 
   double linePeriod() const { return 1.0 / (scan_rate_hz * lines); }
