@@ -304,7 +304,10 @@ TEST(Recognition, CommandLineRefusesACorruptDatabaseAndWritesNothing) {
   const auto missing = runPipescan("confusion --db " + (dir.path() / "nothing").string() +
                                    " --out " + (dir.path() / "out").string() + " --quiet");
   EXPECT_EQ(missing.exit_code, 2);
-  EXPECT_NE(missing.err.find("not a view database"), std::string::npos) << missing.err;
+  // Checked where it is given, so the line names the option.
+  EXPECT_NE(missing.err.find("--db: " + (dir.path() / "nothing").string() + ": folder not found"),
+            std::string::npos)
+      << missing.err;
 }
 
 }  // namespace
