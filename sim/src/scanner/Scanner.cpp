@@ -515,10 +515,12 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
                             R[6] * gx + R[7] * gy + R[8] * gz};
           buf.views[j] = world[j] - camera;
         }
-        kernels::stripeWidths(buf.normals.data()->data(), buf.views.data()->data(), intensity,
-                              lit.size(), sheet_normal.data(), effects.stripe_sigma_px,
-                              effects.sheet_thickness_m, px_per_m, buf.lit_sigma.data(),
-                              buf.lit_amplitude.data());
+        // (A line that lights no spot has no first normal to point at.)
+        if (!lit.empty())
+          kernels::stripeWidths(buf.normals.data()->data(), buf.views.data()->data(), intensity,
+                                lit.size(), sheet_normal.data(), effects.stripe_sigma_px,
+                                effects.sheet_thickness_m, px_per_m, buf.lit_sigma.data(),
+                                buf.lit_amplitude.data());
         amplitude = buf.lit_amplitude.data();
       } else {
         std::fill(buf.lit_sigma.begin(), buf.lit_sigma.begin() + lit.size(),
