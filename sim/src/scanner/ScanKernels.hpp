@@ -66,4 +66,11 @@ enum ReconstructionStatus : std::uint8_t {
 
 #include "ScanKernelsApi.inc"
 
+/// The coordinates of a std::vector of fixed-size vectors (Eigen's lie as x y z triples) as a
+/// kernel takes them; nullptr for an empty one, which has no first element to point into.
+template <typename Vectors>
+auto coordinates(Vectors& v) -> decltype(v.data()->data()) {
+  return v.empty() ? nullptr : v.data()->data();
+}
+
 }  // namespace pipescan::sim::kernels

@@ -396,10 +396,10 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       hits.ng_x = buf.hits.ng_x.data();
       hits.ng_y = buf.hits.ng_y.data();
       hits.ng_z = buf.hits.ng_z.data();
-      kernels::fanReturns(origin.data()->data(), direction.data()->data(), hits, surfaces,
-                          attenuation_per_m_, buf.intensity.size(), R_sw.data(),
-                          T_sw.translation().data(), buf.intensity.data(), buf.world.data()->data(),
-                          buf.world_scanner.data()->data());
+      kernels::fanReturns(kernels::coordinates(origin), kernels::coordinates(direction), hits,
+                          surfaces, attenuation_per_m_, buf.intensity.size(), R_sw.data(),
+                          T_sw.translation().data(), buf.intensity.data(),
+                          kernels::coordinates(buf.world), kernels::coordinates(buf.world_scanner));
     }
     if (effects.fan_falloff_rad > 0.0)  // the fan's Gaussian profile (effect 3)
       for (int i = 0; i < fan; ++i) buf.intensity[i] *= fan_gain_[i];
@@ -462,9 +462,10 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     buf.to_port_length.resize(lit.size());
     if (!lit.empty()) {
       const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R_ws = T_ws.linear();
-      kernels::visibilityRays(buf.lit_world.data()->data(), buf.port_points.data()->data(),
-                              lit.size(), R_ws.data(), T_ws.translation().data(),
-                              buf.to_port.data()->data(), buf.to_port_length.data());
+      kernels::visibilityRays(kernels::coordinates(buf.lit_world),
+                              kernels::coordinates(buf.port_points), lit.size(), R_ws.data(),
+                              T_ws.translation().data(), kernels::coordinates(buf.to_port),
+                              buf.to_port_length.data());
     }
     std::size_t occ_count = 0;
     for (std::size_t j = 0; j < lit.size(); ++j) {
@@ -515,12 +516,10 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
                             R[6] * gx + R[7] * gy + R[8] * gz};
           buf.views[j] = world[j] - camera;
         }
-        // (A line that lights no spot has no first normal to point at.)
-        if (!lit.empty())
-          kernels::stripeWidths(buf.normals.data()->data(), buf.views.data()->data(), intensity,
-                                lit.size(), sheet_normal.data(), effects.stripe_sigma_px,
-                                effects.sheet_thickness_m, px_per_m, buf.lit_sigma.data(),
-                                buf.lit_amplitude.data());
+        kernels::stripeWidths(kernels::coordinates(buf.normals), kernels::coordinates(buf.views),
+                              intensity, lit.size(), sheet_normal.data(), effects.stripe_sigma_px,
+                              effects.sheet_thickness_m, px_per_m, buf.lit_sigma.data(),
+                              buf.lit_amplitude.data());
         amplitude = buf.lit_amplitude.data();
       } else {
         std::fill(buf.lit_sigma.begin(), buf.lit_sigma.begin() + lit.size(),
@@ -752,8 +751,8 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
       x.resize(found);
       buf.undistorted_ok.resize(found);
       for (std::size_t j = 0; j < found; ++j) xd[j] = toNormalized(p, measured[j]);
-      kernels::undistort(believed_distortion_.data(), xd.data()->data(), found, x.data()->data(),
-                         buf.undistorted_ok.data());
+      kernels::undistort(believed_distortion_.data(), kernels::coordinates(xd), found,
+                         kernels::coordinates(x), buf.undistorted_ok.data());
       std::size_t kept = 0;
       for (std::size_t j = 0; j < found; ++j) {
         const Eigen::Vector2d n =

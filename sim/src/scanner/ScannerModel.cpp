@@ -45,7 +45,7 @@ class ExactReconstructor final : public Reconstructor {
     sheet.max_tan = max_tan_alpha_;
     kernels::reconstructExact(geometry_.cameraOptics().kernelPort(),
                               geometry_.laserOptics().kernelPort(), geometry_.kernelImage(), sheet,
-                              pixels->data(), starts.data(), n, points.data()->data(),
+                              pixels->data(), starts.data(), n, kernels::coordinates(points),
                               status.data());
     retry.clear();
     for (std::size_t i = 0; i < n; ++i) {

@@ -35,9 +35,9 @@ void visibleSpots(const ViewInputs& in, const Eigen::Vector3d* world, std::size_
   out.to_port.resize(seen);
   out.length.resize(seen);
   const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R_ws = in.T_ws.linear();
-  kernels::visibilityRays(out.scanner.data()->data(), out.port.data()->data(), seen, R_ws.data(),
-                          in.T_ws.translation().data(), out.to_port.data()->data(),
-                          out.length.data());
+  kernels::visibilityRays(kernels::coordinates(out.scanner), kernels::coordinates(out.port), seen,
+                          R_ws.data(), in.T_ws.translation().data(),
+                          kernels::coordinates(out.to_port), out.length.data());
   out.occ_origin.resize(seen);
   out.occ_direction.resize(seen);
   out.occ_length.resize(seen);
