@@ -83,6 +83,17 @@ std::string valueProblem(const std::string& value) {
   return {};
 }
 
+// Why `value` names no readable input file (core::checkInputFile's reason), or "".
+std::string inputFileProblem(const std::string& value) {
+  if (std::string problem = valueProblem(value); !problem.empty()) return problem;
+  try {
+    core::checkInputFile(value);
+  } catch (const core::InputError& e) {
+    return e.what();
+  }
+  return {};
+}
+
 CLI::Validator usableValue() {
   return CLI::Validator([](std::string& value) { return valueProblem(value); }, "");
 }
@@ -100,17 +111,7 @@ void hardenOptions(CLI::App* app) {
 }  // namespace
 
 CLI::Validator inputFile() {
-  return CLI::Validator(
-      [](std::string& value) -> std::string {
-        if (std::string problem = valueProblem(value); !problem.empty()) return problem;
-        try {
-          core::checkInputFile(value);
-        } catch (const core::InputError& e) {
-          return e.what();
-        }
-        return {};
-      },
-      "");
+  return CLI::Validator([](std::string& value) { return inputFileProblem(value); }, "");
 }
 
 CLI::Validator inputFolder() {
@@ -133,9 +134,7 @@ CLI::Validator inputFileOrFolder() {
   return CLI::Validator(
       [](std::string& value) -> std::string {
         std::error_code ec;
-        if (std::filesystem::is_directory(value, ec)) return {};
-        std::string file = value;
-        return inputFile()(file);
+        return std::filesystem::is_directory(value, ec) ? std::string() : inputFileProblem(value);
       },
       "");
 }

@@ -54,7 +54,8 @@ void voxelGridInto(const Cloud::Ptr& cloud, float leaf, Cloud& out) {
     min = min.min(p.getArray3fMap());
     max = max.max(p.getArray3fMap());
   }
-  const Eigen::Array3d low_index(voxelIndex(min.x(), inverse_leaf), voxelIndex(min.y(), inverse_leaf),
+  const Eigen::Array3d low_index(voxelIndex(min.x(), inverse_leaf),
+                                 voxelIndex(min.y(), inverse_leaf),
                                  voxelIndex(min.z(), inverse_leaf));
   const Eigen::Array3d high_index(voxelIndex(max.x(), inverse_leaf),
                                   voxelIndex(max.y(), inverse_leaf),

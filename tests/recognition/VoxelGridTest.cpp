@@ -71,8 +71,8 @@ TEST(VoxelGrid, ACloudPclTakesGetsPclsOwnResult) {
 
 TEST(VoxelGrid, ACloudTooWideForPclsIndexIsStillThinned) {
   // Two blobs at opposite corners of a 40 m cube: 4000^3 voxels of 1 cm is more than 2^31, so
-  // PCL returns all 40,000 points. Each blob fits on its own, and no voxel spans both: the result is the
-  // union of the two blobs' own grids.
+  // PCL returns all 40,000 points. Each blob fits on its own, and no voxel spans both: the result
+  // is the union of the two blobs' own grids.
   std::mt19937 rng(4);
   const auto left = blob(rng, -20.0f, 20000), right = blob(rng, 20.0f, 20000);
   auto both = std::make_shared<Cloud>(*left);
