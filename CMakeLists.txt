@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-# C is enabled because PCL's VTK config needs the MPI C target (build-notes.md).
+# C is enabled because PCL's VTK config needs the MPI C target (docs/building.md).
 project(pipescan VERSION 0.1.0 DESCRIPTION "Synthetic underwater laser scans of pipe structures" LANGUAGES C CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -44,6 +44,7 @@ add_subdirectory(core)
 add_subdirectory(models)
 add_subdirectory(sim)
 add_subdirectory(recognition)
+add_subdirectory(experiment)
 add_subdirectory(ros)
 add_subdirectory(tools)
 add_subdirectory(tools/python)

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Issue 19's speed target: a scan from Python within 10 % of the command's time.
+"""The Python module's speed target: a scan from Python within 10 % of the command's time.
 
     PYTHONPATH=build/release/python bench/python_vs_cli.py [--exe build/release/tools/pipescan]
                                                            [--repeats 5] [--scene FILE]

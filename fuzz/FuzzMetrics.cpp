@@ -1,20 +1,20 @@
-// A closed loop's metrics.json as `pipescan merge` reads it (recognition::readSweepCells), then
+// A closed loop's metrics.json as `pipescan merge` reads it (experiment::readSweepCells), then
 // every table and figure the merge makes of it.
 #include "FuzzTarget.hpp"
-#include "pipescan/recognition/sweep/SweepMerge.hpp"
+#include "pipescan/experiment/SweepMerge.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace pipescan;
   fuzz::scratchFile("cell/metrics.json", {reinterpret_cast<const char*>(data), size});
   fuzz::expectInputErrorOrSuccess([&] {
-    const auto cells = recognition::readSweepCells({fuzz::scratchDir() / "cell"});
-    recognition::sweepTableCsv(cells);
-    recognition::sweepRangeCsv(cells);
-    recognition::sweepClassCsv(cells);
-    recognition::renderSweepMethods(cells);
-    recognition::renderSweepNoise(cells);
-    recognition::renderSweepRange(cells);
-    recognition::renderSweepClasses(cells);
+    const auto cells = experiment::readSweepCells({fuzz::scratchDir() / "cell"});
+    experiment::sweepTableCsv(cells);
+    experiment::sweepRangeCsv(cells);
+    experiment::sweepClassCsv(cells);
+    experiment::renderSweepMethods(cells);
+    experiment::renderSweepNoise(cells);
+    experiment::renderSweepRange(cells);
+    experiment::renderSweepClasses(cells);
   });
   return 0;
 }

@@ -1,7 +1,7 @@
-// A scan's recognition result as the closed loop reads it back (recognition::readObservations):
+// A scan's recognition result as the closed loop reads it back (experiment::readObservations):
 // the objects, their poses, each descriptor's class and ranking, and the evaluation's matches.
 #include "FuzzTarget.hpp"
-#include "pipescan/recognition/closedloop/ClosedLoop.hpp"
+#include "pipescan/experiment/ClosedLoop.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace pipescan;
@@ -9,7 +9,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       fuzz::scratchFile("scan-0000.json", {reinterpret_cast<const char*>(data), size});
   using recognition::DescriptorType;
   fuzz::expectInputErrorOrSuccess([&] {
-    recognition::readObservations(file, {DescriptorType::kCvfh, DescriptorType::kOurCvfh});
+    experiment::readObservations(file, {DescriptorType::kCvfh, DescriptorType::kOurCvfh});
   });
   return 0;
 }

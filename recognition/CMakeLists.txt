@@ -6,8 +6,6 @@ pipescan_add_library(recognition
     src/database/EsfDescriptor.cpp  # first: the longest to compile (PCL templates built here)
     src/database/ChiSquare.cpp
     src/database/Classifier.cpp
-    src/closedloop/ClosedLoop.cpp
-    src/closedloop/ClosedLoopFigures.cpp
     src/confusion/Confusion.cpp
     src/confusion/ConfusionOutput.cpp
     src/database/Descriptors.cpp
@@ -30,8 +28,6 @@ pipescan_add_library(recognition
     src/scoring/ClosedLoopScore.cpp
     src/scoring/ScanEvaluation.cpp
     src/scoring/TwinScore.cpp
-    src/sweep/SweepMerge.cpp
-    src/sweep/SweepReport.cpp
     src/tracking/Ijcbb.cpp
     src/tracking/ObjectTracking.cpp
     src/twin/StructureTwin.cpp

@@ -4,7 +4,7 @@
 # Usage: scripts/install-deps.sh   (as root, or through sudo otherwise)
 set -euo pipefail
 
-# The single list of what the project needs. Keep it sorted; build-notes.md explains each.
+# The single list of what the project needs. Keep it sorted; docs/building.md says what needed care.
 packages=(
   build-essential
   clang

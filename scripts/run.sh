@@ -16,7 +16,7 @@ mkdir -p out
 "$pipescan" scene export "$scene" --out out/test-structure.glb
 "$pipescan" scan "$scene" --seed 1 --out out/scan.pcd --png out/scan.png
 "$pipescan" scan "$scene" --seed 1 --yaw-rate 1 --out out/scan-yaw.pcd --png out/scan-yaw-error.png --color error
-# The closed loop (issue 16), twice: the paper's set-up (ideal database, the isolated-view SYN
+# The closed loop, twice: the paper's set-up (ideal database, the isolated-view SYN
 # P(Z|X)), then the improved one (scanner views cut like crops, P(Z|X) measured on crops of random
 # structures per band of the descriptor's margin, unrecognisable views left out), which also
 # scores the paper's SYN P(Z|X) on its crops so that each step shows on its own.

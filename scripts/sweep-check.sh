@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The workflow's end-to-end check (issue 18): the tiny grid (workflow/tiny.yaml, 4 cells)
+# The workflow's end-to-end check: the tiny grid (workflow/tiny.yaml, 4 cells)
 #   1. locally with one structure file broken: its two cells fail with their logs named, the
 #      other two finish; then, the file removed, a rerun does only what is missing;
 #   2. through a single-node Slurm started here (scripts/slurm-local.sh) and stopped at the

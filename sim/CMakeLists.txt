@@ -14,7 +14,14 @@ pipescan_add_library(sim
     src/scanner/ScanKernels.cpp
     src/scanner/ScanOutput.cpp
     src/scanner/Scanner.cpp
+    src/scanner/ScanLineFan.cpp
+    src/scanner/ScanLineReturns.cpp
+    src/scanner/ScanLineVisibility.cpp
+    src/scanner/ScanLinePeaks.cpp
+    src/scanner/ScanLineNoise.cpp
+    src/scanner/ScanLineReconstruction.cpp
     src/scanner/ScannerModel.cpp
+    src/scanner/ScanNames.cpp
     src/scanner/ScannerProfile.cpp
     src/scanner/SecondBounces.cpp
     src/scanner/VisibleSpots.cpp

@@ -35,7 +35,7 @@ add_executable(pipescan_tests
   sim/SensorEffectsTest.cpp
   sim/WaterEffectsTest.cpp
   TestUtil.cpp)
-target_link_libraries(pipescan_tests PRIVATE pipescan::sim pipescan::recognition GTest::gtest_main
+target_link_libraries(pipescan_tests PRIVATE pipescan::experiment GTest::gtest_main
   assimp::assimp pipescan::sys_pcl_features pipescan::sys_pcl_search pipescan::sys_pcl_kdtree
   pipescan::sys_pcl_common)
 # SerialKdTreeTest compares the recognition library's KD-tree with PCL's own.
@@ -55,9 +55,16 @@ add_test(NAME CLI.EveryOptionRefusesOrAcceptsHostileValues
     $<TARGET_FILE:pipescan> ${PROJECT_SOURCE_DIR})
 set_tests_properties(CLI.EveryOptionRefusesOrAcceptsHostileValues PROPERTIES TIMEOUT 900)
 
-# Architecture: recognition must run on real scans, so it never includes or links sim.
-add_test(NAME Architecture.RecognitionDoesNotUseSim
+# Architecture: recognition never uses sim (it runs on real scans); neither uses experiment.
+add_test(NAME Architecture.OneWayDependencies
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/Architecture.cmake)
+
+# Every document a file names is in the repository, and nothing points at a tracker or at
+# notes a clone does not have (tests/docs/check_docs.py); the checker first on planted problems.
+add_test(NAME Docs.CheckerFindsPlantedProblems
+  COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.py --self-test)
+add_test(NAME Docs.EveryCitedDocumentIsInTheRepository
+  COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.py ${PROJECT_SOURCE_DIR})
 
 # Installs into a temporary prefix and builds a consumer project that links pipescan::sim.
 add_test(NAME Install.ConsumerFindsPackage

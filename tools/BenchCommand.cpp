@@ -7,12 +7,12 @@
 
 #include "Cli.hpp"
 #include "Commands.hpp"
-#include "SimViewRenderer.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/LabelledCloud.hpp"
 #include "pipescan/core/Parallel.hpp"
 #include "pipescan/core/Paths.hpp"
 #include "pipescan/core/ScanSidecar.hpp"
+#include "pipescan/experiment/SimViewRenderer.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
 #include "pipescan/recognition/scan/ScanPipeline.hpp"
 #include "pipescan/sim/mission/Mission.hpp"
@@ -40,9 +40,9 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
 void runBenchRecognition(const BenchArgs& a) {
   core::ThreadLimit limit(a.common.threads);
   const sim::ObjectViewRenderer sim(a.models, sim::ViewMode::kIdeal);
-  const SimViewRenderer renderer(sim);
+  const experiment::SimViewRenderer renderer(sim);
   recognition::DatabaseConfig config;
-  config.classes = catalogClasses(sim);
+  config.classes = experiment::catalogClasses(sim);
   const auto dir =
       std::filesystem::temp_directory_path() / core::str("pipescan-bench-views-", ::getpid());
   std::filesystem::remove_all(dir);
@@ -78,7 +78,7 @@ void runBenchRecognition(const BenchArgs& a) {
   std::printf("  %-34s %10.1f %%\n", "OUR-CVFH mean recall", m[1].meanDiagonal());
 }
 
-// Issue 15's speed targets: one scan of the default mission through planes, pipes,
+// The scan pipeline's speed targets: one scan of the default mission through planes, pipes,
 // segmentation and both descriptors, stage by stage, and the scans in parallel.
 void runBenchPipeline(const BenchArgs& a) {
   core::ThreadLimit limit(a.common.threads);
@@ -91,11 +91,11 @@ void runBenchPipeline(const BenchArgs& a) {
   options.max_scans = a.repeats;
   sim::runMission(scene, mission, sim::ScannerProfile{}, dir / "mission", options);
   const sim::ObjectViewRenderer sim(a.models, sim::ViewMode::kIdeal);
-  const SimViewRenderer renderer(sim);
+  const experiment::SimViewRenderer renderer(sim);
   recognition::DatabaseConfig config;
-  config.classes = catalogClasses(sim);
+  config.classes = experiment::catalogClasses(sim);
   const auto db = recognition::buildDatabase(renderer, config, dir / "views");
-  const auto models = recognition::buildModelClouds(db);  // each crop posed too (issue 17)
+  const auto models = recognition::buildModelClouds(db);  // each crop posed too
   std::vector<recognition::Points> scans;
   std::size_t points = 0;
   for (const auto& m : core::readMissionScans(dir / "mission")) {
@@ -152,7 +152,7 @@ void runBenchPipeline(const BenchArgs& a) {
   std::printf("  %-40s %8.3f s\n", "  pipes (§2.3, Algorithm 1)", median(pipes));
   std::printf("  %-40s %8.3f s\n", "  segmentation (§2.4, Algorithm 2)", median(segmentation));
   std::printf("  %-40s %8.3f s\n", "  crops: preprocess, CVFH, OUR-CVFH, match", median(describe));
-  std::printf("  %-40s %8.3f s\n", "  poses: ICP per crop and class (issue 17)", median(pose));
+  std::printf("  %-40s %8.3f s\n", "  poses: ICP per crop and class", median(pose));
   std::printf("  %-40s %8.3f s\n", "a scan, scans in parallel", per_scan_parallel);
   std::printf("  %-40s %8.1f s   (target < 60 s)\n", "100 scans at that rate",
               100 * per_scan_parallel);

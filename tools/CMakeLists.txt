@@ -2,10 +2,10 @@
 # need no PCL, and libpipescan-commands.so, with those that do, loaded when one of them runs.
 # --as-needed keeps the PCL libraries that core and sim name (for their PCD code, which the
 # executable never calls) out of the executable's list of libraries to load.
-add_library(pipescan_commands MODULE CommandsModule.cpp Cli.cpp CliScans.cpp BenchCommand.cpp
+add_library(pipescan_commands MODULE CommandsModule.cpp Cli.cpp BenchCommand.cpp
   ConfusionCommand.cpp MissionCommand.cpp RecognizeCommand.cpp ClosedLoopCommand.cpp
   ExportCommand.cpp MergeCommand.cpp ViewsCommand.cpp ScanCommand.cpp)
-target_link_libraries(pipescan_commands PRIVATE pipescan::sim pipescan::recognition pipescan::ros
+target_link_libraries(pipescan_commands PRIVATE pipescan::experiment pipescan::ros
   CLI11::CLI11)
 # Only the entry point is exported; the static libraries' copies inside stay its own.
 set_target_properties(pipescan_commands PROPERTIES OUTPUT_NAME pipescan-commands

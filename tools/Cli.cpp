@@ -205,26 +205,8 @@ void addDeskewOption(CLI::App* app, std::string& deskew) {
       ->capture_default_str();
 }
 
-sim::Deskew parseDeskew(const std::string& deskew) {
-  return deskew == "truth"        ? sim::Deskew::kTruth
-         : deskew == "navigation" ? sim::Deskew::kPose
-                                  : sim::Deskew::kNone;
-}
-
-sim::ScannerProfile loadProfileOrDefault(const std::filesystem::path& file) {
-  if (!file.empty()) return sim::loadProfile(file);
-  const sim::ScannerProfile profile;
-  sim::validateProfile(profile, "built-in profile");
-  return profile;
-}
-
 sim::ScannerProfile scannerProfile(const ScannerOptions& options) {
-  return loadProfileOrDefault(options.profile);
-}
-
-sim::ReconstructionModel reconstructionModel(const ScannerOptions& options) {
-  return options.reconstruction == "pinhole" ? sim::ReconstructionModel::kPinhole
-                                             : sim::ReconstructionModel::kExact;
+  return sim::loadProfileOrBuiltin(options.profile);
 }
 
 std::unique_ptr<core::Progress> makeProgress(const CommonOptions& options, std::string label,

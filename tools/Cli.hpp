@@ -49,14 +49,10 @@ struct ScannerOptions {
 void addScannerOptions(CLI::App* app, ScannerOptions& options);
 /// --profile alone (a YAML file, or a shipped profile by name).
 void addProfileOption(CLI::App* app, ScannerOptions& options);
-/// The profile in `file` (validated), or the built-in one when `file` is empty.
-sim::ScannerProfile loadProfileOrDefault(const std::filesystem::path& file);
 /// The profile named by --profile (validated), or the built-in one.
 sim::ScannerProfile scannerProfile(const ScannerOptions& options);
-sim::ReconstructionModel reconstructionModel(const ScannerOptions& options);
 /// --deskew none|navigation|truth: how a mission assembles each scan's lines.
 void addDeskewOption(CLI::App* app, std::string& deskew);
-sim::Deskew parseDeskew(const std::string& deskew);
 
 /// A progress line on stderr, shown only when stderr is a terminal and --quiet is off.
 std::unique_ptr<core::Progress> makeProgress(const CommonOptions& options, std::string label,

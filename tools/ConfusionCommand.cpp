@@ -4,10 +4,10 @@
 
 #include "Cli.hpp"
 #include "Commands.hpp"
-#include "SimViewRenderer.hpp"
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Paths.hpp"
+#include "pipescan/experiment/SimViewRenderer.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
 
 namespace pipescan::tools {
@@ -55,9 +55,9 @@ void runConfusion(const ConfusionArgs& a) {
   const std::string mode = a.mode.empty() ? databaseMode(db) : a.mode;
   if (mode != "ideal" && mode != "scanner")
     throw core::InputError(core::str("unknown view mode '", mode, "'"), a.db.string());
-  const sim::ScannerProfile profile = loadProfileOrDefault(a.profile);
-  const sim::ObjectViewRenderer sim(a.models, viewMode(mode), profile, a.common.seed);
-  const SimViewRenderer renderer(sim);
+  const sim::ScannerProfile profile = sim::loadProfileOrBuiltin(a.profile);
+  const sim::ObjectViewRenderer sim(a.models, experiment::viewMode(mode), profile, a.common.seed);
+  const experiment::SimViewRenderer renderer(sim);
   std::vector<recognition::DescriptorType> types;
   if (a.descriptor == "all")
     types.assign(recognition::kAllDescriptors.begin(), recognition::kAllDescriptors.end());
@@ -90,8 +90,7 @@ void runConfusion(const ConfusionArgs& a) {
       std::filesystem::create_directories(dir);
       for (const auto& m : matrices) {
         recognition::writeConfusion(m, dir);
-        if (!sweep && !a.common.quiet)
-          std::printf("%s\n", recognition::confusionTable(m).c_str());
+        if (!sweep && !a.common.quiet) std::printf("%s\n", recognition::confusionTable(m).c_str());
       }
       results.push_back({n, r, std::move(matrices)});
     }
@@ -106,8 +105,7 @@ void runConfusion(const ConfusionArgs& a) {
     core::writePng(recognition::renderRecallPlot(results), a.out / "recall-sweep.png");
     if (!a.common.quiet) std::printf("%s", csv.c_str());
   }
-  if (!a.common.quiet)
-    std::printf("wrote %s\n", a.out.string().c_str());
+  if (!a.common.quiet) std::printf("wrote %s\n", a.out.string().c_str());
 }
 
 }  // namespace

@@ -4,7 +4,7 @@
 #include "Cli.hpp"
 #include "Commands.hpp"
 #include "pipescan/core/Error.hpp"
-#include "pipescan/recognition/sweep/SweepMerge.hpp"
+#include "pipescan/experiment/SweepMerge.hpp"
 
 namespace pipescan::tools {
 namespace {
@@ -23,10 +23,10 @@ void runMergeCommand(const MergeArgs& a) {
   // A cell is its folder or its metrics.json (what a workflow's rule lists as its output).
   for (const fs::path& c : a.cells)
     dirs.push_back(c.filename() == "metrics.json" ? c.parent_path() : c);
-  const auto cells = recognition::readSweepCells(dirs);
-  recognition::SweepMergeConfig config;
+  const auto cells = experiment::readSweepCells(dirs);
+  experiment::SweepMergeConfig config;
   config.title = a.title;
-  recognition::writeSweepMerge(cells, a.out, config);
+  experiment::writeSweepMerge(cells, a.out, config);
   if (!a.common.quiet)
     std::printf("wrote %s: %zu cells merged (table.csv, report.md, 4 figures)\n",
                 a.out.string().c_str(), cells.size());

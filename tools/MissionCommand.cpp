@@ -27,8 +27,8 @@ void runMissionCommand(const MissionArgs& a) {
   const sim::MissionSpec mission = sim::loadMission(a.trajectory);
   const sim::ScannerProfile profile = scannerProfile(a.scanner);
   sim::MissionConfig config;
-  config.deskew = parseDeskew(a.deskew);
-  config.reconstruction = reconstructionModel(a.scanner);
+  config.deskew = sim::parseDeskew(a.deskew);
+  config.reconstruction = sim::parseReconstruction(a.scanner.reconstruction);
   config.noise_scale = a.scanner.noise_scale;
   config.seed = a.common.seed;
   config.max_scans = a.max_scans;

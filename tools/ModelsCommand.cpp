@@ -33,7 +33,7 @@ void runGenerate(const GenerateArgs& args) {
   progress->finish();
   if (!args.common.quiet)
     std::printf("wrote %zu models, catalog.json and previews to %s\n", models.size(),
-              args.out.string().c_str());
+                args.out.string().c_str());
 }
 
 void runCheck(const CheckArgs& args) {
@@ -72,7 +72,9 @@ void registerModelsCommand(CLI::App& app) {
   auto generate_args = std::make_shared<GenerateArgs>();
   auto* generate = models->add_subcommand(
       "generate", "Build the six objects: DIR/<slug>.glb, DIR/catalog.json, DIR/<slug>.png");
-  generate->add_option("--out", generate_args->out, "Output folder")->required()->check(outputFolder());
+  generate->add_option("--out", generate_args->out, "Output folder")
+      ->required()
+      ->check(outputFolder());
   addQuietOption(generate, generate_args->common);
   addThreadsOption(generate, generate_args->common);
   generate->callback([generate_args] { runGenerate(*generate_args); });

@@ -2,10 +2,10 @@
 #include <filesystem>
 
 #include "Cli.hpp"
-#include "CliScans.hpp"
 #include "Commands.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/ScanSidecar.hpp"
+#include "pipescan/experiment/ScanInputs.hpp"
 #include "pipescan/recognition/scan/RecognizeJob.hpp"
 
 namespace pipescan::tools {
@@ -25,10 +25,10 @@ struct RecognizeArgs {
 void runRecognizeCommand(const RecognizeArgs& a) {
   core::ThreadLimit limit(a.common.threads);
   recognition::RecognizeJob job;
-  job.scans = scanInputs(a.input);
+  job.scans = experiment::scanInputs(a.input);
   job.out = a.out;
   job.png = a.png;
-  job.pipeline.descriptors = pipelineDescriptors(a.descriptor);
+  job.pipeline.descriptors = experiment::pipelineDescriptors(a.descriptor);
   for (const auto& s : job.scans)
     if (fs::absolute(s.cloud).parent_path() == fs::absolute(a.out))
       throw core::InputError("--out must not be the folder of the scans it reads", a.out.string());
@@ -39,7 +39,7 @@ void runRecognizeCommand(const RecognizeArgs& a) {
   if (a.common.quiet) return;
   if (!a.common.quiet)
     std::printf("wrote %s: %zu scans (%d from an earlier run)\n", a.out.string().c_str(),
-              job.scans.size(), result.reused);
+                job.scans.size(), result.reused);
   if (result.summary.scans > 0)
     std::printf("%s", recognition::evaluationTable(result.summary).c_str());
 }
@@ -55,7 +55,9 @@ void registerRecognizeCommand(CLI::App& app) {
   cmd->add_option("--db", a->db, "View database folder (pipescan views)")
       ->required()
       ->check(inputFolder());
-  cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")->required()->check(outputFolder());
+  cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")
+      ->required()
+      ->check(outputFolder());
   cmd->add_option("--descriptor", a->descriptor, "cvfh, ourcvfh or all")
       ->check(CLI::IsMember({"cvfh", "ourcvfh", "all"}))
       ->capture_default_str();

@@ -35,7 +35,7 @@ void runScan(const ScanArgs& a) {
   core::ThreadLimit limit(a.common.threads);
   const sim::Scene scene = sim::loadScene(a.scene, a.models);
   const sim::ScannerProfile profile = scannerProfile(a.scanner);
-  const auto model = reconstructionModel(a.scanner);
+  const auto model = sim::parseReconstruction(a.scanner.reconstruction);
   sim::SingleScanRequest request;
   if (!a.from.empty()) request.from_m = vec3(a.from);
   if (!a.look_at.empty()) request.look_at_m = vec3(a.look_at);
@@ -43,7 +43,7 @@ void runScan(const ScanArgs& a) {
   request.yaw_rate_rad_s = a.yaw_rate_deg_s * kDeg;
   request.config.noise_scale = a.scanner.noise_scale;
   request.config.reconstruction = model;
-  request.config.deskew = parseDeskew(a.deskew);
+  request.config.deskew = sim::parseDeskew(a.deskew);
   request.config.seed = a.common.seed;
   sim::singleScanPose(scene, request);  // a bad pose stops the run before the assembly
 

@@ -78,15 +78,13 @@ void runRandom(SceneArgs& args) {
     for (int i = 0; i < 6; ++i) args.random.class_weights[i] = args.classes[i];
   const std::string yaml = sim::randomSceneYaml(args.common.seed, args.random, args.models);
   core::writeFileAtomic(args.out, yaml);
-  if (!args.common.quiet)
-    std::printf("wrote %s\n", args.out.string().c_str());
+  if (!args.common.quiet) std::printf("wrote %s\n", args.out.string().c_str());
 }
 
 void runExport(const SceneArgs& args) {
   const sim::Scene scene = sim::loadScene(args.scene, args.models);
   sim::exportSceneGlb(scene, args.out, !args.no_tank);
-  if (!args.common.quiet)
-    std::printf("wrote %s\n", args.out.string().c_str());
+  if (!args.common.quiet) std::printf("wrote %s\n", args.out.string().c_str());
 }
 
 void runRender(const SceneArgs& args) {
@@ -101,8 +99,7 @@ void runRender(const SceneArgs& args) {
   if ((camera.eye_m - camera.look_at_m).norm() < 1e-6)
     throw core::InputError("--from and --look-at are the same point");
   core::writePng(sim::renderScene(scene, camera, config), args.out);
-  if (!args.common.quiet)
-    std::printf("wrote %s\n", args.out.string().c_str());
+  if (!args.common.quiet) std::printf("wrote %s\n", args.out.string().c_str());
 }
 
 CLI::Option* addVec3(CLI::App* app, const char* name, std::vector<double>& v, const char* help) {

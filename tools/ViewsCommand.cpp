@@ -3,9 +3,9 @@
 
 #include "Cli.hpp"
 #include "Commands.hpp"
-#include "SimViewRenderer.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Paths.hpp"
+#include "pipescan/experiment/SimViewRenderer.hpp"
 
 namespace pipescan::tools {
 namespace {
@@ -14,16 +14,16 @@ struct ViewsArgs {
   CommonOptions common;
   std::filesystem::path out;
   std::filesystem::path profile;
-  ViewDatabaseOptions db{core::dataDir() / "models"};
+  experiment::ViewDatabaseOptions db{core::dataDir() / "models"};
 };
 
 void runViews(const ViewsArgs& a) {
   core::ThreadLimit limit(a.common.threads);
-  const sim::ScannerProfile profile = loadProfileOrDefault(a.profile);
-  ViewDatabaseOptions o = a.db;
+  const sim::ScannerProfile profile = sim::loadProfileOrBuiltin(a.profile);
+  experiment::ViewDatabaseOptions o = a.db;
   o.seed = a.common.seed;
   auto progress = makeProgress(a.common, "views", 1);
-  const auto db = buildViewDatabase(o, profile, a.out, *progress);
+  const auto db = experiment::buildViewDatabase(o, profile, a.out, *progress);
   progress->finish();
   if (!a.common.quiet) {
     std::string distances;

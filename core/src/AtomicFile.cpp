@@ -5,7 +5,6 @@
 
 #include <cerrno>
 #include <cstring>
-
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -37,7 +36,8 @@ void AtomicFile::commit() {
   std::error_code ec;
   const auto type = std::filesystem::symlink_status(path_, ec).type();
   if (type != std::filesystem::file_type::not_found && type != std::filesystem::file_type::regular)
-    throw InputError("exists and is not a regular file; pipescan only replaces files", path_.string());
+    throw InputError("exists and is not a regular file; pipescan only replaces files",
+                     path_.string());
   std::filesystem::rename(temp_, path_);
   committed_ = true;
 }
@@ -52,7 +52,8 @@ void writeFileAtomic(const std::filesystem::path& path,
   // POSIX calls, every result checked: a full disk (ENOSPC) or a quota surfaces here as an
   // error naming the file and the reason, and the temporary goes with the AtomicFile.
   auto fail = [&](const char* what) {
-    throw std::runtime_error(str(path.string(), ": cannot ", what, " (", std::strerror(errno), ")"));
+    throw std::runtime_error(
+        str(path.string(), ": cannot ", what, " (", std::strerror(errno), ")"));
   };
   const int fd = ::open(file.tempPath().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) fail("create the file");
@@ -89,9 +90,9 @@ std::uintmax_t checkInputFile(const std::filesystem::path& path, std::uintmax_t 
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   if (ec) throw InputError(str("cannot open file (", ec.message(), ")"), path.string());
   if (size > max_bytes)
-    throw InputError(str("is ", size, " bytes, more than the ", max_bytes,
-                         "-byte limit for this kind of input"),
-                     path.string());
+    throw InputError(
+        str("is ", size, " bytes, more than the ", max_bytes, "-byte limit for this kind of input"),
+        path.string());
   return size;
 }
 

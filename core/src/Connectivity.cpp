@@ -1,26 +1,26 @@
 #include "pipescan/core/Connectivity.hpp"
 
+#include "pipescan/core/NameTable.hpp"
+
 namespace pipescan::core {
 
+namespace {
+
+constexpr Named<Connectivity> kConnectivityNames[] = {
+    {Connectivity::kThreePipes, "3 pipes (2 collinear + 1 orthogonal)"},
+    {Connectivity::kTwoOrthogonal, "2 orthogonal pipes"},
+    {Connectivity::kTwoCollinear, "2 collinear pipes"},
+    {Connectivity::kOneOrNone, "1 or no pipe"},
+};
+
+}  // namespace
+
 const char* connectivityName(Connectivity c) {
-  switch (c) {
-    case Connectivity::kThreePipes:
-      return "3 pipes (2 collinear + 1 orthogonal)";
-    case Connectivity::kTwoOrthogonal:
-      return "2 orthogonal pipes";
-    case Connectivity::kTwoCollinear:
-      return "2 collinear pipes";
-    case Connectivity::kOneOrNone:
-      return "1 or no pipe";
-  }
-  return "?";
+  return nameOf(kConnectivityNames, c);
 }
 
 std::optional<Connectivity> parseConnectivity(const std::string& name) {
-  for (auto c : {Connectivity::kThreePipes, Connectivity::kTwoOrthogonal,
-                 Connectivity::kTwoCollinear, Connectivity::kOneOrNone})
-    if (name == connectivityName(c)) return c;
-  return std::nullopt;
+  return valueNamed(kConnectivityNames, name);
 }
 
 Connectivity connectivityGroup(int pipes, bool collinear) {

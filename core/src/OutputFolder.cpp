@@ -49,8 +49,8 @@ std::string outputPathProblem(const fs::path& path, OutputKind kind) {
   if (path.native().size() > 4095) return "is longer than the 4095 bytes a path may have";
   for (const fs::path& part : path)
     if (part.native().size() > 255)
-      return str("has a name of ", part.native().size(), " bytes ('",
-                 part.native().substr(0, 24), "...'); a name may have 255");
+      return str("has a name of ", part.native().size(), " bytes ('", part.native().substr(0, 24),
+                 "...'); a name may have 255");
   std::error_code ec;
   const fs::file_status status = fs::symlink_status(path, ec);
   const bool is_folder = kind == OutputKind::kFolder;
@@ -80,7 +80,8 @@ std::string outputPathProblem(const fs::path& path, OutputKind kind) {
       if (up == up.parent_path()) break;
       continue;
     }
-    if (s.type() != fs::file_type::directory) return str("is under ", up.string(), ", not a folder");
+    if (s.type() != fs::file_type::directory)
+      return str("is under ", up.string(), ", not a folder");
     break;
   }
   return {};

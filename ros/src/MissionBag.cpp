@@ -1,4 +1,4 @@
-// A mission folder as a ROS 1 bag (issue 19): what a lab's ROS stack would have recorded from
+// A mission folder as a ROS 1 bag: what a lab's ROS stack would have recorded from
 // the vehicle, written with Debian's rosbag storage library and message packages.
 #include "pipescan/ros/MissionBag.hpp"
 

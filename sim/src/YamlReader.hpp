@@ -18,7 +18,8 @@ auto translateYamlErrors(const std::string& file, F&& parse) -> decltype(parse()
   try {
     return parse();
   } catch (const YAML::Exception& e) {
-    throw core::InputError(core::str("YAML: ", e.msg), file, e.mark.is_null() ? 0 : e.mark.line + 1);
+    throw core::InputError(core::str("YAML: ", e.msg), file,
+                           e.mark.is_null() ? 0 : e.mark.line + 1);
   }
 }
 

@@ -1,4 +1,4 @@
-// The command's contract under bad input and a hostile environment (issue 21), class by class:
+// The command's contract under bad input and a hostile environment, class by class:
 // the command, the exit code, the one line, and the output location's state afterwards.
 
 #include <gtest/gtest.h>

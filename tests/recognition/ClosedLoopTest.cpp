@@ -1,4 +1,4 @@
-// Tracking (IJCBB, ICNN), Bayesian and semantic estimation and their scoring (issue 16).
+// Tracking (IJCBB, ICNN), Bayesian and semantic estimation and their scoring.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
@@ -18,7 +18,7 @@ extern char** environ;
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Random.hpp"
-#include "pipescan/recognition/closedloop/ClosedLoop.hpp"
+#include "pipescan/experiment/ClosedLoop.hpp"
 #include "pipescan/recognition/estimation/ClassEstimation.hpp"
 #include "pipescan/recognition/estimation/ObjectEstimation.hpp"
 #include "pipescan/recognition/scoring/ClosedLoopScore.hpp"
@@ -700,7 +700,7 @@ TEST_F(ClosedLoopCommand, BadInputsExitTwoNamingTheFileAndWriteNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-// Issue 17: a noiseless mission with the scans assembled on the true motion, around a small
+// A noiseless mission with the scans assembled on the true motion, around a small
 // structure (a tee with a valve, an elbow and a socket on its three ports): the rebuilt scene
 // validates and matches the true one object for object, pipe for pipe.
 TEST(ClosedLoopTwin, NoiselessMissionOfASmallStructureIsRebuiltObjectForObject) {

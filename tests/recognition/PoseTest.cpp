@@ -1,4 +1,4 @@
-// Issue 17: model clouds and their symmetries, ICP pose from a perturbed guess, track fusion.
+// Model clouds and their symmetries, ICP pose from a perturbed guess, track fusion.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>

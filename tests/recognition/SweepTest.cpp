@@ -1,4 +1,4 @@
-// Sweeps (issue 18): range scoring, the merge of closed-loop cells into one table, and the
+// Sweeps: range scoring, the merge of closed-loop cells into one table, and the
 // charts it draws.
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Chart.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/experiment/SweepMerge.hpp"
 #include "pipescan/recognition/scoring/ClosedLoopScore.hpp"
-#include "pipescan/recognition/sweep/SweepMerge.hpp"
 
 namespace pipescan {
 namespace {
@@ -81,15 +81,15 @@ TEST(Sweep, MergeIsTheSameBytesWhateverTheOrderOfTheCells) {
   writeCell(cells / "s2_noise1", cellMetrics("random-2", "1", 4, 4));
   writeCell(cells / "s2_noise2", cellMetrics("random-2", "2", 4, 1));
   const auto forward =
-      recognition::readSweepCells({cells / "s10_noise1", cells / "s2_noise1", cells / "s2_noise2"});
+      experiment::readSweepCells({cells / "s10_noise1", cells / "s2_noise1", cells / "s2_noise2"});
   const auto backward =
-      recognition::readSweepCells({cells / "s2_noise2", cells / "s2_noise1", cells / "s10_noise1"});
+      experiment::readSweepCells({cells / "s2_noise2", cells / "s2_noise1", cells / "s10_noise1"});
   // Natural order: s2 before s10.
   ASSERT_EQ(forward.size(), 3u);
   EXPECT_EQ(forward[0].name, "s2_noise1");
   EXPECT_EQ(forward[2].name, "s10_noise1");
-  recognition::writeSweepMerge(forward, tmp.path() / "a");
-  recognition::writeSweepMerge(backward, tmp.path() / "b");
+  experiment::writeSweepMerge(forward, tmp.path() / "a");
+  experiment::writeSweepMerge(backward, tmp.path() / "b");
   test::expectSameFolders(tmp.path() / "a", tmp.path() / "b");
 
   const std::string table = test::readText(tmp.path() / "a" / "table.csv");
@@ -113,7 +113,7 @@ TEST(Sweep, MergeRefusesWhatIsNotACellNamingTheFile) {
   writeCell(tmp.path() / "a" / "x", cellMetrics("random-1", "1", 2, 1));
   writeCell(tmp.path() / "b" / "x", cellMetrics("random-1", "2", 2, 1));
   try {
-    recognition::readSweepCells({tmp.path() / "a" / "x", tmp.path() / "b" / "x"});
+    experiment::readSweepCells({tmp.path() / "a" / "x", tmp.path() / "b" / "x"});
     FAIL() << "two cells named x were taken";
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("two cells are named 'x'"), std::string::npos);
@@ -122,7 +122,7 @@ TEST(Sweep, MergeRefusesWhatIsNotACellNamingTheFile) {
   broken["setups"][0]["descriptors"]["cvfh"]["bayesian"].erase("counts");
   writeCell(tmp.path() / "c", broken);
   try {
-    recognition::readSweepCells({tmp.path() / "c"});
+    experiment::readSweepCells({tmp.path() / "c"});
     FAIL() << "metrics without counts were taken";
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find((tmp.path() / "c" / "metrics.json").string()),
@@ -130,8 +130,8 @@ TEST(Sweep, MergeRefusesWhatIsNotACellNamingTheFile) {
         << e.what();
   }
   core::writeFileAtomic(tmp.path() / "d" / "metrics.json", "{\"views\": []}");
-  EXPECT_THROW(recognition::readSweepCells({tmp.path() / "d"}), core::InputError);
-  EXPECT_THROW(recognition::readSweepCells({tmp.path() / "missing"}), core::InputError);
+  EXPECT_THROW(experiment::readSweepCells({tmp.path() / "d"}), core::InputError);
+  EXPECT_THROW(experiment::readSweepCells({tmp.path() / "missing"}), core::InputError);
 }
 
 TEST(Chart, BarsReachTheirValueAndLinesTheirPoints) {

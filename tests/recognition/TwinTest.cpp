@@ -1,4 +1,4 @@
-// Issue 17: the structure rebuilt from tracks' poses, written as a scene the simulator accepts,
+// The structure rebuilt from tracks' poses, written as a scene the simulator accepts,
 // scored against the true scene; bad inputs to the scene writer refused.
 #include <gtest/gtest.h>
 

@@ -230,7 +230,7 @@ TEST(ScanKernels, PeakSpansAreTheRowCentresBetweenNeighbours) {
   }
 }
 
-// scanner-model.md §4.5 by hand: albedo times the incidence cosine, two-way attenuation and
+// docs/scanner-model.md §4.5 by hand: albedo times the incidence cosine, two-way attenuation and
 // 1/R^2, with the normal turned by the struck surface's rotation (its length must not count),
 // the hit point at origin + R d, and nothing (NaN) for a miss or a scene without surfaces.
 TEST(ScanKernels, ReturnStrengthIsAlbedoIncidenceAttenuationAndSpreading) {

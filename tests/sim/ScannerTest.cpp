@@ -277,7 +277,7 @@ TEST(Scanner, YawDuringScanDistortsWithoutDeskewAndNotWithTruth) {
   }
   for (const auto& p : truth.points) worst_truth = std::max(worst_truth, (xyz(p) - g(p)).norm());
   EXPECT_NEAR(ratio_sum / n, 1.0, 0.05);
-  EXPECT_GT(max_none, 0.09);  // about 10 cm at 3 m after 2 s (scanner-model.md §6)
+  EXPECT_GT(max_none, 0.09);  // about 10 cm at 3 m after 2 s (docs/scanner-model.md §6)
   EXPECT_LT(worst_truth, 1e-4);
 }
 

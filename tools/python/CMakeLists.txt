@@ -7,7 +7,7 @@ set(PIPESCAN_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/pipescan)
 pybind11_add_module(pipescan_python MODULE NO_EXTRAS PipescanModule.cpp)
 set_target_properties(pipescan_python PROPERTIES OUTPUT_NAME _pipescan
   LIBRARY_OUTPUT_DIRECTORY ${PIPESCAN_PYTHON_DIR})
-target_link_libraries(pipescan_python PRIVATE pipescan::sim pipescan::recognition)
+target_link_libraries(pipescan_python PRIVATE pipescan::experiment)
 target_link_options(pipescan_python PRIVATE -Wl,--exclude-libs,ALL)
 pipescan_target_options(pipescan_python)
 configure_file(pipescan/__init__.py ${PIPESCAN_PYTHON_DIR}/__init__.py COPYONLY)

@@ -1,4 +1,4 @@
-// `import pipescan` (issue 19): the simulator and the recognition stack from Python. Clouds are
+// `import pipescan`: the simulator and the recognition stack from Python. Clouds are
 // numpy structured arrays with the PCD's fields, handed over without copies (the array owns
 // the C++ vector); long calls release the GIL; core::InputError becomes pipescan.InputError
 // (a ValueError) with the same one-line message the command prints.
@@ -12,13 +12,14 @@
 #include <memory>
 #include <optional>
 
-#include "../SimViewRenderer.hpp"
 #include "pipescan/core/Connectivity.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/LabelledCloud.hpp"
 #include "pipescan/core/Paths.hpp"
 #include "pipescan/core/ScanSidecar.hpp"
 #include "pipescan/core/Version.hpp"
+#include "pipescan/experiment/ClosedLoopExperiment.hpp"
+#include "pipescan/experiment/SimViewRenderer.hpp"
 #include "pipescan/recognition/database/Classifier.hpp"
 #include "pipescan/recognition/database/Preprocess.hpp"
 #include "pipescan/recognition/scan/ScanPipeline.hpp"
@@ -65,23 +66,7 @@ fs::path modelsOr(const std::optional<fs::path>& models) {
 }
 
 sim::ScannerProfile profileOr(const std::optional<fs::path>& file) {
-  if (file) return sim::loadProfile(*file);
-  const sim::ScannerProfile profile;
-  sim::validateProfile(profile, "built-in profile");
-  return profile;
-}
-
-sim::Deskew deskewOf(const std::string& name) {
-  if (name == "none") return sim::Deskew::kNone;
-  if (name == "truth") return sim::Deskew::kTruth;
-  if (name == "navigation") return sim::Deskew::kPose;
-  throw core::InputError("deskew: '" + name + "' is not none, navigation or truth");
-}
-
-sim::ReconstructionModel reconstructionOf(const std::string& name) {
-  if (name == "exact") return sim::ReconstructionModel::kExact;
-  if (name == "pinhole") return sim::ReconstructionModel::kPinhole;
-  throw core::InputError("reconstruction: '" + name + "' is not exact or pinhole");
+  return sim::loadProfileOrBuiltin(file ? *file : fs::path());
 }
 
 recognition::DescriptorType descriptorOf(const std::string& name) {
@@ -190,10 +175,10 @@ PYBIND11_MODULE(_pipescan, m) {
         request.yaw_rate_rad_s = yaw_rate_deg_s * M_PI / 180.0;
         if (!(noise_scale >= 0)) throw core::InputError("noise_scale must be >= 0");
         request.config.noise_scale = noise_scale;
-        request.config.reconstruction = reconstructionOf(reconstruction);
+        request.config.reconstruction = sim::parseReconstruction(reconstruction);
         if (deskew == "navigation")
           throw core::InputError("deskew: a single scan has no navigation (none or truth)");
-        request.config.deskew = deskewOf(deskew);
+        request.config.deskew = sim::parseDeskew(deskew);
         request.config.seed = seed;
         const sim::ScannerProfile p = profileOr(profile);
         sim::singleScanPose(*scene.scene, request);
@@ -248,7 +233,7 @@ PYBIND11_MODULE(_pipescan, m) {
         config.max_scans = scans;
         if (!(noise_scale >= 0)) throw core::InputError("noise_scale must be >= 0");
         config.noise_scale = noise_scale;
-        config.deskew = deskewOf(deskew);
+        config.deskew = sim::parseDeskew(deskew);
         config.models_dir = scene.models;
         config.profile_file = profile ? profile->string() : "";
         sim::MissionSummary s;
@@ -300,7 +285,7 @@ PYBIND11_MODULE(_pipescan, m) {
             std::any_of(distances.begin(), distances.end(),
                         [](double d) { return !(d >= 0.5 && d <= 10); }))
           throw core::InputError("distances: 1 to 8 values in [0.5, 10] m");
-        tools::ViewDatabaseOptions o;
+        experiment::ViewDatabaseOptions o;
         o.distances_m = distances;
         o.models = modelsOr(models);
         o.mode = mode;
@@ -310,7 +295,7 @@ PYBIND11_MODULE(_pipescan, m) {
         const sim::ScannerProfile p = profileOr(profile);
         py::gil_scoped_release release;
         return std::make_shared<recognition::ViewDatabase>(
-            tools::buildViewDatabase(o, p, out, core::Progress::silent()));
+            experiment::buildViewDatabase(o, p, out, core::Progress::silent()));
       },
       py::arg("out"), py::arg("mode") = "ideal", py::arg("level") = 1, py::arg("crops") = false,
       py::arg("seed") = 1, py::arg("profile") = py::none(), py::arg("models") = py::none(),
@@ -430,4 +415,44 @@ PYBIND11_MODULE(_pipescan, m) {
       py::arg("distance_tolerance_m") = 0.10, py::arg("max_rotation_deg") = 15.0,
       py::arg("max_offset_m") = 1.5,
       "IJCBB (§3.1): pairs objects E (N x 3, measurement frame) with F (M x 3)");
+
+  m.def(
+      "closed_loop",
+      [](const fs::path& out, std::optional<fs::path> scene, std::optional<fs::path> trajectory,
+         const std::string& setup, const std::string& descriptor, const std::string& association,
+         std::uint64_t seed, int scans, int calibration_structures, int calibration_scans,
+         std::optional<fs::path> db, std::optional<fs::path> confusion, double noise_scale,
+         std::optional<fs::path> profile, std::optional<fs::path> models, int threads) {
+        experiment::ClosedLoopExperiment e;
+        e.out = out;
+        e.scene = scene.value_or(fs::path());
+        e.trajectory = trajectory.value_or(fs::path());
+        e.setup = setup;
+        e.descriptor = descriptor;
+        e.association = association;
+        e.seed = seed;
+        e.max_scans = scans;
+        e.improved.calibration_structures = calibration_structures;
+        e.improved.calibration_scans = calibration_scans;
+        e.db = db.value_or(fs::path());
+        e.confusion = confusion.value_or(fs::path());
+        e.scanner.noise_scale = noise_scale;
+        e.scanner.profile = profile.value_or(fs::path());
+        e.models = modelsOr(models);
+        e.threads = threads;
+        experiment::validateExperiment(e);  // before the GIL is released: errors raise here
+        {
+          py::gil_scoped_release release;
+          (void)experiment::runClosedLoopExperiment(e, core::Progress::silent());
+        }
+        return (out / "metrics.json").string();
+      },
+      py::arg("out"), py::arg("scene") = py::none(), py::arg("trajectory") = py::none(),
+      py::arg("setup") = "improved", py::arg("descriptor") = "all",
+      py::arg("association") = "ijcbb", py::arg("seed") = 1, py::arg("scans") = -1,
+      py::arg("calibration_structures") = 5, py::arg("calibration_scans") = 30,
+      py::arg("db") = py::none(), py::arg("confusion") = py::none(), py::arg("noise_scale") = 1.0,
+      py::arg("profile") = py::none(), py::arg("models") = py::none(), py::arg("threads") = 0,
+      "`pipescan closed-loop`: simulate a mission, recognise, track, estimate and score it "
+      "into `out` (resumable); returns the path of its metrics.json");
 }

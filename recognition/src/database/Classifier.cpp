@@ -35,7 +35,8 @@ Classification classify(const Descriptors& query, const ViewDatabase& db, Descri
       throw core::InputError(core::str("a query descriptor has ", h.size(), " bins but ",
                                        descriptorTitle(type), " has ", descriptorBins(type),
                                        " (descriptor type mismatch)"));
-  // Brute force: chi-square is no metric a tree could prune with (pcl-notes.md).
+  // Brute force: chi-square is no metric a tree could prune with (docs/recognition.md, "PCL 1.13
+  // traps").
   std::vector<std::pair<double, std::size_t>> by_distance(db.views.size());
   for (std::size_t i = 0; i < db.views.size(); ++i)
     by_distance[i] = {viewDistance(query, db.views[i].of(type)), i};

@@ -71,7 +71,8 @@ PreparedCloud preprocess(const Points& points, const PreprocessConfig& config,
   PreparedCloud out;
   for (std::size_t i = 0; i < kept->size(); ++i) {
     const pcl::Normal& n = normals[i];
-    // NaN normals (too few neighbours) corrupt every VFH-family histogram (pcl-notes.md).
+    // NaN normals (too few neighbours) corrupt every VFH-family histogram (docs/recognition.md,
+    // "PCL 1.13 traps").
     if (!std::isfinite(n.normal_x) || !std::isfinite(n.normal_y) || !std::isfinite(n.normal_z) ||
         !std::isfinite(n.curvature))
       continue;

@@ -60,7 +60,7 @@ PlaneResult segmentPlanes(const Points& points, const PlaneConfig& config) {
     pcl::PointIndices inliers;
     pcl::ModelCoefficients model;
     sac.segment(inliers, model);
-    // Repeated while a plane holds more than a set share of the points (issue 15, item 1).
+    // Repeated while a plane holds more than a set share of the points (§2.1).
     if (model.values.size() != 4 ||
         static_cast<double>(inliers.indices.size()) <= config.min_share * total)
       break;

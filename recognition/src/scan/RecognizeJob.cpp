@@ -108,8 +108,8 @@ std::optional<ScanEvaluation> finished(const fs::path& file, const std::string& 
 std::string markdown(const EvaluationSummary& s, const RecognizeJob& job) {
   std::string out = "# Scan pipeline evaluation\n\n";
   out += core::str(job.scans.size(), " scans, ", s.scans,
-                   " of them labelled; made by `pipescan recognize` (issue 15's targets beside "
-                   "the figures; the paper on real data: 51 % mean recall with CVFH).\n\n```\n");
+                   " of them labelled; made by `pipescan recognize` (the targets beside the "
+                   "figures; the paper on real data: 51 % mean recall with CVFH).\n\n```\n");
   out += evaluationTable(s);
   out += "```\n";
   return out;

@@ -81,7 +81,7 @@ ScanRecognition recognizeScan(const Points& points, const ViewDatabase& db,
   });
   out.times.crops_s = clock.lap();
 
-  // Issue 17: each described crop posed for the classes it was given (the first descriptor's
+  // Each described crop posed for the classes it was given (the first descriptor's
   // matched view as a guess), then the next ones of the first descriptor's ranking; every
   // (crop, class) pair is a task of its own, its result in its slot.
   struct PoseTask {

@@ -18,8 +18,8 @@ struct Motion {
   double rotation_rad = 0, translation_m = 0;
 };
 
-// The depth-first interpretation tree of JCBB (pcl-notes.md, "JCBB"): level i pairs
-// measurement i with a compatible unused feature or leaves it unpaired (Figure 7's star).
+// The depth-first interpretation tree of JCBB (Neira and Tardos 2001; docs/recognition.md): level i
+// pairs measurement i with a compatible unused feature or leaves it unpaired (Figure 7's star).
 class Search {
  public:
   Search(const std::vector<Vector3d>& E, const std::vector<Vector3d>& F, const Isometry3d& pred,

@@ -3,25 +3,23 @@
 #include <map>
 
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/NameTable.hpp"
 
 namespace pipescan::recognition {
 
+namespace {
+
+constexpr core::Named<Association> kAssociationNames[] = {
+    {Association::kIjcbb, "ijcbb"}, {Association::kIcnn, "icnn"}, {Association::kTruth, "truth"}};
+
+}  // namespace
+
 const char* associationName(Association a) {
-  switch (a) {
-    case Association::kIjcbb:
-      return "ijcbb";
-    case Association::kIcnn:
-      return "icnn";
-    case Association::kTruth:
-      return "truth";
-  }
-  return "?";
+  return core::nameOf(kAssociationNames, a);
 }
 
 std::optional<Association> parseAssociation(const std::string& name) {
-  for (Association a : {Association::kIjcbb, Association::kIcnn, Association::kTruth})
-    if (name == associationName(a)) return a;
-  return std::nullopt;
+  return core::valueNamed(kAssociationNames, name);
 }
 
 namespace {

@@ -305,7 +305,7 @@ std::string twinSceneYaml(const StructureTwin& twin, const std::vector<ObjectCla
   if (!env.tank_size_m.allFinite() || env.tank_size_m.minCoeff() <= 0)
     throw core::InputError("the twin's tank size must be positive and finite");
   std::string yaml = core::str(
-      "# Rebuilt by pipescan closed-loop from a mission (issue 17): recognised objects with\n"
+      "# Rebuilt by pipescan closed-loop from a mission: recognised objects with\n"
       "# their fused poses (squared onto the structure's axes where they were near them) and\n"
       "# the detected pipes joined to the ports they enter. Frame: the map (the first scan's\n"
       "# navigation frame).\n"

@@ -28,18 +28,6 @@ constexpr std::size_t kPictureStride = 8;
 // The vehicle's body origin keeps this far from the walls, the floor and the structure's box.
 constexpr double kVehicleClearanceM = 0.5;
 
-const char* deskewName(Deskew d) {
-  switch (d) {
-    case Deskew::kNone:
-      return "none";
-    case Deskew::kPose:
-      return "navigation";
-    case Deskew::kTruth:
-      return "truth";
-  }
-  return "?";
-}
-
 // What decides the bytes of the output: a rerun with the same key may resume.
 json missionInputs(const Scene& scene, const MissionSpec& mission, const ScannerProfile& profile,
                    const MissionConfig& config) {
@@ -54,8 +42,7 @@ json missionInputs(const Scene& scene, const MissionSpec& mission, const Scanner
           {"seed", config.seed},
           {"deskew", deskewName(config.deskew)},
           {"noise_scale", config.noise_scale},
-          {"reconstruction",
-           config.reconstruction == ReconstructionModel::kExact ? "exact" : "pinhole"}};
+          {"reconstruction", reconstructionName(config.reconstruction)}};
 }
 
 void checkTrajectory(const Scene& scene, const MissionSpec& mission, const NavigationLog& log) {

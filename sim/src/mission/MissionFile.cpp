@@ -84,7 +84,8 @@ class MissionParser {
     if (!map[key]) return fallback;
     const double v = r_.number(map[key], key);
     if (v < 1 || v != std::floor(v) || v > kMaxStations)
-      r_.fail(map[key], core::str(key, " must be a whole number 1 to ", kMaxStations, " (got ", v, ")"));
+      r_.fail(map[key],
+              core::str(key, " must be a whole number 1 to ", kMaxStations, " (got ", v, ")"));
     return static_cast<int>(v);
   }
   // A number, or a pair [a, b] (start and end, or semi-axes).
@@ -227,7 +228,8 @@ class MissionParser {
       if (c.dvl_bias_mps.cwiseAbs().maxCoeff() > 10.0)
         r_.fail(n["dvl_bias_mps"], "dvl_bias_mps must be within +-10 m/s");
     }
-    c.dvl_dropout_rate_per_s = bounded(n, "dvl_dropout_rate_per_s", c.dvl_dropout_rate_per_s, 100.0, "per s");
+    c.dvl_dropout_rate_per_s =
+        bounded(n, "dvl_dropout_rate_per_s", c.dvl_dropout_rate_per_s, 100.0, "per s");
     c.dvl_dropout_mean_s = bounded(n, "dvl_dropout_mean_s", c.dvl_dropout_mean_s, 1e5, "s");
     c.heading_noise_rad =
         bounded(n, "heading_noise_deg", c.heading_noise_rad / kDeg, 180.0, "deg") * kDeg;
@@ -245,7 +247,8 @@ class MissionParser {
         r_.allowKeys(j, {"t", "offset"}, "a forced jump");
         if (!j["t"] || !j["offset"]) r_.fail(j, "a forced jump needs t and offset");
         const Eigen::Vector3d offset = r_.vector(j["offset"], 3, "offset");
-        if (offset.cwiseAbs().maxCoeff() > 100.0) r_.fail(j["offset"], "offset must be within +-100 m");
+        if (offset.cwiseAbs().maxCoeff() > 100.0)
+          r_.fail(j["offset"], "offset must be within +-100 m");
         c.forced_jumps.push_back({r_.number(j["t"], "t"), offset});
       }
     }
@@ -279,8 +282,8 @@ Eigen::Isometry3d forwardLookingMount(const Eigen::Vector3d& position_m, double 
 }
 
 MissionSpec parseMission(const std::string& yaml_text, const std::filesystem::path& file) {
-  MissionSpec m = translateYamlErrors(file.string(),
-                                      [&] { return MissionParser(file).parse(yaml_text); });
+  MissionSpec m =
+      translateYamlErrors(file.string(), [&] { return MissionParser(file).parse(yaml_text); });
   m.file = file;
   if (m.scanTimes().empty())
     throw core::InputError("the trajectory has no scan (no waypoint with scan: true)",
@@ -289,14 +292,14 @@ MissionSpec parseMission(const std::string& yaml_text, const std::filesystem::pa
   // and written to navigation.csv) and where the vehicle goes (a pose reaches Embree).
   const std::size_t scans = m.scanTimes().size();
   if (scans > static_cast<std::size_t>(kMaxStations))
-    throw core::InputError(core::str("the trajectory has ", scans, " scans, more than ", kMaxStations),
-                           file.string());
+    throw core::InputError(
+        core::str("the trajectory has ", scans, " scans, more than ", kMaxStations), file.string());
   const double duration_s = m.waypoints.back().t_s - m.waypoints.front().t_s;
   const double samples = duration_s * m.navigation.rate_hz;
   if (!(samples <= kMaxNavigationSamples))
     throw core::InputError(
-        core::str("the mission lasts ", duration_s, " s: at rate_hz ", m.navigation.rate_hz, " that is ",
-                  samples, " navigation samples, more than ", kMaxNavigationSamples),
+        core::str("the mission lasts ", duration_s, " s: at rate_hz ", m.navigation.rate_hz,
+                  " that is ", samples, " navigation samples, more than ", kMaxNavigationSamples),
         file.string());
   for (const Waypoint& w : m.waypoints)
     if (!(w.position_m.cwiseAbs().maxCoeff() <= kMaxDistanceM) || !(std::abs(w.t_s) <= kMaxTimeS))

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "scene/SceneMeshes.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Labels.hpp"
 #include "pipescan/sim/scene/Render.hpp"
+#include "scene/SceneMeshes.hpp"
 
 namespace pipescan::sim {
 namespace {

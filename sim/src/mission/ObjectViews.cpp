@@ -2,8 +2,9 @@
 
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Labels.hpp"
-#include "pipescan/sim/scene/RayScene.hpp"
+#include "pipescan/core/NameTable.hpp"
 #include "pipescan/sim/scanner/Scanner.hpp"
+#include "pipescan/sim/scene/RayScene.hpp"
 
 namespace pipescan::sim {
 namespace {
@@ -24,8 +25,19 @@ ScannerProfile idealProfile(ScannerProfile p) {
 
 }  // namespace
 
+namespace {
+
+constexpr core::Named<ViewMode> kViewModeNames[] = {{ViewMode::kIdeal, "ideal"},
+                                                    {ViewMode::kScanner, "scanner"}};
+
+}  // namespace
+
 const char* viewModeName(ViewMode mode) {
-  return mode == ViewMode::kIdeal ? "ideal" : "scanner";
+  return core::nameOf(kViewModeNames, mode);
+}
+
+std::optional<ViewMode> parseViewMode(const std::string& name) {
+  return core::valueNamed(kViewModeNames, name);
 }
 
 struct ObjectViewRenderer::Impl {
@@ -106,7 +118,8 @@ ObjectView ObjectViewRenderer::render(int class_id, const Eigen::Vector3d& direc
                                       double distance_m, std::uint64_t stream) const {
   // The distance comes from options and database manifests: bad values are input errors.
   if (!(std::isfinite(distance_m) && distance_m > 0 && distance_m <= 100))
-    throw core::InputError(core::str("a view distance must be in (0, 100] m (got ", distance_m, ")"));
+    throw core::InputError(
+        core::str("a view distance must be in (0, 100] m (got ", distance_m, ")"));
   PIPESCAN_CHECK(direction.norm() > 0.5);
   const Impl& m = *impl_;
   const Impl::Lone& lone = m.find(class_id);

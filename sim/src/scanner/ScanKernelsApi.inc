@@ -36,7 +36,7 @@ void reconstructExact(const Port& camera_port, const Port& laser_port, const Ima
                       const Sheet& sheet, const double* pixels, const double* starts, std::size_t n,
                       double* points, std::uint8_t* status);
 
-/// Return strength (scanner-model.md §4.5: albedo, incidence, two-way attenuation exp(-2 c R),
+/// Return strength (docs/scanner-model.md §4.5: albedo, incidence, two-way attenuation exp(-2 c R),
 /// spreading 1/R^2) of the n rays of a fan, given per ray its float origin and unit direction
 /// and what it hit: the struck surface's normal turned into the fan's frame, its albedo, and
 /// the range R (where a ray hit nothing, the intensity and the points are NaN). Also the hit

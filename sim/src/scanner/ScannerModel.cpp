@@ -107,7 +107,7 @@ std::optional<WaterRay> ScannerGeometry::laserRayFromCentral(const Eigen::Vector
 
 Eigen::Vector3d ScannerGeometry::fanDirection(const Eigen::Vector3d& central,
                                               double tan_alpha) const {
-  // The fan spreads along the mirror axis (scanner-model.md §4.2); normalised, as the axis
+  // The fan spreads along the mirror axis (docs/scanner-model.md §4.2); normalised, as the axis
   // need not be square to the central direction.
   return (central + tan_alpha * fan_axis_).normalized();
 }

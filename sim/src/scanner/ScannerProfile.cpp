@@ -106,7 +106,7 @@ double ScannerProfile::mirrorAngle(int line) const {
 }
 
 Eigen::Vector3d ScannerProfile::laserCentral(double mirror_angle_rad) const {
-  // A mirror turned by theta turns the reflected plane by 2 theta (scanner-model.md §4.2).
+  // A mirror turned by theta turns the reflected plane by 2 theta (docs/scanner-model.md §4.2).
   const Eigen::Vector3d a = mirror_axis.normalized();
   const Eigen::Vector3d zero = Eigen::AngleAxisd(-zero_angle_rad, a) * Eigen::Vector3d::UnitZ();
   return Eigen::AngleAxisd(-2.0 * mirror_angle_rad, a) * zero;
@@ -156,6 +156,13 @@ ScannerProfile parseProfileFile(const std::filesystem::path& file);
 
 ScannerProfile loadProfile(const std::filesystem::path& file) {
   return translateYamlErrors(file.string(), [&] { return parseProfileFile(file); });
+}
+
+ScannerProfile loadProfileOrBuiltin(const std::filesystem::path& file) {
+  if (!file.empty()) return loadProfile(file);
+  const ScannerProfile profile;
+  validateProfile(profile, "built-in profile");
+  return profile;
 }
 
 namespace {

@@ -46,7 +46,7 @@ class Scene {
   RTCScene scene_;
 };
 
-/// One ray-hit query with every field set (Embree reads them all; build-notes.md traps).
+/// One ray-hit query with every field set (Embree reads them all; docs/building.md).
 inline RTCRayHit makeRayHit(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction,
                             float tnear = 0.0f,
                             float tfar = std::numeric_limits<float>::infinity()) {

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""A training set for a point-cloud network from a simulated mission (issue 19).
+"""A training set for a point-cloud network from a simulated mission.
 
 Every object seen in every scan becomes one sample: the points within RADIUS of its true
 centre (so pipe stubs and neighbours stay in, as in a real crop), sampled to a fixed size,

@@ -20,6 +20,7 @@ from ._pipescan import (  # noqa: F401
     __version__,
     build_database,
     classify,
+    closed_loop,
     describe,
     ijcbb,
     load_database,

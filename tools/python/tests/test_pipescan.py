@@ -1,4 +1,4 @@
-"""The Python module against the command (issue 19): run by ctest (Python.Pytest) with
+"""The Python module against the command: run by ctest (Python.Pytest) with
 PYTHONPATH at the build's python/ folder and PIPESCAN_EXE naming the command."""
 import collections
 import os
@@ -163,3 +163,20 @@ def test_a_long_call_lets_other_python_threads_run(tmp_path):
     thread.join()
     assert call_s > 0.1, "the mission was too short to tell"
     assert len(during) > 100 and max(during) < call_s / 2, (max(during), call_s)
+
+
+def test_a_closed_loop_from_python_writes_the_commands_bytes(tmp_path):
+    # A small closed loop (level-0 database, 3 scans, P(Z|X) from 2 scans of one random
+    # structure), once from Python and once by the command: the same metrics.json and report.
+    run("views", "--level", "0", "--quiet", "--out", str(tmp_path / "db"))
+    settings = dict(scans=3, calibration_structures=1, calibration_scans=2, seed=2)
+    metrics = pipescan.closed_loop(str(tmp_path / "py"), db=str(tmp_path / "db"), **settings)
+    run("closed-loop", "--out", str(tmp_path / "cli"), "--db", str(tmp_path / "db"), "--scans",
+        "3", "--calibration-structures", "1", "--calibration-scans", "2", "--seed", "2",
+        "--quiet")
+    assert metrics == str(tmp_path / "py" / "metrics.json")
+    for name in ("metrics.json", "report.md", "observations.csv"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
+    with pytest.raises(pipescan.InputError, match="calibration_structures must be 1 to 20"):
+        pipescan.closed_loop(str(tmp_path / "bad"), calibration_structures=0)
+    assert not (tmp_path / "bad").exists()  # refused before anything is written

@@ -20,7 +20,7 @@ struct Observation {
   /// Per descriptor: the second-best class's distance over the best's (1: no margin).
   std::vector<double> margin;
   std::vector<int> pipes;  ///< the scan's pipes that enter it (indices into the scan's list)
-  /// Issue 17: the crop's pose (T_scanner_object) for each class the descriptors gave it.
+  /// The crop's pose (T_scanner_object) for each class the descriptors gave it.
   struct Pose {
     int class_id = 0;
     Eigen::Isometry3d T_scanner_object = Eigen::Isometry3d::Identity();
@@ -59,7 +59,7 @@ struct EstimatedClasses {
   std::vector<std::vector<char>> used;  ///< whether the observation updated its track
 };
 
-/// Issue 16: P(Z|X) of descriptor `d` counted on observations of known class (the crops of
+/// P(Z|X) of descriptor `d` counted on observations of known class (the crops of
 /// calibration missions), over the views `config` lets count (Laplace's rule as
 /// observationModelFromCounts). With `band_margins` (ascending, each above the first band's
 /// start: the rejection's min_margin, or 1 without it) the model also holds one P(Z|X) per

@@ -22,7 +22,7 @@ struct ObservationModel {
     Matrix P{};
   };
   Matrix P{};  ///< every view
-  /// Issue 16: P(Z|X) per band of the margin, ascending; empty: P for every view. A crop
+  /// P(Z|X) per band of the margin, ascending; empty: P for every view. A crop
   /// recognised with a clear margin is right far more often than one that could be either
   /// (the default mission's calibration crops, CVFH: 96 % at 1.2 or more, 52 % from 1.05 to 1.2).
   std::vector<Band> bands;

@@ -8,7 +8,7 @@
 
 namespace pipescan::recognition {
 
-/// Pose of one crop (issue 17): first guesses from the pipes that enter the object and from
+/// Pose of one crop: first guesses from the pipes that enter the object and from
 /// the matched database view, refined by PCL's ICP of the crop against the model.
 struct PoseConfig {
   /// A crop is posed for this many classes: those the descriptors gave, then the next ones of

@@ -32,7 +32,7 @@ struct FusedPose {
   double angle_spread_rad = 0;   ///< RMS angle (modulo the symmetry), rad
 };
 
-/// Fuses a track's poses (issue 17, 2): the pose most others agree with (distance and angle
+/// Fuses a track's poses: the pose most others agree with (distance and angle
 /// modulo the model's symmetry), then the mean of those that agree, each first turned to its
 /// symmetric equivalent nearest the consensus. Invalid when no pose passes the fit tests.
 FusedPose fuseTrackPose(const std::vector<MapPose>& poses, const ModelSymmetry& symmetry,

@@ -25,7 +25,7 @@ struct RecognizeJob {
   std::vector<ScanInput> scans;
   std::filesystem::path out;
   bool png = false;   ///< also DIR/<stem>.png, a picture like the paper's Figure 6
-  bool poses = true;  ///< each described crop posed against the database's models (issue 17)
+  bool poses = true;  ///< each described crop posed against the database's models
   PipelineConfig pipeline;
   EvaluationConfig evaluation;
 };

@@ -31,7 +31,7 @@ struct RecognisedObject {
   /// Per descriptor of the config, in its order; empty when the crop could not be described.
   std::vector<std::optional<Classification>> classes;
   std::string not_described;  ///< why, when it was not
-  /// Issue 17: the crop's pose for each class the descriptors gave it (first given first).
+  /// The crop's pose for each class the descriptors gave it (first given first).
   std::vector<ObjectPose> poses;
 };
 
@@ -39,7 +39,7 @@ struct RecognisedObject {
 struct PipelineTimes {
   double planes_s = 0, pipes_s = 0, segmentation_s = 0;
   double crops_s = 0;  ///< every crop preprocessed, described and classified (in parallel)
-  double poses_s = 0;  ///< every described crop posed (issue 17; with models only)
+  double poses_s = 0;  ///< every described crop posed (with models only)
 };
 
 struct ScanRecognition {

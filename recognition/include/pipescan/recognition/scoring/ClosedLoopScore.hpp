@@ -8,7 +8,7 @@
 
 namespace pipescan::recognition {
 
-/// One method's classes scored over observations (issue 16, item 5): every detected object
+/// One method's classes scored over observations: every detected object
 /// of every scan, matched to its true object; false detections count against the class they
 /// were given.
 struct ClassScores {

@@ -11,7 +11,7 @@
 
 namespace pipescan::recognition {
 
-/// The scan pipeline scored against a labelled cloud's ground truth (issue 15, item 6). Only
+/// The scan pipeline scored against a labelled cloud's ground truth. Only
 /// the evaluation reads the label and instance fields; the pipeline never does.
 struct EvaluationConfig {
   std::size_t min_pipe_points = 300;    ///< true pipes with fewer points are not expected
@@ -87,7 +87,7 @@ struct EvaluationSummary {
 EvaluationSummary summarize(const std::vector<ScanEvaluation>& scans,
                             const std::vector<DescriptorType>& descriptors);
 
-/// The summary as a table for the terminal, with the targets of issue 15 beside the figures.
+/// The summary as a table for the terminal, with the speed and recall targets beside the figures.
 std::string evaluationTable(const EvaluationSummary& summary);
 
 }  // namespace pipescan::recognition

@@ -60,7 +60,7 @@ struct TwinScores {
   double connection_precision = 0, connection_recall = 0, connection_f1 = 0;
 };
 
-/// Scores the twin against the true structure (issue 17, 4). `T_world_map_guess`: the first
+/// Scores the twin against the true structure. `T_world_map_guess`: the first
 /// scan's true pose times its navigation pose's inverse (the start of the alignment).
 TwinScores scoreTwin(const StructureTwin& twin, const std::vector<ObjectClass>& classes,
                      const std::vector<ModelCloud>& models, const TrueStructure& truth,

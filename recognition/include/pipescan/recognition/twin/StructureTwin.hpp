@@ -10,7 +10,7 @@
 
 namespace pipescan::recognition {
 
-/// The structure rebuilt from a mission (issue 17, 3): recognised objects with class and pose,
+/// The structure rebuilt from a mission: recognised objects with class and pose,
 /// the detected pipes joined to the ports they enter.
 struct TwinConfig {
   /// A track seen fewer times, or whose poses agree fewer times, is not written: on the

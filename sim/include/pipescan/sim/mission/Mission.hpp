@@ -8,10 +8,10 @@
 
 #include "pipescan/core/Progress.hpp"
 #include "pipescan/sim/mission/Navigation.hpp"
+#include "pipescan/sim/mission/Trajectory.hpp"
 #include "pipescan/sim/scanner/Scanner.hpp"
 #include "pipescan/sim/scanner/ScannerProfile.hpp"
 #include "pipescan/sim/scene/Scene.hpp"
-#include "pipescan/sim/mission/Trajectory.hpp"
 
 namespace pipescan::sim {
 

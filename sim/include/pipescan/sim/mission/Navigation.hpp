@@ -9,7 +9,8 @@
 
 namespace pipescan::sim {
 
-/// A position jump of the estimate at a given time (a DVL multipath error, scanner-model.md §7).
+/// A position jump of the estimate at a given time (a DVL multipath error, docs/scanner-model.md
+/// §7).
 struct NavigationJump {
   double t_s = 0.0;
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();  ///< added to the estimated position, world

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "pipescan/core/LabelledCloud.hpp"
@@ -18,6 +20,8 @@ enum class ViewMode {
   kScanner,  ///< the full scanner model: ports, water, noise, the exact reconstruction
 };
 const char* viewModeName(ViewMode mode);
+/// The mode named "ideal" or "scanner", nullopt otherwise.
+std::optional<ViewMode> parseViewMode(const std::string& name);
 
 /// A view of one object in the scanner frame (the sensor at the origin, z its optical axis).
 struct ObjectView {

@@ -10,7 +10,7 @@ namespace kernels {
 struct Port;
 }
 
-/// Vector form of Snell's law (scanner-model.md §3). `d` unit incoming direction, `n` unit
+/// Vector form of Snell's law (docs/scanner-model.md §3). `d` unit incoming direction, `n` unit
 /// normal facing the incoming side (n.d < 0), eta = n1 / n2. Empty on total internal reflection.
 std::optional<Eigen::Vector3d> refract(const Eigen::Vector3d& d, const Eigen::Vector3d& n,
                                        double eta);
@@ -37,7 +37,7 @@ std::optional<WaterRay> throughPort(const FlatPort& port, const Eigen::Vector3d&
                                     const Eigen::Vector3d& direction);
 
 /// The refracted path from a water point X back to the centre `center` behind the port
-/// (scanner-model.md §4.4): the unit air direction leaving `center` toward X, and the point
+/// (docs/scanner-model.md §4.4): the unit air direction leaving `center` toward X, and the point
 /// where the path crosses the port's outer face. Solved in one dimension for the Snell
 /// invariant s = n sin(phi) by safeguarded Newton. Empty when X is not in front of the port.
 struct PortPath {

@@ -4,6 +4,8 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "pipescan/core/LabelledCloud.hpp"
@@ -41,6 +43,10 @@ enum class Deskew {
   kPose,   ///< the lines' poses from a given source (a navigation estimate)
   kTruth,  ///< the true poses: no distortion beyond sensor noise
 };
+/// "none", "navigation" (kPose) or "truth".
+const char* deskewName(Deskew deskew);
+/// Throws core::InputError when `name` is none of them.
+Deskew parseDeskew(const std::string& name);
 
 struct ScanConfig {
   double noise_scale = 1.0;  ///< multiplies every noise source; 0 = noiseless
@@ -100,6 +106,12 @@ struct ScanRays {
 
 /// The scanner: its profile, the water it is in and its reconstruction. Built once (the
 /// pinhole calibration is fitted here), then used for any number of scans, from any thread.
+namespace scanline {
+struct ScanContext;
+struct LineState;
+struct LineBuffers;
+}  // namespace scanline
+
 class Scanner {
  public:
   /// `water` is the real water (simulation); the reconstruction keeps the profile's
@@ -116,6 +128,29 @@ class Scanner {
   const ScannerProfile& profile() const { return profile_; }
 
  private:
+  // The stages of one line, in order (each in sim/src/scanner/ScanLine<Stage>.cpp).
+  using Context = scanline::ScanContext;
+  using Line = scanline::LineState;
+  using Buffers = scanline::LineBuffers;
+  /// The fan through the laser port into the water, cast into the scene.
+  void castFan(const Context& ctx, Line& line, Buffers& buf) const;
+  /// Each hit's return strength; the spots bright enough to detect.
+  void litSpots(const Context& ctx, Line& line, Buffers& buf) const;
+  /// Where the camera sees each lit spot through its port, and whether the spot sees it.
+  void seenSpots(const Context& ctx, Line& line, Buffers& buf) const;
+  /// Each usable spot's stripe in the image: width, peak, the water's light under it.
+  void stripeProfiles(const Context& ctx, Line& line, Buffers& buf) const;
+  /// Each image row's peak between two neighbouring fan rays, mixed returns at depth edges.
+  void detectPeaks(const Context& ctx, Line& line, Buffers& buf) const;
+  /// Peaks of light from no first hit: second bounces and the water.
+  void falsePeaks(const Context& ctx, Line& line, Buffers& buf) const;
+  /// The peaks as the camera measures them: noise, threshold, the lens undone.
+  void measurePeaks(const Context& ctx, Line& line, Buffers& buf) const;
+  /// Each measured peak triangulated into the scan's start frame.
+  void reconstructLine(const Context& ctx, const Eigen::Isometry3d& T_line_to_ref,
+                       const Eigen::Isometry3d& true_ref_inv, Line& line, Buffers& buf,
+                       core::LabelledCloud& out) const;
+
   ScannerProfile profile_;
   Eigen::Vector2d margin_px_;  // of the ideal image around the distorted one (lens distortion)
   ScannerGeometry truth_geometry_;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "pipescan/sim/scanner/Refraction.hpp"
@@ -23,7 +24,8 @@ class ScannerGeometry {
  public:
   explicit ScannerGeometry(const ScannerProfile& profile);
 
-  /// Water ray of the fan ray at fan angle alpha, mirror angle theta (scanner-model.md §4.2-3).
+  /// Water ray of the fan ray at fan angle alpha, mirror angle theta (docs/scanner-model.md
+  /// §4.2-3).
   std::optional<WaterRay> laserRay(double mirror_angle_rad, double alpha_rad) const;
   /// The same from the line's central direction (profile().laserCentral), computed once a line.
   std::optional<WaterRay> laserRayFromCentral(const Eigen::Vector3d& central,
@@ -77,6 +79,10 @@ enum class ReconstructionModel {
   kExact,    ///< ray-based through the ports (the default)
   kPinhole,  ///< pinhole camera and one planar sheet per line, fitted underwater
 };
+/// "exact" or "pinhole".
+const char* reconstructionName(ReconstructionModel model);
+/// Throws core::InputError when `name` is neither.
+ReconstructionModel parseReconstruction(const std::string& name);
 
 class Reconstructor {
  public:

@@ -11,7 +11,7 @@
 
 namespace pipescan::sim {
 
-/// The galvanometer laser-triangulation scanner (scanner-model.md). Scanner frame S: origin at
+/// The galvanometer laser-triangulation scanner (docs/scanner-model.md). Scanner frame S: origin at
 /// the camera's optical centre, z along the optical axis, x along image columns, y along rows.
 /// Defaults reproduce the paper's device (§5.1): 0.5 Hz, 400 lines, about 1000 points per
 /// line, about 4.5 mm between lines at 3 m, working range 2 to 3.5 m.
@@ -62,7 +62,7 @@ struct ScannerProfile {
   double calib_angle_error_rad = 0.0;   ///< added to every mirror angle
   std::array<double, 4> calib_distortion_error{0.0, 0.0, 0.0, 0.0};  ///< added to `distortion`
 
-  // The sensor effects beyond the geometry (issue 20), all off by default.
+  // The sensor effects beyond the geometry (docs/scanner-model.md), all off by default.
   SensorEffects sensor;
 
   /// Where the profile was read from (its file), named by errors found after loading, such as
@@ -83,6 +83,8 @@ void validateProfile(const ScannerProfile& profile, const std::string& source, i
 /// Reads a profile YAML (format: sim/README.md; missing keys keep their defaults, unknown
 /// keys and bad values are errors naming the file and line).
 ScannerProfile loadProfile(const std::filesystem::path& file);
+/// loadProfile(file), or the built-in profile (validated) when `file` is empty.
+ScannerProfile loadProfileOrBuiltin(const std::filesystem::path& file);
 
 /// The profile as JSON (for sidecars), in SI units.
 nlohmann::json profileJson(const ScannerProfile& profile);

@@ -10,7 +10,7 @@ namespace pipescan::sim {
 /// every field at its default a scan is the same, bit for bit, as without them.
 ///
 /// Intensities are the return strength of the geometric model (albedo cos(incidence)
-/// exp(-2 c R) / R^2, scanner-model.md §4.5); a stripe's peak amplitude in the image is its
+/// exp(-2 c R) / R^2, docs/scanner-model.md §4.5); a stripe's peak amplitude in the image is its
 /// intensity times stripe_sigma_px over the stripe's actual width (the light of a wider stripe
 /// spreads over more pixels).
 struct SensorEffects {

@@ -7,7 +7,7 @@
 #include "pipescan/recognition/database/ViewDatabase.hpp"
 #include "pipescan/sim/mission/ObjectViews.hpp"
 
-namespace pipescan::tools {
+namespace pipescan::experiment {
 
 class SimViewRenderer final : public recognition::ViewRenderer {
  public:
@@ -79,4 +79,4 @@ inline recognition::ViewDatabase buildViewDatabase(const ViewDatabaseOptions& o,
   return recognition::buildDatabase(renderer, config, out, progress);
 }
 
-}  // namespace pipescan::tools
+}  // namespace pipescan::experiment

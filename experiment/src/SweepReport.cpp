@@ -12,11 +12,13 @@
 #include "pipescan/core/Labels.hpp"
 #include "pipescan/core/Median.hpp"
 #include "pipescan/core/Version.hpp"
-#include "pipescan/recognition/closedloop/ClosedLoop.hpp"
+#include "pipescan/experiment/ClosedLoop.hpp"
+#include "pipescan/experiment/SweepMerge.hpp"
 #include "pipescan/recognition/database/Descriptors.hpp"
-#include "pipescan/recognition/sweep/SweepMerge.hpp"
 
-namespace pipescan::recognition {
+namespace pipescan::experiment {
+
+using namespace recognition;
 
 namespace fs = std::filesystem;
 
@@ -394,4 +396,4 @@ void writeSweepMerge(const std::vector<SweepCell>& cells, const fs::path& out,
   core::writeFileAtomic(out / "report.md", md);
 }
 
-}  // namespace pipescan::recognition
+}  // namespace pipescan::experiment

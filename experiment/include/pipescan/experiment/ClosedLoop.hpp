@@ -16,26 +16,28 @@
 #include "pipescan/recognition/tracking/ObjectTracking.hpp"
 #include "pipescan/recognition/twin/StructureTwin.hpp"
 
-namespace pipescan::recognition {
+namespace pipescan::experiment {
 
 /// One way of turning the descriptors' answers into classes: the observation model of each
 /// descriptor and which views count.
 struct EstimationSetup {
-  std::string name;                      ///< "paper", "crop model", ...
-  std::string description;               ///< one line for the report
-  std::vector<ObservationModel> models;  ///< per descriptor of the closed loop, in its order
-  EstimationConfig estimation;
+  std::string name;         ///< "paper", "crop model", ...
+  std::string description;  ///< one line for the report
+  std::vector<recognition::ObservationModel>
+      models;  ///< per descriptor of the closed loop, in its order
+  recognition::EstimationConfig estimation;
 };
 
-/// The closed loop over a mission already through `pipescan recognize` (issue 16): tracking,
+/// The closed loop over a mission already through `pipescan recognize`: tracking,
 /// Bayesian and semantic estimation, scored against the sidecars' ground truth.
 struct ClosedLoopJob {
   std::vector<core::MissionScan> scans;  ///< the mission's scans (sidecars carry the truth)
   std::filesystem::path recognize_dir;   ///< runRecognize's folder for those scans
-  std::vector<DescriptorType> descriptors;
-  std::vector<ObjectClass> classes;               ///< names for the report, ids 1..6
-  Association association = Association::kIjcbb;  ///< feeds the estimation
-  TrackingConfig tracking;
+  std::vector<recognition::DescriptorType> descriptors;
+  std::vector<recognition::ObjectClass> classes;  ///< names for the report, ids 1..6
+  recognition::Association association =
+      recognition::Association::kIjcbb;  ///< feeds the estimation
+  recognition::TrackingConfig tracking;
   std::vector<EstimationSetup> setups;  ///< each scored; the last is the headline
   std::filesystem::path out;            ///< metrics.json, report.md, figures
   std::string title;                    ///< the report's first line
@@ -45,38 +47,39 @@ struct ClosedLoopJob {
   std::vector<std::pair<std::string, std::string>> settings;
   /// Range bins of metrics.json's `by_range`, m.
   std::vector<double> range_edges_m = {2.0, 2.5, 3.0, 3.5, 4.0};
-  /// Issue 17: the database's models (buildModelClouds); empty: no poses, no rebuilt structure.
-  std::vector<ModelCloud> models;
-  TwinConfig twin;
-  TwinEnvironment environment;         ///< the rebuilt scene's tank and water
-  std::optional<TrueStructure> truth;  ///< the structure as built, to score the twin against
-  TwinScoreConfig twin_scoring;
+  /// The database's models (buildModelClouds); empty: no poses, no rebuilt structure.
+  std::vector<recognition::ModelCloud> models;
+  recognition::TwinConfig twin;
+  recognition::TwinEnvironment environment;  ///< the rebuilt scene's tank and water
+  std::optional<recognition::TrueStructure>
+      truth;  ///< the structure as built, to score the twin against
+  recognition::TwinScoreConfig twin_scoring;
   /// Checks a scene file ("" when it validates, else why): the simulator's scene check,
   /// plugged in by tools/ (recognition cannot load scenes).
   std::function<std::string(const std::filesystem::path&)> check_scene;
 };
 
 struct MethodScores {
-  ClassScores descriptor, bayesian, semantic;
+  recognition::ClassScores descriptor, bayesian, semantic;
   /// Per method (descriptor, Bayesian, semantic): observations and correct ones by range.
-  std::array<std::vector<RangeBin>, 3> by_range;
+  std::array<std::vector<recognition::RangeBin>, 3> by_range;
 };
 
 struct ClosedLoopResult {
   int scans = 0, observations = 0, false_detections = 0;
-  std::vector<std::string> setups;       ///< the set-ups' names, in the job's order
-  std::vector<TrackingResult> tracking;  ///< per association: IJCBB, ICNN, truth
-  std::vector<TrackingScores> tracking_scores;
+  std::vector<std::string> setups;                    ///< the set-ups' names, in the job's order
+  std::vector<recognition::TrackingResult> tracking;  ///< per association: IJCBB, ICNN, truth
+  std::vector<recognition::TrackingScores> tracking_scores;
   /// [setup][descriptor]
   std::vector<std::vector<MethodScores>> scores;
   /// Per true object and descriptor of the headline setup: the semantic class of the track
   /// holding most of its observations at the mission's end (0 when never observed).
   std::vector<std::pair<int, int>> objects;   ///< (instance, true class)
   std::vector<std::vector<int>> final_class;  ///< [descriptor][object]
-  /// Issue 17, per descriptor: the rebuilt structure, its check ("" valid) and its scores.
-  std::vector<StructureTwin> twins;
+  /// Per descriptor: the rebuilt structure, its check ("" valid) and its scores.
+  std::vector<recognition::StructureTwin> twins;
   std::vector<std::string> twin_check;
-  std::vector<std::optional<TwinScores>> twin_scores;
+  std::vector<std::optional<recognition::TwinScores>> twin_scores;
   /// Per descriptor and class (index class-1): observations posed with their true class,
   /// median position error (m) and angle error (rad, modulo symmetry) against the sidecars.
   std::vector<std::array<std::array<double, 3>, 6>> observation_pose_errors;
@@ -85,8 +88,9 @@ struct ClosedLoopResult {
 /// Reads one scan's observations from its recognize JSON (the pipeline's candidates, with the
 /// truth from the evaluation when the scan was labelled). Throws core::InputError naming the
 /// file.
-std::vector<Observation> readObservations(const std::filesystem::path& recognition_json,
-                                          const std::vector<DescriptorType>& descriptors);
+std::vector<recognition::Observation> readObservations(
+    const std::filesystem::path& recognition_json,
+    const std::vector<recognition::DescriptorType>& descriptors);
 
 /// Runs the job and writes DIR/metrics.json, DIR/report.md and the figures (Figures 12 to 14)
 /// atomically; the same bytes for the same inputs.
@@ -100,6 +104,6 @@ struct PaperRow {
   std::array<double, 3> average{};
 };
 /// method: 0 descriptor, 1 Bayesian, 2 semantic; empty rows for VFH and ESF.
-PaperRow paperRow(DescriptorType descriptor, int method);
+PaperRow paperRow(recognition::DescriptorType descriptor, int method);
 
-}  // namespace pipescan::recognition
+}  // namespace pipescan::experiment

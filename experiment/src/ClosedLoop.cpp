@@ -1,4 +1,4 @@
-#include "pipescan/recognition/closedloop/ClosedLoop.hpp"
+#include "pipescan/experiment/ClosedLoop.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,10 +12,12 @@
 #include "pipescan/core/JsonFile.hpp"
 #include "pipescan/core/PoseJson.hpp"
 #include "pipescan/core/Version.hpp"
-#include "pipescan/recognition/closedloop/ClosedLoopFigures.hpp"
+#include "pipescan/experiment/ClosedLoopFigures.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
 
-namespace pipescan::recognition {
+namespace pipescan::experiment {
+
+using namespace recognition;
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -274,7 +276,7 @@ double medianOf(std::vector<double> v) {
   return v[k];
 }
 
-// Issue 17: every observation's pose scored against its sidecar, each track's poses fused in
+// Every observation's pose scored against its sidecar, each track's poses fused in
 // the map (scans placed by the association), the structure rebuilt, checked and scored.
 void rebuildStructures(const ClosedLoopJob& job, const std::vector<std::vector<Observation>>& scans,
                        const TrackingResult& tracking,
@@ -414,7 +416,7 @@ json structureJson(const ClosedLoopJob& job, const ClosedLoopResult& r) {
 std::string structureReport(const ClosedLoopJob& job, const ClosedLoopResult& r) {
   if (r.twins.empty()) return "";
   std::string md =
-      "## The structure rebuilt (issue 17)\n\nEach observation's crop posed by ICP against the "
+      "## The structure rebuilt\n\nEach observation's crop posed by ICP against the "
       "database's views of its class (first guesses from the pipes entering it and from the "
       "matched view); each track's poses fused in the map (scans placed by the association) "
       "modulo the model's symmetry; objects squared onto the structure's axes and pipes joined "
@@ -570,7 +572,7 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
       r.final_class[d].push_back(headline[d].semantic[k][i]);
   }
 
-  // Issue 17: poses per observation against the sidecars, per track, the structure rebuilt.
+  // Poses per observation against the sidecars, per track, the structure rebuilt.
   if (!job.models.empty())
     rebuildStructures(job, observations, tracking, headline, true_in_scan,
                       objects.empty() ? Eigen::Isometry3d::Identity()
@@ -739,4 +741,4 @@ PaperRow paperRow(DescriptorType descriptor, int k) {
   return p;
 }
 
-}  // namespace pipescan::recognition
+}  // namespace pipescan::experiment

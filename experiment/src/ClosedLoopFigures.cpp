@@ -1,4 +1,4 @@
-#include "pipescan/recognition/closedloop/ClosedLoopFigures.hpp"
+#include "pipescan/experiment/ClosedLoopFigures.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,9 @@
 #include "pipescan/core/Format.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
 
-namespace pipescan::recognition {
+namespace pipescan::experiment {
+
+using namespace recognition;
 namespace {
 
 using core::fixed;
@@ -249,4 +251,4 @@ core::Image renderTwin(const StructureTwin& twin, const TrueStructure& truth,
   return image;
 }
 
-}  // namespace pipescan::recognition
+}  // namespace pipescan::experiment

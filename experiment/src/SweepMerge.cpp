@@ -1,4 +1,4 @@
-#include "pipescan/recognition/sweep/SweepMerge.hpp"
+#include "pipescan/experiment/SweepMerge.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -11,7 +11,9 @@
 #include "pipescan/core/Format.hpp"
 #include "pipescan/core/JsonFile.hpp"
 
-namespace pipescan::recognition {
+namespace pipescan::experiment {
+
+using namespace recognition;
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -201,4 +203,4 @@ std::string sweepClassCsv(const std::vector<SweepCell>& cells) {
   return csv;
 }
 
-}  // namespace pipescan::recognition
+}  // namespace pipescan::experiment

@@ -8,7 +8,7 @@
 
 #include "pipescan/recognition/scan/RecognizeJob.hpp"
 
-namespace pipescan::tools {
+namespace pipescan::experiment {
 
 /// The scans of `input`, a PCD file (with its sidecar, when there is one) or a mission folder;
 /// throws core::InputError naming it otherwise, or when the mission lists no scans.
@@ -16,4 +16,4 @@ std::vector<recognition::ScanInput> scanInputs(const std::filesystem::path& inpu
 /// `--descriptor cvfh|ourcvfh|all` of the scan pipeline's commands (all: CVFH and OUR-CVFH).
 std::vector<recognition::DescriptorType> pipelineDescriptors(const std::string& name);
 
-}  // namespace pipescan::tools
+}  // namespace pipescan::experiment

@@ -9,15 +9,15 @@
 #include "pipescan/core/Image.hpp"
 #include "pipescan/recognition/scoring/ClosedLoopScore.hpp"
 
-namespace pipescan::recognition {
+namespace pipescan::experiment {
 
 /// One method's result in one cell (a closed loop's headline set-up, one descriptor).
 struct SweepMethod {
-  double average_percent = 0;                  ///< Table 5: mean recall over classes present
-  double mean_precision = 0;                   ///< Table 6's average precision
-  std::array<std::array<int, 6>, 6> counts{};  ///< [true-1][given-1]
-  std::array<int, 6> unrecognised{};           ///< per true class: given no class
-  std::vector<RangeBin> by_range;              ///< observations and correct ones by range
+  double average_percent = 0;                   ///< Table 5: mean recall over classes present
+  double mean_precision = 0;                    ///< Table 6's average precision
+  std::array<std::array<int, 6>, 6> counts{};   ///< [true-1][given-1]
+  std::array<int, 6> unrecognised{};            ///< per true class: given no class
+  std::vector<recognition::RangeBin> by_range;  ///< observations and correct ones by range
 };
 
 /// One descriptor of a cell: descriptor, Bayesian and semantic.
@@ -68,4 +68,4 @@ struct SweepMergeConfig {
 void writeSweepMerge(const std::vector<SweepCell>& cells, const std::filesystem::path& out,
                      const SweepMergeConfig& config = {});
 
-}  // namespace pipescan::recognition
+}  // namespace pipescan::experiment

@@ -1,9 +1,9 @@
-#include "CliScans.hpp"
+#include "pipescan/experiment/ScanInputs.hpp"
 
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/ScanSidecar.hpp"
 
-namespace pipescan::tools {
+namespace pipescan::experiment {
 
 std::vector<recognition::ScanInput> scanInputs(const std::filesystem::path& input) {
   namespace fs = std::filesystem;
@@ -27,4 +27,4 @@ std::vector<recognition::DescriptorType> pipelineDescriptors(const std::string& 
   return {*recognition::parseDescriptor(name)};
 }
 
-}  // namespace pipescan::tools
+}  // namespace pipescan::experiment

@@ -1,0 +1,15 @@
+# The closed-loop experiment above both libraries: it simulates with sim and recognises with
+# recognition; neither of them uses it (tests/Architecture.cmake).
+pipescan_add_library(experiment
+  SOURCES
+    src/Calibration.cpp
+    src/ClosedLoop.cpp
+    src/ClosedLoopExperiment.cpp
+    src/ClosedLoopFigures.cpp
+    src/ClosedLoopReport.cpp
+    src/ScanInputs.cpp
+    src/SweepMerge.cpp
+    src/SweepReport.cpp
+    src/TrueStructure.cpp
+  PUBLIC_DEPS pipescan::sim pipescan::recognition pipescan::core Eigen3::Eigen
+  PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json)

@@ -1,0 +1,122 @@
+#include "pipescan/experiment/Calibration.hpp"
+
+#include "pipescan/core/AtomicFile.hpp"
+#include "pipescan/core/Error.hpp"
+#include "pipescan/core/Format.hpp"
+#include "pipescan/core/OutputFolder.hpp"
+#include "pipescan/experiment/ScanInputs.hpp"
+#include "pipescan/experiment/SimViewRenderer.hpp"
+#include "pipescan/recognition/confusion/Confusion.hpp"
+#include "pipescan/sim/scene/RandomScene.hpp"
+
+namespace pipescan::experiment {
+
+namespace fs = std::filesystem;
+using recognition::DescriptorType;
+
+std::vector<recognition::ObservationModel> loadObservationModels(
+    const fs::path& dir, const std::vector<DescriptorType>& types, const std::string& prefix) {
+  std::vector<recognition::ObservationModel> out;
+  for (DescriptorType t : types)
+    out.push_back(recognition::loadObservationModel(
+        dir / core::str(prefix, recognition::descriptorName(t), ".json")));
+  return out;
+}
+
+sim::MissionConfig missionConfig(const ClosedLoopExperiment& e, std::uint64_t seed) {
+  sim::MissionConfig config;
+  config.seed = seed;
+  config.models_dir = e.models;
+  config.deskew = sim::parseDeskew(e.scanner.deskew);
+  config.noise_scale = e.scanner.noise_scale;
+  config.reconstruction = sim::parseReconstruction(e.scanner.reconstruction);
+  config.profile_file = e.scanner.profile.string();
+  return config;
+}
+
+std::vector<recognition::ObservationModel> syntheticModels(const recognition::ViewDatabase& db,
+                                                           const ClosedLoopExperiment& e,
+                                                           const std::vector<DescriptorType>& types,
+                                                           const sim::ScannerProfile& profile,
+                                                           const fs::path& dir,
+                                                           core::Progress& progress) {
+  recognition::ConfusionConfig config =
+      recognition::confusionDefaults(db, e.paper.confusion_resolution_m);
+  config.seed = e.seed;
+  const std::string key =
+      core::hex64(core::fnv1a(core::str(core::readFile(db.dir / "database.key"), " seed ",
+                                        config.seed, " views ", config.views_per_class)));
+  core::claimOutputFolder(dir, key, "confusion.key", {});
+  bool done = true;
+  for (DescriptorType t : types)
+    done = done &&
+           fs::exists(dir / core::str("observation-", recognition::descriptorName(t), ".json"));
+  if (!done) {
+    const sim::ObjectViewRenderer sim(e.models, sim::ViewMode::kIdeal, profile, e.seed);
+    const SimViewRenderer renderer(sim);
+    for (const auto& m : recognition::computeConfusion(db, renderer, types, config, progress))
+      recognition::writeConfusion(m, dir);
+  }
+  return loadObservationModels(dir, types, "observation-");
+}
+
+namespace {
+
+// One calibration structure: a random scene, a short orbit around it, every scan recognised;
+// the crops' observations as the estimation reads them back.
+std::vector<std::vector<recognition::Observation>> calibrationCrops(
+    const recognition::ViewDatabase& db, const ClosedLoopExperiment& e,
+    const recognition::RecognizeJob& base, const sim::ScannerProfile& profile,
+    const sim::MissionSpec& orbit, std::uint64_t seed, const fs::path& here,
+    core::Progress& progress) {
+  fs::create_directories(here);
+  core::writeFileAtomic(here / "scene.yaml", sim::randomSceneYaml(seed, {}, e.models));
+  const sim::Scene scene = sim::loadScene(here / "scene.yaml", e.models);
+  sim::MissionConfig mission = missionConfig(e, seed);
+  mission.max_scans = e.improved.calibration_scans;
+  sim::runMission(scene, orbit, profile, here / "mission", mission, progress);
+  recognition::RecognizeJob job = base;
+  job.scans = scanInputs(here / "mission");
+  job.out = here / "recognize";
+  job.png = false;
+  job.poses = false;  // only the classes are counted here
+  recognition::runRecognize(db, job, progress);
+  std::vector<std::vector<recognition::Observation>> crops;
+  for (const auto& scan : job.scans)
+    crops.push_back(readObservations(job.out / (scan.stem + ".json"), base.pipeline.descriptors));
+  return crops;
+}
+
+}  // namespace
+
+CropModels cropModels(const recognition::ViewDatabase& db, const ClosedLoopExperiment& e,
+                      const recognition::RecognizeJob& base,
+                      const recognition::EstimationConfig& kept, const sim::ScannerProfile& profile,
+                      const fs::path& dir, core::Progress& progress) {
+  const sim::MissionSpec orbit = sim::loadMission(core::dataDir() / "scenes" / "random-orbit.yaml");
+  std::vector<std::vector<recognition::Observation>> crops;
+  std::string sources;
+  for (int s = 1; s <= e.improved.calibration_structures; ++s) {
+    const std::uint64_t seed = 1000 * e.seed + static_cast<std::uint64_t>(s);
+    for (auto& scan : calibrationCrops(db, e, base, profile, orbit, seed,
+                                       dir / core::str("structure-", seed), progress))
+      crops.push_back(std::move(scan));
+    sources += core::str(sources.empty() ? "" : ", ", "random structure ", seed);
+  }
+  const std::string source =
+      core::str("crops of ", e.improved.calibration_scans, "-scan orbits around ", sources);
+  CropModels out;
+  for (std::size_t d = 0; d < base.pipeline.descriptors.size(); ++d) {
+    const std::string name = recognition::descriptorName(base.pipeline.descriptors[d]);
+    out.every_view.push_back(recognition::measureObservationModel(crops, d, {}, {}, source));
+    recognition::writeObservationModel(out.every_view.back(), name,
+                                       dir / core::str("observation-crops-", name, ".json"));
+    out.banded.push_back(recognition::measureObservationModel(
+        crops, d, kept, {e.improved.sure_margin}, source + ", the kept views per margin band"));
+    recognition::writeObservationModel(out.banded.back(), name,
+                                       dir / core::str("observation-crops-bands-", name, ".json"));
+  }
+  return out;
+}
+
+}  // namespace pipescan::experiment

@@ -1,0 +1,224 @@
+#include "pipescan/experiment/ClosedLoopExperiment.hpp"
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "ClosedLoopReport.hpp"
+#include "pipescan/core/AtomicFile.hpp"
+#include "pipescan/core/Error.hpp"
+#include "pipescan/core/Format.hpp"
+#include "pipescan/core/OutputFolder.hpp"
+#include "pipescan/core/Parallel.hpp"
+#include "pipescan/experiment/Calibration.hpp"
+#include "pipescan/experiment/ScanInputs.hpp"
+#include "pipescan/experiment/SimViewRenderer.hpp"
+#include "pipescan/experiment/TrueStructure.hpp"
+#include "pipescan/recognition/pose/ModelCloud.hpp"
+
+namespace pipescan::experiment {
+
+namespace fs = std::filesystem;
+using recognition::DescriptorType;
+
+namespace {
+
+// Seconds per stage (never written into data files).
+class StageClock {
+ public:
+  explicit StageClock(StageTimes* times) : times_(times) {}
+  void lap(const std::string& stage) {
+    const auto now = std::chrono::steady_clock::now();
+    if (times_) times_->push_back({stage, std::chrono::duration<double>(now - last_).count()});
+    last_ = now;
+  }
+
+ private:
+  StageTimes* times_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+// What the experiment reads, all of it before anything is written: a bad input stops the run
+// with nothing half-made.
+struct Inputs {
+  fs::path scene_file, trajectory_file;
+  sim::Scene scene;
+  sim::MissionSpec mission;
+  std::vector<DescriptorType> types;
+  std::optional<recognition::ViewDatabase> given_db;
+  std::vector<recognition::ObservationModel> given_syn;
+  sim::ScannerProfile profile;
+};
+
+Inputs readInputs(const ClosedLoopExperiment& e) {
+  Inputs in;
+  std::tie(in.scene_file, in.trajectory_file) = sceneFiles(e);
+  in.scene = sim::loadScene(in.scene_file, e.models);
+  in.mission = sim::loadMission(in.trajectory_file);
+  in.types = pipelineDescriptors(e.descriptor);
+  if (!e.db.empty()) in.given_db = recognition::loadDatabase(e.db);
+  if (!e.confusion.empty())
+    in.given_syn = loadObservationModels(e.confusion, in.types, "observation-");
+  in.profile = sim::loadProfileOrBuiltin(e.scanner.profile);
+  return in;
+}
+
+// The output folder's key: every setting that changes a byte of the outputs.
+std::string experimentKey(const ClosedLoopExperiment& e, const Inputs& in) {
+  const std::string profile_text =
+      e.scanner.profile.empty() ? "" : core::readFile(e.scanner.profile);
+  return core::hex64(core::fnv1a(core::str(
+      core::readFile(in.scene_file), "\n", core::readFile(in.trajectory_file), "\nseed ", e.seed,
+      " setup ", e.setup, " descriptor ", e.descriptor, " db ", e.db.string(), " calibration ",
+      e.improved.calibration_structures, "x", e.improved.calibration_scans, " scans ", e.max_scans,
+      " noise ", e.scanner.noise_scale, " deskew ", e.scanner.deskew, " reconstruction ",
+      e.scanner.reconstruction, "\nprofile ", profile_text)));
+}
+
+// The database: given, or the paper's ideal views, or scanner views cut like crops.
+recognition::ViewDatabase viewDatabase(const ClosedLoopExperiment& e, const Inputs& in,
+                                       core::Progress& progress) {
+  if (in.given_db) return *in.given_db;
+  const bool paper = e.setup == "paper";
+  ViewDatabaseOptions views{e.models};
+  views.mode = paper ? "ideal" : "scanner";
+  views.crops = !paper;
+  views.distances_m = paper ? e.paper.view_distances_m : e.improved.view_distances_m;
+  views.seed = e.seed;
+  return buildViewDatabase(views, in.profile, e.out / (paper ? "views" : "views-scanner-crops"),
+                           progress);
+}
+
+// The paper's estimation (§4.3 with the SYN P(Z|X) of Table 3).
+std::vector<EstimationSetup> paperSetups(const ClosedLoopExperiment& e, const Inputs& in,
+                                         const recognition::ViewDatabase& db,
+                                         core::Progress& progress) {
+  auto syn = in.given_syn.empty()
+                 ? syntheticModels(db, e, in.types, in.profile, e.out / "confusion", progress)
+                 : in.given_syn;
+  return {{"paper", "P(Z|X) from the isolated-view SYN matrix, every described view", syn, {}}};
+}
+
+// Ours, a step at a time so that each shows in the report on its own.
+std::vector<EstimationSetup> improvedSetups(const ClosedLoopExperiment& e, const Inputs& in,
+                                            const recognition::ViewDatabase& db,
+                                            const recognition::RecognizeJob& job,
+                                            core::Progress& progress) {
+  std::vector<EstimationSetup> setups;
+  if (!in.given_syn.empty())
+    setups.push_back({"SYN model",
+                      "P(Z|X) from the isolated-view SYN matrix (--confusion), "
+                      "every described view",
+                      in.given_syn,
+                      {}});
+  recognition::EstimationConfig robust;
+  robust.min_group_observations = e.improved.min_group_observations;
+  robust.min_group_share = e.improved.min_group_share;
+  recognition::EstimationConfig reject = robust;
+  reject.reject = true;
+  const CropModels crops =
+      cropModels(db, e, job, reject, in.profile, e.out / "calibration", progress);
+  setups.push_back({"crop model",
+                    "P(Z|X) measured on crops of other structures, every "
+                    "described view",
+                    crops.every_view,
+                    {}});
+  setups.push_back(
+      {"crop model + robust semantic",
+       core::str("as 'crop model', a Table 4 group restricting a track only once "
+                 "seen ",
+                 e.improved.min_group_observations == 2
+                     ? std::string("twice")
+                     : core::str(e.improved.min_group_observations, " times"),
+                 " and in ", 100 * e.improved.min_group_share, " % of its observations"),
+       crops.every_view, robust});
+  setups.push_back({"rejection",
+                    "as 'crop model + robust semantic', views with too few points or no "
+                    "margin between the best two classes left out (§5.4.4); a track with "
+                    "none kept yet gives the descriptor's class",
+                    crops.every_view, reject});
+  setups.push_back({"improved",
+                    core::str("as 'rejection', P(Z|X) measured on the crops' kept views per "
+                              "band of the margin (under ",
+                              e.improved.sure_margin, " and from it)"),
+                    crops.banded, reject});
+  return setups;
+}
+
+}  // namespace
+
+void validateExperiment(const ClosedLoopExperiment& e) {
+  auto need = [](bool ok, const std::string& what) {
+    if (!ok) throw core::InputError(what);
+  };
+  need(!e.out.empty(), "out: an output folder is needed");
+  need(e.setup == "paper" || e.setup == "improved",
+       core::str("setup: '", core::printable(e.setup), "' is not paper or improved"));
+  need(e.descriptor == "all" ||
+           recognition::parseDescriptor(e.descriptor) == DescriptorType::kCvfh ||
+           recognition::parseDescriptor(e.descriptor) == DescriptorType::kOurCvfh,
+       core::str("descriptor: '", core::printable(e.descriptor), "' is not cvfh, ourcvfh or all"));
+  need(
+      recognition::parseAssociation(e.association).has_value(),
+      core::str("association: '", core::printable(e.association), "' is not ijcbb, icnn or truth"));
+  (void)sim::parseDeskew(e.scanner.deskew);
+  (void)sim::parseReconstruction(e.scanner.reconstruction);
+  need(e.scanner.noise_scale >= 0 && e.scanner.noise_scale <= 1e6,
+       core::str("noise_scale must be 0 to 1e6 (got ", e.scanner.noise_scale, ")"));
+  const auto& c = e.improved;
+  need(c.calibration_structures >= 1 && c.calibration_structures <= 20,
+       core::str("calibration_structures must be 1 to 20 (got ", c.calibration_structures, ")"));
+  need(c.calibration_scans >= 1 && c.calibration_scans <= 1000,
+       core::str("calibration_scans must be 1 to 1000 (got ", c.calibration_scans, ")"));
+  need(e.max_scans == -1 || (e.max_scans >= 1 && e.max_scans <= 1000000),
+       core::str("scans must be 1 to 1000000, or -1 for all (got ", e.max_scans, ")"));
+  need(e.threads >= 0, core::str("threads must be 0 or more (got ", e.threads, ")"));
+}
+
+std::pair<fs::path, fs::path> sceneFiles(const ClosedLoopExperiment& e) {
+  const fs::path scenes = core::dataDir() / "scenes";
+  const fs::path scene = e.scene.empty() ? scenes / "test-structure.yaml" : e.scene;
+  const fs::path trajectory = !e.trajectory.empty() ? e.trajectory
+                              : e.scene.empty()     ? scenes / "test-mission.yaml"
+                                                    : scenes / "random-orbit.yaml";
+  return {scene, trajectory};
+}
+
+ClosedLoopResult runClosedLoopExperiment(const ClosedLoopExperiment& e, core::Progress& progress,
+                                         StageTimes* times) {
+  validateExperiment(e);
+  core::ThreadLimit limit(e.threads);
+  StageClock clock(times);
+  const Inputs in = readInputs(e);
+  core::claimOutputFolder(e.out, experimentKey(e, in), "closed-loop.key", {});
+
+  const recognition::ViewDatabase db = viewDatabase(e, in, progress);
+  clock.lap("view database");
+  sim::MissionConfig mission_config = missionConfig(e, e.seed);
+  mission_config.max_scans = e.max_scans;
+  sim::runMission(in.scene, in.mission, in.profile, e.out / "mission", mission_config, progress);
+  clock.lap("mission");
+  recognition::RecognizeJob job;
+  job.scans = scanInputs(e.out / "mission");
+  job.out = e.out / "recognize";
+  job.png = e.png;
+  job.pipeline.descriptors = in.types;
+  recognition::runRecognize(db, job, progress);
+  clock.lap("scan pipeline");
+  const bool paper = e.setup == "paper";
+  ClosedLoopJob loop = closedLoopJob(e, in.scene, in.scene_file, in.trajectory_file, db);
+  loop.setups = paper ? paperSetups(e, in, db, progress) : improvedSetups(e, in, db, job, progress);
+  clock.lap(paper ? "SYN confusion" : "calibration (P(Z|X) from crops)");
+  progress.finish();
+  loop.recognize_dir = job.out;
+  const auto result = runClosedLoop(loop);
+  if (!e.twin.empty()) {
+    const fs::path from =
+        e.out / core::str("twin-", recognition::descriptorName(in.types.front()), ".yaml");
+    core::writeFileAtomic(e.twin, core::readFile(from));
+  }
+  clock.lap("tracking, estimation, report");
+  return result;
+}
+
+}  // namespace pipescan::experiment
