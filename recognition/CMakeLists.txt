@@ -17,6 +17,10 @@ pipescan_add_library(recognition
     src/pose/ModelCloud.cpp
     src/pose/ObjectPose.cpp
     src/pose/TrackPose.cpp
+    src/scan/PipeEnds.cpp
+    src/scan/PipeFittingCuts.cpp
+    src/scan/PipeGaps.cpp
+    src/scan/PipeGeometry.cpp
     src/scan/Pipes.cpp
     src/scan/Planes.cpp
     src/scan/RecognizeJob.cpp

@@ -7,7 +7,9 @@ target_link_libraries(pipescan_kill_shim PRIVATE ${CMAKE_DL_LIBS})
 
 add_executable(pipescan_tests
   cli/CliTest.cpp
+  cli/ClosedLoopCommandTest.cpp
   cli/HardeningTest.cpp
+  cli/RecognizeCommandTest.cpp
   core/AtomicFileTest.cpp
   core/ImageTest.cpp
   core/LabelledCloudTest.cpp
@@ -19,14 +21,19 @@ add_executable(pipescan_tests
   models/ModelFileTest.cpp
   models/PrimitivesTest.cpp
   recognition/ChiSquareTest.cpp
+  recognition/EstimationTest.cpp
+  recognition/IjcbbTest.cpp
+  recognition/PipesTest.cpp
+  recognition/PlanesTest.cpp
+  recognition/PoseTest.cpp
   recognition/RecognitionTest.cpp
   recognition/ScanPipelineTest.cpp
+  recognition/ScoringTest.cpp
+  recognition/SegmentationTest.cpp
   recognition/SerialKdTreeTest.cpp
-  recognition/VoxelGridTest.cpp
-  recognition/ClosedLoopTest.cpp
-  recognition/PoseTest.cpp
-  recognition/TwinTest.cpp
   recognition/SweepTest.cpp
+  recognition/TwinTest.cpp
+  recognition/VoxelGridTest.cpp
   sim/MissionTest.cpp
   sim/ScanKernelsBaseline.cpp
   sim/ScanKernelsTest.cpp

@@ -9,6 +9,7 @@
 #include "Commands.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/LabelledCloud.hpp"
+#include "pipescan/core/Median.hpp"
 #include "pipescan/core/Parallel.hpp"
 #include "pipescan/core/Paths.hpp"
 #include "pipescan/core/ScanSidecar.hpp"
@@ -120,10 +121,7 @@ void runBenchPipeline(const BenchArgs& a) {
     (void)recognition::recognizeScan(scans[i], db, {}, "scan", models);
   });
   const double parallel_s = secondsSince(start);
-  auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-  };
+  using core::median;
   const int threads = a.common.threads == 0 ? core::hardwareThreads() : a.common.threads;
   const double per_scan_parallel = parallel_s / static_cast<double>(scans.size());
   if (a.json) {

@@ -10,9 +10,11 @@
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Format.hpp"
 #include "pipescan/core/JsonFile.hpp"
+#include "pipescan/core/Median.hpp"
 #include "pipescan/core/PoseJson.hpp"
 #include "pipescan/core/Version.hpp"
 #include "pipescan/experiment/ClosedLoopFigures.hpp"
+#include "pipescan/recognition/PaperTables.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
 
 namespace pipescan::experiment {
@@ -269,13 +271,6 @@ const ModelCloud* modelFor(const ClosedLoopJob& job, int class_id) {
   return nullptr;
 }
 
-double medianOf(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const std::size_t k = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-  return v[k];
-}
-
 // Every observation's pose scored against its sidecar, each track's poses fused in
 // the map (scans placed by the association), the structure rebuilt, checked and scored.
 void rebuildStructures(const ClosedLoopJob& job, const std::vector<std::vector<Observation>>& scans,
@@ -303,8 +298,8 @@ void rebuildStructures(const ClosedLoopJob& job, const std::vector<std::vector<O
       }
     std::array<std::array<double, 3>, 6> per_class{};
     for (int c = 0; c < 6; ++c)
-      per_class[c] = {static_cast<double>(position_errors[c].size()), medianOf(position_errors[c]),
-                      medianOf(angle_errors[c])};
+      per_class[c] = {static_cast<double>(position_errors[c].size()),
+                      core::median(position_errors[c]), core::median(angle_errors[c])};
     r.observation_pose_errors.push_back(per_class);
 
     // Per track: its class at the end of the mission, its observations' poses of that class.
@@ -498,42 +493,51 @@ std::string observationsCsv(const ClosedLoopJob& job,
 
 }  // namespace
 
-ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
-  PIPESCAN_CHECK(!job.setups.empty());
-  for (const auto& s : job.setups) PIPESCAN_CHECK_EQ(s.models.size(), job.descriptors.size());
-  ClosedLoopResult r;
-  r.scans = static_cast<int>(job.scans.size());
-  for (const auto& s : job.setups) r.setups.push_back(s.name);
+namespace {
+
+// What runClosedLoop reads of the mission: every scan's observations read back from the scan
+// pipeline's output, their positions and navigation for tracking, and the sidecars' truth.
+struct MissionRead {
   std::vector<std::vector<Observation>> observations;
   std::vector<ScanObjects> objects;
   std::vector<Eigen::Isometry3d> T_true;
   std::map<int, Eigen::Vector3d> true_world;  // the objects in view, for the map figure
   std::vector<std::map<int, Eigen::Isometry3d>> true_in_scan;  // instance -> T_scanner_object
+  int observations_true = 0, false_detections = 0;
+};
+
+MissionRead readMission(const ClosedLoopJob& job) {
+  MissionRead m;
   for (const auto& s : job.scans) {
-    observations.push_back(
+    m.observations.push_back(
         readObservations(job.recognize_dir / (s.stem + ".json"), job.descriptors));
     const core::ScanSidecar sidecar = core::readScanSidecar(s.sidecar);
     ScanObjects o;
     o.T_world_scanner_nav = sidecar.T_world_scanner_assumed;
-    for (const Observation& obs : observations.back()) {
+    for (const Observation& obs : m.observations.back()) {
       o.positions.push_back(obs.position);
       o.instances.push_back(obs.instance);
-      r.observations += obs.instance >= 0;
-      r.false_detections += obs.instance < 0;
+      m.observations_true += obs.instance >= 0;
+      m.false_detections += obs.instance < 0;
     }
-    objects.push_back(std::move(o));
-    T_true.push_back(sidecar.T_world_scanner_true);
-    true_in_scan.emplace_back();
+    m.objects.push_back(std::move(o));
+    m.T_true.push_back(sidecar.T_world_scanner_true);
+    m.true_in_scan.emplace_back();
     for (const auto& v : sidecar.objects_in_view) {
-      true_world.emplace(v.instance, v.T_world_object.translation());
-      true_in_scan.back()[v.instance] = v.T_scanner_object;
+      m.true_world.emplace(v.instance, v.T_world_object.translation());
+      m.true_in_scan.back()[v.instance] = v.T_scanner_object;
     }
   }
-  for (Association a : kAssociations) {
-    r.tracking.push_back(trackObjects(objects, a, job.tracking));
-    r.tracking_scores.push_back(scoreTracking(observations, r.tracking.back(), T_true));
-  }
-  const TrackingResult& tracking = r.tracking[static_cast<int>(job.association)];
+  return m;
+}
+
+// Every set-up's estimates per descriptor on the headline association's tracks, and their
+// scores (Tables 5 and 6, by range).
+std::vector<std::vector<EstimatedClasses>> estimateAndScore(const ClosedLoopJob& job,
+                                                            const MissionRead& m,
+                                                            const TrackingResult& tracking,
+                                                            ClosedLoopResult& r) {
+  const auto& observations = m.observations;
   std::vector<std::vector<EstimatedClasses>> estimates(job.setups.size());
   for (std::size_t s = 0; s < job.setups.size(); ++s) {
     r.scores.emplace_back();
@@ -550,7 +554,13 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
     }
   }
 
-  // Each true object's final class: the last semantic estimate of its main track.
+  return estimates;
+}
+
+// Each true object's final class: the last semantic estimate of its main track.
+void finalClasses(const ClosedLoopJob& job, const MissionRead& m, const TrackingResult& tracking,
+                  const std::vector<EstimatedClasses>& headline, ClosedLoopResult& r) {
+  const auto& observations = m.observations;
   std::map<int, int> class_of;
   std::map<int, std::map<int, int>> tracks_of;  // instance -> track -> observations
   for (std::size_t k = 0; k < observations.size(); ++k)
@@ -560,7 +570,6 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
       class_of[o.instance] = o.class_id;
       ++tracks_of[o.instance][tracking.track_of[k][i]];
     }
-  const auto& headline = estimates.back();
   r.final_class.resize(job.descriptors.size());
   for (const auto& [instance, c] : class_of) {
     r.objects.emplace_back(instance, c);
@@ -571,15 +580,10 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
     for (std::size_t d = 0; d < job.descriptors.size(); ++d)
       r.final_class[d].push_back(headline[d].semantic[k][i]);
   }
+}
 
-  // Poses per observation against the sidecars, per track, the structure rebuilt.
-  if (!job.models.empty())
-    rebuildStructures(job, observations, tracking, headline, true_in_scan,
-                      objects.empty() ? Eigen::Isometry3d::Identity()
-                                      : T_true[0] * objects[0].T_world_scanner_nav.inverse(),
-                      r);
-
-  // metrics.json (schema: README, "Closed loop").
+// metrics.json (docs/formats.md).
+json metricsJson(const ClosedLoopJob& job, const ClosedLoopResult& r) {
   json setups = json::array();
   for (std::size_t s = 0; s < job.setups.size(); ++s) {
     json per_descriptor = json::object();
@@ -618,32 +622,33 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
   const IjcbbConfig& ij = job.tracking.ijcbb;
   json settings = json::object();
   for (const auto& [k, v] : job.settings) settings[k] = v;
-  const json metrics = {{"settings", settings},
-                        {"scans", r.scans},
-                        {"observations", r.observations},
-                        {"false_detections", r.false_detections},
-                        {"association", associationName(job.association)},
-                        {"ijcbb",
-                         {{"distance_tolerance_m", ij.distance_tolerance_m},
-                          {"max_rotation_deg", ij.max_rotation_rad * 180.0 / M_PI},
-                          {"max_offset_m", ij.max_offset_m},
-                          {"gate_widenings", ij.gate_widenings},
-                          {"residual_sigma_m", ij.residual_sigma_m},
-                          {"residual_tie", ij.residual_tie}}},
-                        {"icnn_gate_m", job.tracking.icnn_gate_m},
-                        {"tracking", tracking_json},
-                        {"setups", setups},
-                        {"headline_setup", job.setups.back().name},
-                        {"objects_at_end", final_objects},
-                        {"structure", structureJson(job, r)},
-                        {"classes", "counts: rows true class 1..6, columns given class 1..6"},
-                        {"version", core::version()}};
-  fs::create_directories(job.out);
-  core::writeFileAtomic(job.out / "metrics.json", metrics.dump(1) + "\n");
-  core::writeFileAtomic(job.out / "observations.csv",
-                        observationsCsv(job, observations, tracking, estimates.back()));
+  return {{"settings", settings},
+          {"scans", r.scans},
+          {"observations", r.observations},
+          {"false_detections", r.false_detections},
+          {"association", associationName(job.association)},
+          {"ijcbb",
+           {{"distance_tolerance_m", ij.distance_tolerance_m},
+            {"max_rotation_deg", ij.max_rotation_rad * 180.0 / M_PI},
+            {"max_offset_m", ij.max_offset_m},
+            {"gate_widenings", ij.gate_widenings},
+            {"residual_sigma_m", ij.residual_sigma_m},
+            {"residual_tie", ij.residual_tie}}},
+          {"icnn_gate_m", job.tracking.icnn_gate_m},
+          {"tracking", tracking_json},
+          {"setups", setups},
+          {"headline_setup", job.setups.back().name},
+          {"objects_at_end", final_objects},
+          {"structure", structureJson(job, r)},
+          {"classes", "counts: rows true class 1..6, columns given class 1..6"},
+          {"version", core::version()}};
+}
 
-  // Figures 12 to 14.
+// Figures 12 to 14, and the rebuilt structure beside the true one.
+void writeFigures(const ClosedLoopJob& job, const MissionRead& m, const ClosedLoopResult& r) {
+  const auto& observations = m.observations;
+  const auto& objects = m.objects;
+  const auto& T_true = m.T_true;
   const std::size_t h = job.setups.size() - 1;
   for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
     const std::string slug = descriptorName(job.descriptors[d]);
@@ -665,7 +670,7 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
   std::vector<Eigen::Vector3d> true_map;
   if (!objects.empty()) {
     const Eigen::Isometry3d T_map_world = objects[0].T_world_scanner_nav * T_true[0].inverse();
-    for (const auto& [instance, p] : true_world) true_map.push_back(T_map_world * p);
+    for (const auto& [instance, p] : m.true_world) true_map.push_back(T_map_world * p);
   }
   core::writePng(renderObjectMaps(observations, r.tracking[1], r.tracking[0], true_map),
                  job.out / "map.png");
@@ -673,70 +678,50 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
     if (r.twin_scores[d])
       core::writePng(renderTwin(r.twins[d], *job.truth, r.twin_scores[d]->T_world_map, job.classes),
                      job.out / core::str("twin-", descriptorName(job.descriptors[d]), ".png"));
+}
+
+}  // namespace
+
+ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
+  PIPESCAN_CHECK(!job.setups.empty());
+  for (const auto& s : job.setups) PIPESCAN_CHECK_EQ(s.models.size(), job.descriptors.size());
+  ClosedLoopResult r;
+  r.scans = static_cast<int>(job.scans.size());
+  for (const auto& s : job.setups) r.setups.push_back(s.name);
+  const MissionRead m = readMission(job);
+  r.observations = m.observations_true;
+  r.false_detections = m.false_detections;
+  for (Association a : kAssociations) {
+    r.tracking.push_back(trackObjects(m.objects, a, job.tracking));
+    r.tracking_scores.push_back(scoreTracking(m.observations, r.tracking.back(), m.T_true));
+  }
+  const TrackingResult& tracking = r.tracking[static_cast<int>(job.association)];
+  const auto estimates = estimateAndScore(job, m, tracking, r);
+  const auto& headline = estimates.back();
+  finalClasses(job, m, tracking, headline, r);
+  // Poses per observation against the sidecars, per track, the structure rebuilt.
+  if (!job.models.empty())
+    rebuildStructures(job, m.observations, tracking, headline, m.true_in_scan,
+                      m.objects.empty() ? Eigen::Isometry3d::Identity()
+                                        : m.T_true[0] * m.objects[0].T_world_scanner_nav.inverse(),
+                      r);
+  fs::create_directories(job.out);
+  core::writeFileAtomic(job.out / "metrics.json", metricsJson(job, r).dump(1) + "\n");
+  core::writeFileAtomic(job.out / "observations.csv",
+                        observationsCsv(job, m.observations, tracking, headline));
+  writeFigures(job, m, r);
   core::writeFileAtomic(job.out / "report.md", report(job, r) + "\n" + structureReport(job, r));
   return r;
 }
 
 PaperRow paperRow(DescriptorType descriptor, int k) {
-  // Tables 5 and 6 (the paper reports no R-Socket: class 4 stays 0).
-  PaperRow p;
-  auto set = [&p](double avg, std::array<std::array<double, 3>, 5> rows,
-                  std::array<double, 3> average) {
-    p.average_percent = avg;
-    const int ids[] = {1, 2, 3, 5, 6};
-    for (int i = 0; i < 5; ++i) p.per_class[ids[i] - 1] = rows[i];
-    p.average = average;
-  };
-  if (descriptor == DescriptorType::kCvfh) {
-    if (k == 0)
-      set(51.2,
-          {{{0.65, 0.73, 0.60},
-            {0.88, 0.87, 0.43},
-            {0.70, 0.42, 0.95},
-            {0.80, 0.25, 0.59},
-            {0.73, 0.29, 0.05}}},
-          {0.75, 0.51, 0.52});
-    if (k == 1)
-      set(68.6,
-          {{{0.92, 1.00, 0.85},
-            {0.99, 0.90, 1.00},
-            {0.83, 0.57, 1.00},
-            {0.96, 0.96, 0.84},
-            {0.84, 0.00, 0.00}}},
-          {0.91, 0.69, 0.74});
-    if (k == 2)
-      set(90.0,
-          {{{0.99, 1.00, 0.98},
-            {1.00, 0.97, 1.00},
-            {0.83, 0.57, 1.00},
-            {0.99, 0.96, 0.96},
-            {0.84, 1.00, 0.17}}},
-          {0.93, 0.90, 0.82});
-  } else if (descriptor == DescriptorType::kOurCvfh) {
-    if (k == 0)
-      set(50.8,
-          {{{0.64, 0.49, 0.70},
-            {0.67, 0.87, 0.18},
-            {0.68, 0.41, 0.98},
-            {0.88, 0.59, 0.90},
-            {0.70, 0.18, 0.03}}},
-          {0.71, 0.50, 0.56});
-    if (k == 1)
-      set(59.8,
-          {{{0.78, 0.60, 0.92},
-            {0.75, 0.93, 0.22},
-            {0.75, 0.47, 1.00},
-            {0.96, 0.99, 0.87},
-            {0.76, 0.00, 0.00}}},
-          {0.80, 0.60, 0.60});
-    if (k == 2)
-      set(85.0,
-          {{{0.92, 0.84, 0.99},
-            {0.93, 0.97, 0.49},
-            {0.82, 0.57, 0.97},
-            {1.00, 0.99, 1.00},
-            {0.82, 0.88, 0.15}}},
-          {0.90, 0.85, 0.72});
+  PaperRow p;  // the paper reports no R-Socket: class 4 stays 0
+  for (const paper::ResultRow& row : paper::kTables5And6) {
+    if (row.descriptor != descriptor || row.method != k) continue;
+    p.average_percent = row.average_percent;
+    for (std::size_t i = 0; i < 5; ++i)
+      p.per_class[paper::kTable6Classes[i] - 1] = row.per_class[i];
+    p.average = row.average;
   }
   return p;
 }

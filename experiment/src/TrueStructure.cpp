@@ -31,8 +31,9 @@ std::string sceneProblem(const std::filesystem::path& file,
   } catch (const core::InputError& e) {
     std::string why = e.what();
     const std::string path = file.string();
-    for (auto at = why.find(path); at != std::string::npos; at = why.find(path))
-      why.replace(at, path.size(), file.filename().string());
+    const std::string name = file.filename().string();
+    for (auto at = why.find(path); at != std::string::npos; at = why.find(path, at + name.size()))
+      why.replace(at, path.size(), name);
     return why;
   }
 }

@@ -49,13 +49,15 @@ def check(root):
         if rel.parts[0] in ("build", "fuzz") and rel.parts[:2] != ("fuzz", "CMakeLists.txt"):
             if rel.parts[0] == "build" or "corpus" in rel.parts:
                 continue
+        if rel == Path("tests/docs/check_docs.py"):
+            continue  # its self-test plants the problems it looks for
         path = root / rel
         try:
             lines = path.read_text(encoding="utf-8").splitlines()
         except (UnicodeDecodeError, FileNotFoundError):
             continue
         for n, line in enumerate(lines, 1):
-            if rel != Path("tests/docs/check_docs.py") and TRACKER.search(line):
+            if TRACKER.search(line):
                 problems.append(f"{rel}:{n}: points at a tracker or at notes outside the "
                                 f"repository: {TRACKER.search(line).group(0)!r}")
             for target in LINK.findall(line) if rel.suffix == ".md" else []:

@@ -173,7 +173,6 @@ PYBIND11_MODULE(_pipescan, m) {
         if (look_at) request.look_at_m = vec3(*look_at, "look_at");
         if (velocity) request.velocity_mps = vec3(*velocity, "velocity");
         request.yaw_rate_rad_s = yaw_rate_deg_s * M_PI / 180.0;
-        if (!(noise_scale >= 0)) throw core::InputError("noise_scale must be >= 0");
         request.config.noise_scale = noise_scale;
         request.config.reconstruction = sim::parseReconstruction(reconstruction);
         if (deskew == "navigation")
@@ -231,7 +230,6 @@ PYBIND11_MODULE(_pipescan, m) {
         sim::MissionConfig config;
         config.seed = seed;
         config.max_scans = scans;
-        if (!(noise_scale >= 0)) throw core::InputError("noise_scale must be >= 0");
         config.noise_scale = noise_scale;
         config.deskew = sim::parseDeskew(deskew);
         config.models_dir = scene.models;
@@ -278,13 +276,6 @@ PYBIND11_MODULE(_pipescan, m) {
       [](const fs::path& out, const std::string& mode, int level, bool crops, std::uint64_t seed,
          std::optional<fs::path> profile, std::optional<fs::path> models,
          const std::vector<double>& distances) {
-        if (mode != "ideal" && mode != "scanner")
-          throw core::InputError("mode: '" + mode + "' is not ideal or scanner");
-        if (level < 0 || level > 3) throw core::InputError("level: 0 to 3");
-        if (distances.empty() || distances.size() > 8 ||
-            std::any_of(distances.begin(), distances.end(),
-                        [](double d) { return !(d >= 0.5 && d <= 10); }))
-          throw core::InputError("distances: 1 to 8 values in [0.5, 10] m");
         experiment::ViewDatabaseOptions o;
         o.distances_m = distances;
         o.models = modelsOr(models);
@@ -292,6 +283,7 @@ PYBIND11_MODULE(_pipescan, m) {
         o.level = level;
         o.crops = crops;
         o.seed = seed;
+        experiment::validateViewDatabaseOptions(o);  // raises before the GIL is released
         const sim::ScannerProfile p = profileOr(profile);
         py::gil_scoped_release release;
         return std::make_shared<recognition::ViewDatabase>(
@@ -325,7 +317,6 @@ PYBIND11_MODULE(_pipescan, m) {
       [](const CloudArray& cloud, const recognition::ViewDatabase& db,
          const std::string& descriptor, int k) {
         const auto type = descriptorOf(descriptor);
-        if (k < 1) throw core::InputError("k must be >= 1");
         const recognition::Points points = recognition::cloudPoints(fromArray(cloud));
         recognition::Classification c;
         {

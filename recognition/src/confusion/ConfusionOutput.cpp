@@ -6,6 +6,7 @@
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Format.hpp"
+#include "pipescan/recognition/PaperTables.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
 
 namespace pipescan::recognition {
@@ -34,20 +35,11 @@ std::string stem(const ConfusionMatrix& m) {
 }  // namespace
 
 std::vector<std::pair<int, std::vector<double>>> paperSyntheticRows(DescriptorType type) {
-  // Table 3, rows 'SYN' (the paper gives no R-Socket row).
-  if (type == DescriptorType::kCvfh)
-    return {{1, {63, 10, 7, 1, 2, 19}},
-            {2, {2, 75, 7, 14, 1, 1}},
-            {3, {4, 27, 65, 2, 1, 1}},
-            {5, {17, 5, 1, 1, 54, 21}},
-            {6, {9, 3, 1, 1, 1, 84}}};
-  if (type == DescriptorType::kOurCvfh)
-    return {{1, {62, 8, 11, 1, 2, 16}},
-            {2, {2, 68, 11, 17, 1, 1}},
-            {3, {2, 22, 71, 3, 1, 1}},
-            {5, {13, 7, 4, 1, 63, 13}},
-            {6, {10, 3, 4, 1, 1, 81}}};
-  return {};
+  std::vector<std::pair<int, std::vector<double>>> out;
+  for (const paper::SynRow& row : paper::kTable3Syn)
+    if (row.descriptor == type)
+      out.push_back({row.true_class, {row.percent.begin(), row.percent.end()}});
+  return out;
 }
 
 void writeConfusion(const ConfusionMatrix& m, const std::filesystem::path& dir) {

@@ -13,7 +13,7 @@ namespace pipescan::recognition {
 Classification classify(const Descriptors& query, const ViewDatabase& db, DescriptorType type,
                         const ClassifyConfig& config) {
   PIPESCAN_CHECK(!db.views.empty());
-  PIPESCAN_CHECK(config.k >= 1);
+  if (config.k < 1) throw core::InputError(core::str("k must be 1 or more (got ", config.k, ")"));
   // An empty, NaN or all-zero query would still rank the classes (class 1 at distance inf):
   // refuse it instead.
   if (query.empty())

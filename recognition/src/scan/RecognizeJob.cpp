@@ -28,17 +28,57 @@ namespace pipescan::recognition {
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PlaneConfig, voxel_m, distance_threshold_m, min_share,
                                    normal_radius_m, normal_weight, max_planes, max_iterations,
                                    support_radius_m)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(
-    PipeConfig, voxel_m, normal_radius_m, radius_m, radius_tolerance_m, fit_tolerance_m,
-    distance_threshold_m, normal_weight, point_band_inner_m, point_band_outer_m, chunk_m,
-    chunk_passes, chunk_min_inliers, min_points, min_length_m, run_gap_m, max_pipes, max_iterations,
-    sample_distance_m, merge_angle_rad, merge_offset_m, refit_offset_m, merge_overlap_m,
-    fitting_step_m, proud_refit_min_m, fitting_jump_m, jump_window_m, jump_min_points,
-    jump_significance, step_long_side_m, body_min_radius_m, body_max_length_m, step_rejoin_radius_m,
-    piece_join_gap_m, max_extension_m, extension_stop_m, interior_band_outer_m,
-    interior_band_inner_m, interior_margin_m, bridge_max_gap_m, bridge_occluder_m,
-    bridge_clearance_m, bridge_through_m, bridge_fitting_m, bridge_joint_fit_m,
-    bridge_branch_axis_m, bridge_branch_end_m)
+// The pipe settings under their flat names, as job keys have always held them (a job key is
+// what a resumed run compares).
+void to_json(nlohmann::json& j, const PipeConfig& c) {
+  j = nlohmann::json::object();
+  j["voxel_m"] = c.ransac.voxel_m;
+  j["normal_radius_m"] = c.ransac.normal_radius_m;
+  j["radius_m"] = c.radius_m;
+  j["radius_tolerance_m"] = c.ransac.radius_tolerance_m;
+  j["fit_tolerance_m"] = c.ransac.fit_tolerance_m;
+  j["distance_threshold_m"] = c.ransac.distance_threshold_m;
+  j["normal_weight"] = c.ransac.normal_weight;
+  j["point_band_inner_m"] = c.point_band_inner_m;
+  j["point_band_outer_m"] = c.point_band_outer_m;
+  j["chunk_m"] = c.ransac.chunk_m;
+  j["chunk_passes"] = c.ransac.chunk_passes;
+  j["chunk_min_inliers"] = c.ransac.chunk_min_inliers;
+  j["min_points"] = c.min_points;
+  j["min_length_m"] = c.min_length_m;
+  j["run_gap_m"] = c.ransac.run_gap_m;
+  j["max_pipes"] = c.ransac.max_pipes;
+  j["max_iterations"] = c.ransac.max_iterations;
+  j["sample_distance_m"] = c.ransac.sample_distance_m;
+  j["merge_angle_rad"] = c.merge.angle_rad;
+  j["merge_offset_m"] = c.merge.offset_m;
+  j["refit_offset_m"] = c.merge.refit_offset_m;
+  j["merge_overlap_m"] = c.merge.overlap_m;
+  j["fitting_step_m"] = c.cuts.step_m;
+  j["proud_refit_min_m"] = c.cuts.proud_refit_min_m;
+  j["fitting_jump_m"] = c.cuts.jump_m;
+  j["jump_window_m"] = c.cuts.jump_window_m;
+  j["jump_min_points"] = c.cuts.jump_min_points;
+  j["jump_significance"] = c.cuts.jump_significance;
+  j["step_long_side_m"] = c.cuts.step_long_side_m;
+  j["body_min_radius_m"] = c.cuts.body_min_radius_m;
+  j["body_max_length_m"] = c.cuts.body_max_length_m;
+  j["step_rejoin_radius_m"] = c.cuts.step_rejoin_radius_m;
+  j["piece_join_gap_m"] = c.cuts.piece_join_gap_m;
+  j["max_extension_m"] = c.ends.max_extension_m;
+  j["extension_stop_m"] = c.ends.extension_stop_m;
+  j["interior_band_outer_m"] = c.ends.interior_band_outer_m;
+  j["interior_band_inner_m"] = c.ends.interior_band_inner_m;
+  j["interior_margin_m"] = c.ends.interior_margin_m;
+  j["bridge_max_gap_m"] = c.bridge.max_gap_m;
+  j["bridge_occluder_m"] = c.bridge.occluder_m;
+  j["bridge_clearance_m"] = c.bridge.clearance_m;
+  j["bridge_through_m"] = c.bridge.through_m;
+  j["bridge_fitting_m"] = c.bridge.fitting_m;
+  j["bridge_joint_fit_m"] = c.bridge.joint_fit_m;
+  j["bridge_branch_axis_m"] = c.bridge.branch_axis_m;
+  j["bridge_branch_end_m"] = c.bridge.branch_end_m;
+}
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(SegmentationConfig, line_distance_m, end_distance_m, min_gap_m,
                                    parallel_angle_rad, orthogonal_angle_rad, port_angle_rad,
                                    port_min_offset_m, cluster_distance_m, end_search_m,

@@ -12,7 +12,9 @@
 #include <set>
 
 #include "../PclCloud.hpp"
+#include "PipeSteps.hpp"
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/Median.hpp"
 
 namespace pipescan::recognition {
 namespace {
@@ -30,12 +32,9 @@ int nearestEnd(const Pipe& p, const Eigen::Vector3f& q) {
   return (q - p.ends[0]).squaredNorm() <= (q - p.ends[1]).squaredNorm() ? 0 : 1;
 }
 
-constexpr float kSliceM = 0.01f;  // the socket walk's slices along the pipe
+using pipes::kSliceM;  // the socket walk's slices along the pipe
 
-float median(std::vector<float> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
+using core::upperMedian;
 
 // Where a pipe's own surface lies (distance from its axis minus its radius) at a depth into it
 // from one end.
@@ -62,7 +61,7 @@ OwnSurface ownSurface(std::vector<std::pair<float, float>> far, float length,
     if (r.size() >= 10) {
       const Eigen::Vector2d x(1.0, 0.5 * (far[a].first + far[b - 1].first));
       normal += x * x.transpose();
-      rhs += x * median(r);
+      rhs += x * upperMedian(r);
       ++slices;
     }
     a = b;
@@ -70,7 +69,7 @@ OwnSurface ownSurface(std::vector<std::pair<float, float>> far, float length,
   if (config.socket_reference_m <= 0 || slices < 4) {
     std::vector<float> all;
     for (const auto& f : far) all.push_back(f.second);
-    return {median(all), 0};
+    return {upperMedian(all), 0};
   }
   const Eigen::Vector2d line = normal.ldlt().solve(rhs);
   return {static_cast<float>(line[0]), static_cast<float>(line[1])};
@@ -195,13 +194,14 @@ std::optional<Connection> connected(const Pipe& a, const Pipe& b,
   return c;
 }
 
-std::vector<ObjectCandidate> segmentObjects(const Points& points,
-                                            const std::vector<std::size_t>& remaining,
-                                            const std::vector<Pipe>& pipes,
-                                            const SegmentationConfig& config) {
-  // Lines 19-21: every pipe pair checked once.
+namespace {
+
+// Lines 19-22: every pipe pair checked once (Connected); the intersections' locations, and the
+// pipe ends where a pipe goes on collinear (no object there).
+std::vector<Location> intersections(const std::vector<Pipe>& pipes,
+                                    const SegmentationConfig& config,
+                                    std::set<std::pair<int, int>>& continued) {
   std::vector<PairIntersection> cp;
-  std::set<std::pair<int, int>> continued;  // (pipe, end) where the pipe goes on
   for (std::size_t i = 0; i < pipes.size(); ++i)
     for (std::size_t j = i + 1; j < pipes.size(); ++j)
       if (const auto c = connected(pipes[i], pipes[j], config)) {
@@ -212,22 +212,17 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
           cp.push_back({*c, static_cast<int>(i), static_cast<int>(j)});
         }
       }
-  std::vector<Location> locations = intersectionLocations(cp, config);  // line 22
-  const std::size_t at_intersections = locations.size();
+  return intersectionLocations(cp, config);
+}
 
-  // The points that can be objects: on no plane and no pipe.
-  std::vector<char> pipe_point(points.size(), 0);
-  for (const Pipe& p : pipes)
-    for (std::size_t i : p.inliers) pipe_point[i] = 1;
-  std::vector<std::size_t> free_points;
-  for (std::size_t i : remaining)
-    if (!pipe_point[i]) free_points.push_back(i);
-
-  // Line 23, ComputeExtremityLocations: a pipe end that joins no intersection either enters
-  // an object found there already (whose location lies on the pipe's axis: every port's axis
-  // passes through the object's origin), or holds an object of its own when enough free
-  // points lie beyond it; the object's origin is then on the pipe's axis, as far out as
-  // the points' mean.
+// Line 23, ComputeExtremityLocations: a pipe end that joins no intersection either enters an
+// object found there already (whose location lies on the pipe's axis: every port's axis passes
+// through the object's origin), or holds an object of its own when enough free points lie
+// beyond it; the object's origin is then on the pipe's axis, as far out as the points' mean.
+void extremityLocations(const Points& points, const std::vector<std::size_t>& free_points,
+                        const std::vector<Pipe>& pipes,
+                        const std::set<std::pair<int, int>>& continued,
+                        const SegmentationConfig& config, std::vector<Location>& locations) {
   const auto tau = static_cast<float>(config.end_distance_m);
   const auto radius2 = static_cast<float>(config.crop_radius_m * config.crop_radius_m);
   for (std::size_t p = 0; p < pipes.size(); ++p)
@@ -281,7 +276,13 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
       l.ends.insert(key);
       locations.push_back(l);
     }
+}
 
+// Each location as a candidate: its ports and their connectivity group (Table 4).
+std::vector<ObjectCandidate> candidatesAt(const std::vector<Location>& locations,
+                                          std::size_t at_intersections,
+                                          const std::vector<Pipe>& pipes,
+                                          const SegmentationConfig& config) {
   std::vector<ObjectCandidate> out(locations.size());
   for (std::size_t k = 0; k < locations.size(); ++k) {
     ObjectCandidate& c = out[k];
@@ -300,10 +301,16 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
       }
     c.group = core::connectivityGroup(c.ports, c.collinear_pairs > 0);
   }
+  return out;
+}
 
-  // The fittings' sockets (38.5 mm against the pipe's 32 mm) are cylinders of about the pipe's
-  // radius too, and RANSAC's band takes them into the pipe: walking from the joined end into
-  // the pipe, the inliers stay the object's while they stand proud of the pipe's own surface.
+// The fittings' sockets (38.5 mm against the pipe's 32 mm) are cylinders of about the pipe's
+// radius too, and RANSAC's band takes them into the pipe: walking from the joined end into the
+// pipe, the inliers stay the object's while they stand proud of the pipe's own surface.
+std::vector<std::vector<std::size_t>> socketPoints(const Points& points,
+                                                   const std::vector<Location>& locations,
+                                                   const std::vector<Pipe>& pipes,
+                                                   const SegmentationConfig& config) {
   std::vector<std::vector<std::size_t>> given_back(locations.size());
   for (std::size_t k = 0; k < locations.size(); ++k)
     for (const auto& [p, end] : locations[k].ends) {
@@ -331,7 +338,7 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
                depth_residual[b].first < depth_residual[a].first + kSliceM)
           r.push_back(depth_residual[b++].second);
         const float middle = 0.5f * (depth_residual[a].first + depth_residual[b - 1].first);
-        if (median(r) < own.at(middle) + config.socket_step_m) break;
+        if (upperMedian(r) < own.at(middle) + config.socket_step_m) break;
         socket_end = depth_residual[b - 1].first;
         a = b;
       }
@@ -339,10 +346,15 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
       for (std::size_t i : pipe.inliers)
         if (-o.dot(points[i] - e) <= socket_end) given_back[k].push_back(i);
     }
+  return given_back;
+}
 
-  // Lines 25-27, CropObject: the free points within the crop radius, each given to its nearest
-  // candidate (so a neighbour's points stay out), then only the surfaces that reach the
-  // object's location (a crop radius that suits the largest object holds other things too).
+// Lines 25-27, CropObject: the free points within the crop radius, each given to its nearest
+// candidate (so a neighbour's points stay out).
+std::vector<std::vector<std::size_t>> nearestCandidate(const Points& points,
+                                                       const std::vector<std::size_t>& free_points,
+                                                       const std::vector<ObjectCandidate>& out,
+                                                       float radius2) {
   std::vector<std::vector<std::size_t>> owned(out.size());
   for (std::size_t i : free_points) {
     int best = -1;
@@ -356,8 +368,13 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
     }
     if (best >= 0) owned[best].push_back(i);
   }
-  for (std::size_t k = 0; k < out.size(); ++k)
-    owned[k].insert(owned[k].end(), given_back[k].begin(), given_back[k].end());
+  return owned;
+}
+
+// ... then only the surfaces (Euclidean clusters) that reach the object's location: a crop
+// radius that suits the largest object holds other things too.
+void cropSurfaces(const Points& points, const std::vector<std::vector<std::size_t>>& owned,
+                  const SegmentationConfig& config, std::vector<ObjectCandidate>& out) {
   const auto reach2 = static_cast<float>(config.reach_m * config.reach_m);
   for (std::size_t k = 0; k < out.size(); ++k) {
     const auto& mine = owned[k];
@@ -397,6 +414,32 @@ std::vector<ObjectCandidate> segmentObjects(const Points& points,
     std::sort(out[k].crop.begin(), out[k].crop.end());
     out[k].crop.erase(std::unique(out[k].crop.begin(), out[k].crop.end()), out[k].crop.end());
   }
+}
+
+}  // namespace
+
+std::vector<ObjectCandidate> segmentObjects(const Points& points,
+                                            const std::vector<std::size_t>& remaining,
+                                            const std::vector<Pipe>& pipes,
+                                            const SegmentationConfig& config) {
+  std::set<std::pair<int, int>> continued;  // (pipe, end) where the pipe goes on
+  std::vector<Location> locations = intersections(pipes, config, continued);
+  const std::size_t at_intersections = locations.size();
+  // The points that can be objects: on no plane and no pipe.
+  std::vector<char> pipe_point(points.size(), 0);
+  for (const Pipe& p : pipes)
+    for (std::size_t i : p.inliers) pipe_point[i] = 1;
+  std::vector<std::size_t> free_points;
+  for (std::size_t i : remaining)
+    if (!pipe_point[i]) free_points.push_back(i);
+  extremityLocations(points, free_points, pipes, continued, config, locations);
+  std::vector<ObjectCandidate> out = candidatesAt(locations, at_intersections, pipes, config);
+  const auto given_back = socketPoints(points, locations, pipes, config);
+  const auto radius2 = static_cast<float>(config.crop_radius_m * config.crop_radius_m);
+  std::vector<std::vector<std::size_t>> owned = nearestCandidate(points, free_points, out, radius2);
+  for (std::size_t k = 0; k < out.size(); ++k)
+    owned[k].insert(owned[k].end(), given_back[k].begin(), given_back[k].end());
+  cropSurfaces(points, owned, config, out);
   return out;
 }
 

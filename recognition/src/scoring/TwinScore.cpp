@@ -5,15 +5,12 @@
 #include <limits>
 #include <set>
 
+#include "pipescan/core/Median.hpp"
+
 namespace pipescan::recognition {
 namespace {
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const std::size_t k = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-  return v[k];
-}
+using core::median;
 
 // Greedy one-to-one matching by distance within `gate_m` (and of one class when asked).
 std::vector<int> matchObjects(const StructureTwin& twin, const TrueStructure& truth,

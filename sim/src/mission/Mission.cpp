@@ -177,6 +177,7 @@ void removeScansFrom(const fs::path& scan_dir, std::size_t count) {
 MissionSummary runMission(const Scene& scene, const MissionSpec& mission,
                           const ScannerProfile& profile, const fs::path& out_dir,
                           const MissionConfig& config, core::Progress& progress) {
+  validateNoiseScale(config.noise_scale);
   const json inputs = missionInputs(scene, mission, profile, config);
   const std::string key = core::hex64(core::fnv1a(inputs.dump()));
   std::vector<double> scan_times = mission.scanTimes();

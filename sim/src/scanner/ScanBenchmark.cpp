@@ -4,17 +4,14 @@
 #include <chrono>
 #include <memory>
 
+#include "pipescan/core/Median.hpp"
 #include "pipescan/core/Parallel.hpp"
 #include "scene/RaySceneImpl.hpp"
 
 namespace pipescan::sim {
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using core::median;
 
 class FixedPose final : public PoseSource {
  public:

@@ -1,4 +1,4 @@
-// The names of the scan's options in files and on the command line.
+// The scan's options as files and the command line give them: names, and what is allowed.
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Format.hpp"
 #include "pipescan/core/NameTable.hpp"
@@ -33,6 +33,11 @@ ReconstructionModel parseReconstruction(const std::string& name) {
   if (const auto r = core::valueNamed(kReconstructionNames, name)) return *r;
   throw core::InputError(core::str("reconstruction: '", core::printable(name), "' is not ",
                                    core::nameList(kReconstructionNames)));
+}
+
+void validateNoiseScale(double noise_scale) {
+  if (!(noise_scale >= 0 && noise_scale <= 1e6))
+    throw core::InputError(core::str("noise_scale must be 0 to 1e6 (got ", noise_scale, ")"));
 }
 
 }  // namespace pipescan::sim

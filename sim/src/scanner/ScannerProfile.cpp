@@ -152,6 +152,124 @@ void validateProfile(const ScannerProfile& p, const std::string& source, int lin
 
 namespace {
 ScannerProfile parseProfileFile(const std::filesystem::path& file);
+
+// A number at `key` of `n`, when there, times `scale` (degrees in files, radians inside).
+void get(const Reader& r, const YAML::Node& n, const char* key, double& v, double scale = 1.0) {
+  if (n[key]) v = r.number(n[key], key) * scale;
+}
+
+std::array<double, 4> distortion(const Reader& r, const YAML::Node& n, const char* what) {
+  const Eigen::VectorXd k = r.vector(n, 4, what);
+  return std::array<double, 4>{k[0], k[1], k[2], k[3]};
+}
+
+// One section of the profile file each.
+void readTiming(const Reader& r, const YAML::Node& n, ScannerProfile& p) {
+  r.allowKeys(n, {"lines", "scan_rate_hz"}, "timing");
+  if (n["lines"]) {
+    const double lines = r.number(n["lines"], "lines");
+    if (lines != std::floor(lines) || lines < 1 || lines > kMaxLines)
+      r.fail(n["lines"], str("lines must be a whole number 1 to ", kMaxLines));
+    p.lines = static_cast<int>(lines);
+  }
+  get(r, n, "scan_rate_hz", p.scan_rate_hz);
+}
+
+void readCamera(const Reader& r, const YAML::Node& n, ScannerProfile& p) {
+  r.allowKeys(n, {"width_px", "height_px", "fx_px", "fy_px", "cx_px", "cy_px", "distortion"},
+              "camera");
+  if (n["distortion"]) p.distortion = distortion(r, n["distortion"], "camera.distortion");
+  double w = p.width_px, h = p.height_px;
+  get(r, n, "width_px", w);
+  get(r, n, "height_px", h);
+  if (!(w >= 2 && w <= kMaxImagePx))
+    r.fail(n["width_px"], str("width_px must be 2 to ", kMaxImagePx));
+  if (!(h >= 2 && h <= kMaxImagePx))
+    r.fail(n["height_px"], str("height_px must be 2 to ", kMaxImagePx));
+  p.width_px = static_cast<int>(w);
+  p.height_px = static_cast<int>(h);
+  get(r, n, "fx_px", p.fx_px);
+  get(r, n, "fy_px", p.fy_px);
+  get(r, n, "cx_px", p.cx_px);
+  get(r, n, "cy_px", p.cy_px);
+}
+
+void readLaser(const Reader& r, const YAML::Node& n, ScannerProfile& p) {
+  r.allowKeys(n,
+              {"mirror_position_m", "mirror_axis", "zero_angle_deg", "mirror_start_deg",
+               "mirror_end_deg", "fan_half_angle_deg", "rays_per_row"},
+              "laser");
+  if (n["mirror_position_m"]) p.mirror_m = r.vector(n["mirror_position_m"], 3, "mirror_position_m");
+  if (n["mirror_axis"]) p.mirror_axis = r.vector(n["mirror_axis"], 3, "mirror_axis");
+  get(r, n, "zero_angle_deg", p.zero_angle_rad, kDeg);
+  get(r, n, "mirror_start_deg", p.mirror_start_rad, kDeg);
+  get(r, n, "mirror_end_deg", p.mirror_end_rad, kDeg);
+  get(r, n, "fan_half_angle_deg", p.fan_half_angle_rad, kDeg);
+  get(r, n, "rays_per_row", p.rays_per_row);
+}
+
+void readReturns(const Reader& r, const YAML::Node& n, ScannerProfile& p) {
+  r.allowKeys(n, {"detection_threshold", "albedo"}, "returns");
+  get(r, n, "detection_threshold", p.detection_threshold);
+  if (const auto a = n["albedo"]) {
+    r.allowKeys(a, {"object", "pipe", "support", "floor", "wall"}, "albedo");
+    get(r, a, "object", p.albedo_object);
+    get(r, a, "pipe", p.albedo_pipe);
+    get(r, a, "support", p.albedo_support);
+    get(r, a, "floor", p.albedo_floor);
+    get(r, a, "wall", p.albedo_wall);
+  }
+}
+
+void readNoise(const Reader& r, const YAML::Node& n, ScannerProfile& p) {
+  r.allowKeys(n, {"peak_sigma_px", "mirror_jitter_deg", "extra_sigma_m"}, "noise");
+  get(r, n, "peak_sigma_px", p.peak_sigma_px);
+  get(r, n, "mirror_jitter_deg", p.mirror_jitter_rad, kDeg);
+  get(r, n, "extra_sigma_m", p.extra_sigma_m);
+}
+
+void readCalibrationError(const Reader& r, const YAML::Node& n, ScannerProfile& p) {
+  r.allowKeys(n, {"baseline_m", "angle_deg", "distortion"}, "calibration_error");
+  if (n["distortion"])
+    p.calib_distortion_error = distortion(r, n["distortion"], "calibration_error.distortion");
+  get(r, n, "baseline_m", p.calib_baseline_error_m);
+  get(r, n, "angle_deg", p.calib_angle_error_rad, kDeg);
+}
+
+void readSensor(const Reader& r, const YAML::Node& n, ScannerProfile& p) {
+  r.allowKeys(n,
+              {"noise_floor", "stripe_sigma_px", "sheet_thickness_mm", "fan_falloff_deg",
+               "mixed_returns", "saturation", "speckle_contrast", "wavelength_nm", "f_number",
+               "pixel_pitch_um", "pvc_specular", "pvc_gloss", "smooth_normals_deg"},
+              "sensor");
+  SensorEffects& e = p.sensor;
+  // Each value checked where it stands, so the error names its line.
+  auto at_least = [&](const char* key, double& v, double lo, double scale = 1.0) {
+    if (!n[key]) return;
+    get(r, n, key, v, scale);
+    if (!(v >= lo * scale)) r.fail(n[key], str("sensor.", key, " must be at least ", lo));
+  };
+  at_least("noise_floor", e.noise_floor, 0.0);
+  at_least("stripe_sigma_px", e.stripe_sigma_px, 0.1);
+  at_least("sheet_thickness_mm", e.sheet_thickness_m, 0.0, 1e-3);
+  at_least("fan_falloff_deg", e.fan_falloff_rad, 0.0, kDeg);
+  at_least("saturation", e.saturation, 0.0);
+  at_least("speckle_contrast", e.speckle_contrast, 0.0);
+  at_least("wavelength_nm", e.wavelength_m, 200.0, 1e-9);
+  at_least("f_number", e.f_number, 0.5);
+  at_least("pixel_pitch_um", e.pixel_pitch_m, 0.5, 1e-6);
+  at_least("pvc_specular", e.pvc_specular, 0.0);
+  at_least("pvc_gloss", e.pvc_gloss, 1.0);
+  at_least("smooth_normals_deg", e.smooth_normals_rad, 0.0, kDeg);
+  if (const auto m = n["mixed_returns"]) {
+    try {
+      e.mixed_returns = m.as<bool>();
+    } catch (const YAML::Exception&) {
+      r.fail(m, "sensor.mixed_returns must be true or false");
+    }
+  }
+}
+
 }  // namespace
 
 ScannerProfile loadProfile(const std::filesystem::path& file) {
@@ -181,115 +299,15 @@ ScannerProfile parseProfileFile(const std::filesystem::path& file) {
               {"timing", "camera", "laser", "camera_port", "laser_port", "returns", "noise",
                "calibration_error", "sensor"},
               "profile");
-  auto get = [&](const YAML::Node& n, const char* key, double& v, double scale = 1.0) {
-    if (n[key]) v = r.number(n[key], key) * scale;
-  };
-  auto distortion = [&](const YAML::Node& n, const char* what) {
-    const Eigen::VectorXd k = r.vector(n, 4, what);
-    return std::array<double, 4>{k[0], k[1], k[2], k[3]};
-  };
-  if (const auto n = root["timing"]) {
-    r.allowKeys(n, {"lines", "scan_rate_hz"}, "timing");
-    if (n["lines"]) {
-      const double lines = r.number(n["lines"], "lines");
-      if (lines != std::floor(lines) || lines < 1 || lines > kMaxLines)
-        r.fail(n["lines"], str("lines must be a whole number 1 to ", kMaxLines));
-      p.lines = static_cast<int>(lines);
-    }
-    get(n, "scan_rate_hz", p.scan_rate_hz);
-  }
-  if (const auto n = root["camera"]) {
-    r.allowKeys(n, {"width_px", "height_px", "fx_px", "fy_px", "cx_px", "cy_px", "distortion"},
-                "camera");
-    if (n["distortion"]) p.distortion = distortion(n["distortion"], "camera.distortion");
-    double w = p.width_px, h = p.height_px;
-    get(n, "width_px", w);
-    get(n, "height_px", h);
-    if (!(w >= 2 && w <= kMaxImagePx))
-      r.fail(n["width_px"], str("width_px must be 2 to ", kMaxImagePx));
-    if (!(h >= 2 && h <= kMaxImagePx))
-      r.fail(n["height_px"], str("height_px must be 2 to ", kMaxImagePx));
-    p.width_px = static_cast<int>(w);
-    p.height_px = static_cast<int>(h);
-    get(n, "fx_px", p.fx_px);
-    get(n, "fy_px", p.fy_px);
-    get(n, "cx_px", p.cx_px);
-    get(n, "cy_px", p.cy_px);
-  }
-  if (const auto n = root["laser"]) {
-    r.allowKeys(n,
-                {"mirror_position_m", "mirror_axis", "zero_angle_deg", "mirror_start_deg",
-                 "mirror_end_deg", "fan_half_angle_deg", "rays_per_row"},
-                "laser");
-    if (n["mirror_position_m"])
-      p.mirror_m = r.vector(n["mirror_position_m"], 3, "mirror_position_m");
-    if (n["mirror_axis"]) p.mirror_axis = r.vector(n["mirror_axis"], 3, "mirror_axis");
-    get(n, "zero_angle_deg", p.zero_angle_rad, kDeg);
-    get(n, "mirror_start_deg", p.mirror_start_rad, kDeg);
-    get(n, "mirror_end_deg", p.mirror_end_rad, kDeg);
-    get(n, "fan_half_angle_deg", p.fan_half_angle_rad, kDeg);
-    get(n, "rays_per_row", p.rays_per_row);
-  }
+  if (const auto n = root["timing"]) readTiming(r, n, p);
+  if (const auto n = root["camera"]) readCamera(r, n, p);
+  if (const auto n = root["laser"]) readLaser(r, n, p);
   if (root["camera_port"]) readPort(r, root["camera_port"], p.camera_port, "camera_port");
   if (root["laser_port"]) readPort(r, root["laser_port"], p.laser_port, "laser_port");
-  if (const auto n = root["returns"]) {
-    r.allowKeys(n, {"detection_threshold", "albedo"}, "returns");
-    get(n, "detection_threshold", p.detection_threshold);
-    if (const auto a = n["albedo"]) {
-      r.allowKeys(a, {"object", "pipe", "support", "floor", "wall"}, "albedo");
-      get(a, "object", p.albedo_object);
-      get(a, "pipe", p.albedo_pipe);
-      get(a, "support", p.albedo_support);
-      get(a, "floor", p.albedo_floor);
-      get(a, "wall", p.albedo_wall);
-    }
-  }
-  if (const auto n = root["noise"]) {
-    r.allowKeys(n, {"peak_sigma_px", "mirror_jitter_deg", "extra_sigma_m"}, "noise");
-    get(n, "peak_sigma_px", p.peak_sigma_px);
-    get(n, "mirror_jitter_deg", p.mirror_jitter_rad, kDeg);
-    get(n, "extra_sigma_m", p.extra_sigma_m);
-  }
-  if (const auto n = root["calibration_error"]) {
-    r.allowKeys(n, {"baseline_m", "angle_deg", "distortion"}, "calibration_error");
-    if (n["distortion"])
-      p.calib_distortion_error = distortion(n["distortion"], "calibration_error.distortion");
-    get(n, "baseline_m", p.calib_baseline_error_m);
-    get(n, "angle_deg", p.calib_angle_error_rad, kDeg);
-  }
-  if (const auto n = root["sensor"]) {
-    r.allowKeys(n,
-                {"noise_floor", "stripe_sigma_px", "sheet_thickness_mm", "fan_falloff_deg",
-                 "mixed_returns", "saturation", "speckle_contrast", "wavelength_nm", "f_number",
-                 "pixel_pitch_um", "pvc_specular", "pvc_gloss", "smooth_normals_deg"},
-                "sensor");
-    SensorEffects& e = p.sensor;
-    // Each value checked where it stands, so the error names its line.
-    auto at_least = [&](const char* key, double& v, double lo, double scale = 1.0) {
-      if (!n[key]) return;
-      get(n, key, v, scale);
-      if (!(v >= lo * scale)) r.fail(n[key], str("sensor.", key, " must be at least ", lo));
-    };
-    at_least("noise_floor", e.noise_floor, 0.0);
-    at_least("stripe_sigma_px", e.stripe_sigma_px, 0.1);
-    at_least("sheet_thickness_mm", e.sheet_thickness_m, 0.0, 1e-3);
-    at_least("fan_falloff_deg", e.fan_falloff_rad, 0.0, kDeg);
-    at_least("saturation", e.saturation, 0.0);
-    at_least("speckle_contrast", e.speckle_contrast, 0.0);
-    at_least("wavelength_nm", e.wavelength_m, 200.0, 1e-9);
-    at_least("f_number", e.f_number, 0.5);
-    at_least("pixel_pitch_um", e.pixel_pitch_m, 0.5, 1e-6);
-    at_least("pvc_specular", e.pvc_specular, 0.0);
-    at_least("pvc_gloss", e.pvc_gloss, 1.0);
-    at_least("smooth_normals_deg", e.smooth_normals_rad, 0.0, kDeg);
-    if (const auto m = n["mixed_returns"]) {
-      try {
-        e.mixed_returns = m.as<bool>();
-      } catch (const YAML::Exception&) {
-        r.fail(m, "sensor.mixed_returns must be true or false");
-      }
-    }
-  }
+  if (const auto n = root["returns"]) readReturns(r, n, p);
+  if (const auto n = root["noise"]) readNoise(r, n, p);
+  if (const auto n = root["calibration_error"]) readCalibrationError(r, n, p);
+  if (const auto n = root["sensor"]) readSensor(r, n, p);
   validateProfile(p, source);
   p.source = source;
   return p;

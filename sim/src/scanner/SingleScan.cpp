@@ -17,6 +17,7 @@ Eigen::Isometry3d singleScanPose(const Scene& scene, const SingleScanRequest& re
 
 Scan singleScan(const Scene& scene, const RayScene& rays, const Scanner& scanner,
                 const SingleScanRequest& request) {
+  validateNoiseScale(request.config.noise_scale);
   // The body is the scanner itself (T_body_scanner = identity), moving as asked.
   const ConstantMotion motion(singleScanPose(scene, request), request.velocity_mps,
                               request.yaw_rate_rad_s);

@@ -64,6 +64,14 @@ def test_bad_input_raises_the_commands_one_line_message(tmp_path):
         pipescan.scan(scene, deskew="sideways")
     with pytest.raises(pipescan.InputError, match="x, y and z"):
         pipescan.write_pcd(str(tmp_path / "c.pcd"), np.zeros(3))
+    # Ranges are the libraries' own: the same refusal whoever calls, and nothing written.
+    with pytest.raises(pipescan.InputError, match=r"noise_scale must be 0 to 1e6 \(got -1\)"):
+        pipescan.scan(scene, noise_scale=-1.0)
+    with pytest.raises(pipescan.InputError, match=r"level must be 0 to 3 \(got 7\)"):
+        pipescan.build_database(str(tmp_path / "db"), level=7)
+    with pytest.raises(pipescan.InputError, match=r"distances must be 0.5 to 10 m"):
+        pipescan.build_database(str(tmp_path / "db"), distances=[20.0])
+    assert not (tmp_path / "db").exists()
 
 
 def test_ijcbb_pairs_objects_seen_after_a_known_motion():
@@ -101,7 +109,10 @@ def test_a_mission_bag_holds_every_scan_pose_and_frame(tmp_path):
                 assert (tf.header.frame_id, tf.child_frame_id) == ("world", "body")
             elif topic.startswith("/pipescan/odometry/"):
                 assert (msg.header.frame_id, msg.child_frame_id) == ("world", "body")
-            assert t == msg.header.stamp if hasattr(msg, "header") else True
+            if topic == "/tf":  # a TFMessage has no header: its transform's stamp is the time
+                assert t == msg.transforms[0].header.stamp
+            elif topic != "/tf_static":
+                assert t == msg.header.stamp, topic
     assert counts["/pipescan/scan"] == 3
     assert counts["/pipescan/odometry/true"] == nav_rows
     assert counts["/pipescan/odometry/navigation"] == nav_rows

@@ -61,11 +61,17 @@ struct ViewDatabaseOptions {
   std::uint64_t seed = 1;
 };
 
-/// Builds (or resumes) the view database of `options` in `out` with the scanner simulator.
+/// Throws core::InputError naming the setting when one is out of range: mode ideal or scanner,
+/// level 0 to 3, 1 to 8 distances from 0.5 to 10 m, resolution 1 to 50 mm.
+void validateViewDatabaseOptions(const ViewDatabaseOptions& options);
+
+/// Builds (or resumes) the view database of `options` in `out` with the scanner simulator,
+/// after validateViewDatabaseOptions.
 inline recognition::ViewDatabase buildViewDatabase(const ViewDatabaseOptions& o,
                                                    const sim::ScannerProfile& profile,
                                                    const std::filesystem::path& out,
                                                    core::Progress& progress) {
+  validateViewDatabaseOptions(o);
   const sim::ObjectViewRenderer sim(o.models, viewMode(o.mode), profile, o.seed,
                                     o.crops ? kCropStubM : 0.0);
   const SimViewRenderer renderer(sim);

@@ -10,123 +10,146 @@
 namespace pipescan::recognition {
 
 /// Pipe detection (§2.3, Algorithm 1): cylinders of the known radius found by RANSAC with
-/// normals, split into runs along their axis, and duplicated detections of one pipe merged.
+/// normals, split into runs along their axis, duplicated detections of one pipe merged, then
+/// cut at fittings and joined across occlusions. Lengths in m, angles in rad.
 struct PipeConfig {
-  double voxel_m = 0.012;            ///< voxel grid of the copy RANSAC runs on
-  double normal_radius_m = 0.024;    ///< normals of that copy (2 voxels: about 12 neighbours)
-  double radius_m = 0.032;           ///< the pipes' known radius (64 mm PVC, §2.3)
-  double radius_tolerance_m = 0.01;  ///< RANSAC samples radii within this of radius_m ...
-  /// ... and a refined fit further than this from it is no pipe (a fitting's socket or body
-  /// seen from one side fits a cylinder of about the pipe's radius with a shifted axis).
-  double fit_tolerance_m = 0.004;
-  /// RANSAC inlier test: distance to the surface plus normal_weight x the normal's angle (rad).
-  double distance_threshold_m = 0.012;
-  double normal_weight = 0.05;
+  double radius_m = 0.032;  ///< the pipes' known radius (64 mm PVC, §2.3)
   /// A scan point belongs to a detected pipe when, along the run, its distance from the axis
   /// is within these of the known radius (the voxel copy only proposes the model): less than
   /// half the sockets' 6.5 mm step outside, less than the R-Socket spigot's 7 mm step inside.
   double point_band_inner_m = 0.005;
   double point_band_outer_m = 0.0035;
-  double chunk_m = 0.4;  ///< RANSAC runs in cubes of this size (see ransacRuns)
-  /// Grids of chunks, each shifted by 1 / chunk_passes of a chunk. Two: on the default mission
-  /// and four random structures pipe recall 0.903 to 0.934 -> 0.863 to 0.969 (random 11: 0.750
-  /// -> 0.906), object recall and crop purity up on all five; pipes take 0.15 -> 0.23 s a scan.
-  int chunk_passes = 2;
-  int chunk_min_inliers = 40;  ///< voxel points a RANSAC round needs in a chunk
-  int min_points = 300;        ///< scan points a merged pipe needs
-  /// Shorter pipes are fittings' sockets and bodies, m. Random structures hold pipes from
-  /// 10 cm between fittings (8 to 9.8 cm in view, found 7.5 to 8 cm long: RANSAC's ends stop
-  /// short of the sockets); a fitting's socket or run that fits a pipe-sized cylinder is
-  /// stopped by its radius (body_min_radius_m). Random 12's pipe recall: 0.872 at 8 cm, 0.898.
+  int min_points = 300;  ///< scan points a merged pipe needs
+  /// Shorter pipes are fittings' sockets and bodies, m. Structures hold pipes from 10 cm
+  /// between fittings, seen 8 to 10 cm long and found shorter (RANSAC's ends stop short of the
+  /// sockets); a fitting's socket or run that fits a pipe-sized cylinder is stopped by its
+  /// radius instead (cuts.body_min_radius_m).
   double min_length_m = 0.065;
-  double run_gap_m = 0.05;         ///< inliers further apart along the axis are separate runs
-  int max_pipes = 40;              ///< RANSAC rounds per chunk at most
-  int max_iterations = 200;        ///< RANSAC iterations per round (samples drawn near each other)
-  double sample_distance_m = 0.1;  ///< RANSAC's two samples at most this far apart
-  // Algorithm 1's Colinear() and Overlapped(); chunk pieces of one pipe fit a little apart.
-  double merge_angle_rad = 0.15;  ///< axes within this angle are parallel ...
-  double merge_offset_m = 0.03;   ///< ... and collinear when each passes this close to the other
-  /// A piece cut from a merged pipe whose inliers lie further than this from the merged axis's
-  /// cylinder (median of |distance - radius|), m, gets its own axis (refitAxis): 0 = never.
-  /// A pipe's own fit leaves about 2 mm at 3 to 4 m.
-  double refit_offset_m = 0.004;
-  double merge_overlap_m = 0.03;  ///< runs overlap, or leave a gap below this, along the axis
-  /// A merged pipe is cut where its inliers stand this much proud of its own surface (half
-  /// the sockets' 6.5 mm step): a fitting joined to the pipes beside it.
-  double fitting_step_m = 0.003;
-  /// ... unless they stand proud over at least this along it and their own circle fit is
-  /// no wider than step_rejoin_radius_m (a socket's is 38.5 mm): the pipe beyond a fitting
-  /// that the merged axis misses, m (0: every proud slice is cut).
-  double proud_refit_min_m = 0.05;
-  /// ... and where the median distance from the axis of the jump_window_m on either side of
-  /// a point differs by more than this, m: a fitting's body fitted with the pipe beside it
-  /// under one compromise axis (the R-Tee's 35 mm body 3 mm proud of the pipe, or the pipe 2
-  /// to 3 mm inside an axis fitted to the tee, then 4 to 6 mm proud); 0 turns it off.
-  double fitting_jump_m = 0.002;
-  double jump_window_m = 0.03;     ///< each side's window along the axis, m
-  int jump_min_points = 20;        ///< inliers each window needs for the test
-  double jump_significance = 3.0;  ///< ... and the step this many standard errors of the medians
-  /// ... and one side shorter than this, m (0: any): a step between two long pieces is the
-  /// scan's own skew or a leaning axis through one pipe, not a fitting.
-  double step_long_side_m = 0.15;
-  /// A piece shorter than body_max_length_m whose own cylinder fit (Levenberg-Marquardt on its
-  /// points alone) is wider than this is a fitting's body, not a pipe, m (0: off). Pieces on
-  /// random structures' missions: pipes 29.8 to 33.3 mm (5th to 95th percentile), fittings'
-  /// 33.0 to 37.7 mm (median 35, the R-Tee's body).
-  double body_min_radius_m = 0.034;
-  double body_max_length_m = 0.2;  ///< ... the R-Tee's run with its sockets is 17 cm, m
-  /// Pieces a step cut apart that both fit a circle no wider than this are one pipe again
-  /// (0: every step stays cut), m.
-  double step_rejoin_radius_m = 0.034;
-  /// ... and so are pipe-sized pieces that could each be a pipe on their own (min_length_m,
-  /// min_points) that proud slices cut apart, when their facing ends are closer than this (0:
-  /// never), m: a support's leg under a pipe cuts 3 to 5 cm out of it. (Pipes found apart are
-  /// not joined: a pipe's end can reach 7 cm into a Ball-Valve's socket, and two such ends are
-  /// 5 cm apart across it. The middle of an R-Tee's run between its sockets, 7 to 8 cm, keeps
-  /// only a few of its surface's points within the band: 167 at 2.9 m on random 16.)
-  double piece_join_gap_m = 0.05;
-  /// A pipe's ends may be pushed outward along its axis, 1 cm slice by slice, while the points
-  /// there lie on its surface and not proud of it (a socket: the object starts), up to this
-  /// far, m. Off (0): on the default mission it took as many object points as pipe points
-  /// from the crops (Elbow crops: purity 0.76 -> 0.78 but completeness 0.85 -> 0.76).
-  double max_extension_m = 0.0;
-  /// ... stopping at the first slice whose median stands this proud of the surface, m: the
-  /// sockets stand 6.5 mm proud, the pipe's own points beyond a RANSAC end up to 3 mm (the
-  /// scanner's noise is skewed outward there).
-  double extension_stop_m = 0.0045;
-  /// Away from its ends (further than interior_margin_m) a pipe has no socket on it, so its
-  /// noisier points up to this far outside its surface are its own too, m (at 3 to 4 m the
-  /// scanner puts a tenth of a pipe's points 3.5 to 9 mm proud of it, and they went into the
-  /// crops of the objects beside).
-  double interior_band_outer_m = 0.009;
-  double interior_band_inner_m = 0.009;  ///< ... and inside it (no spigot there either)
-  double interior_margin_m = 0.05;
-  /// Two collinear pipes whose facing ends are at most this far apart are one pipe when
-  /// nothing the scanner saw contradicts it along the gap (0: never), m: a leg or an object in
-  /// front of a pipe hides a piece of it, and Algorithm 1 alone leaves two pipes (and two
-  /// free ends that look like objects). See bridgeGaps.
-  double bridge_max_gap_m = 0.25;
-  /// A return this much nearer than the pipe's surface on its ray, and further than
-  /// bridge_clearance_m from the axis, is an occluder: it hides the gap, m.
-  double bridge_occluder_m = 0.05;
-  /// ... nearer than that to the axis it is something on the pipe's line (a valve's body, a
-  /// butterfly valve's disc is 0.12 m across): the gap is not bridged, m.
-  double bridge_clearance_m = 0.15;
-  /// A return this much beyond the pipe's surface on its ray sees through the gap: there is no
-  /// pipe, m.
-  double bridge_through_m = 0.03;
-  /// A 1 cm slice of the gap whose median surface return lies further than this outside the
-  /// pipe's surface (a socket, 6.5 mm proud; a body) or inside it (a spigot, 7 mm) is a
-  /// fitting, m.
-  double bridge_fitting_m = 0.003;
-  /// Two pieces are one pipe only if one pipe-sized cylinder fits both: the median distance of
-  /// each one's points from its surface at most this, m (the scan's noise at 4 m: 2 to 3 mm).
-  double bridge_joint_fit_m = 0.004;
-  /// A third pipe whose axis passes this close to the gap's, inside the gap, ... , m
-  double bridge_branch_axis_m = 0.04;
-  /// ... with an end this close to the gap, enters a fitting there (an R-Tee's branch): the
-  /// gap is not bridged, m (Algorithm 2's tau_d for lines and for ends).
-  double bridge_branch_end_m = 0.22;
+
+  /// Algorithm 1, line 4 (DetectPipes): RANSAC cylinders of the known radius with normals, on a
+  /// voxel copy in overlapping chunks, split into runs along their axis.
+  struct Ransac {
+    double voxel_m = 0.012;            ///< voxel grid of the copy RANSAC runs on
+    double normal_radius_m = 0.024;    ///< normals of that copy (2 voxels: about 12 neighbours)
+    double radius_tolerance_m = 0.01;  ///< RANSAC samples radii within this of the known radius ...
+    /// ... and a refined fit further than this from it is no pipe (a fitting's socket or body
+    /// seen from one side fits a cylinder of about the pipe's radius with a shifted axis).
+    double fit_tolerance_m = 0.004;
+    /// RANSAC inlier test: distance to the surface plus normal_weight x the normal's angle (rad).
+    double distance_threshold_m = 0.012;
+    double normal_weight = 0.05;
+    double chunk_m = 0.4;  ///< RANSAC runs in cubes of this size (see ransacRuns)
+    /// Grids of chunks, each shifted by 1 / chunk_passes of a chunk: a pipe cut by one grid's
+    /// chunk boundary lies whole in a chunk of the next (docs/recognition.md, "Scan pipeline").
+    int chunk_passes = 2;
+    int chunk_min_inliers = 40;  ///< voxel points a RANSAC round needs in a chunk
+    double run_gap_m = 0.05;     ///< inliers further apart along the axis are separate runs
+    int max_pipes = 40;          ///< RANSAC rounds per chunk at most
+    int max_iterations = 200;    ///< RANSAC iterations per round (samples drawn near each other)
+    double sample_distance_m = 0.1;  ///< RANSAC's two samples at most this far apart
+  } ransac;
+
+  /// Algorithm 1, lines 5-10: Colinear() and Overlapped() detections of one pipe merged.
+  struct Merge {
+    // Algorithm 1's Colinear() and Overlapped(); chunk pieces of one pipe fit a little apart.
+    double angle_rad = 0.15;  ///< axes within this angle are parallel ...
+    double offset_m = 0.03;   ///< ... and collinear when each passes this close to the other
+    double overlap_m = 0.03;  ///< runs overlap, or leave a gap below this, along the axis
+    /// A piece cut from a merged pipe whose inliers lie further than this from the merged axis's
+    /// cylinder (median of |distance - radius|), m, gets its own axis (refitAxis): 0 = never.
+    /// A pipe's own fit leaves about 2 mm at 3 to 4 m.
+    double refit_offset_m = 0.004;
+  } merge;
+
+  /// Beyond Algorithm 1: a merged pipe cut where a fitting joined it to the pipes beside it
+  /// (splitAtFittings), and fittings' bodies that fit a pipe-sized cylinder refused.
+  struct FittingCuts {
+    /// A merged pipe is cut where its inliers stand this much proud of its own surface (half
+    /// the sockets' 6.5 mm step): a fitting joined to the pipes beside it.
+    double step_m = 0.003;
+    /// ... unless they stand proud over at least this along it and their own circle fit is
+    /// no wider than step_rejoin_radius_m (a socket's is 38.5 mm): the pipe beyond a fitting
+    /// that the merged axis misses, m (0: every proud slice is cut).
+    double proud_refit_min_m = 0.05;
+    /// ... and where the median distance from the axis of the jump_window_m on either side of
+    /// a point differs by more than this, m: a fitting's body fitted with the pipe beside it
+    /// under one compromise axis (the R-Tee's 35 mm body 3 mm proud of the pipe, or the pipe 2
+    /// to 3 mm inside an axis fitted to the tee, then 4 to 6 mm proud); 0 turns it off.
+    double jump_m = 0.002;
+    double jump_window_m = 0.03;     ///< each side's window along the axis, m
+    int jump_min_points = 20;        ///< inliers each window needs for the test
+    double jump_significance = 3.0;  ///< ... and the step this many standard errors of the medians
+    /// ... and one side shorter than this, m (0: any): a step between two long pieces is the
+    /// scan's own skew or a leaning axis through one pipe, not a fitting.
+    double step_long_side_m = 0.15;
+    /// A piece shorter than body_max_length_m whose own cylinder fit (Levenberg-Marquardt on its
+    /// points alone) is wider than this is a fitting's body, not a pipe, m (0: off): pipes are
+    /// 32 mm, the R-Tee's body 35 mm, the sockets 38.5 mm.
+    double body_min_radius_m = 0.034;
+    double body_max_length_m = 0.2;  ///< ... the R-Tee's run with its sockets is 17 cm, m
+    /// Pieces a step cut apart that both fit a circle no wider than this are one pipe again
+    /// (0: every step stays cut), m.
+    double step_rejoin_radius_m = 0.034;
+    /// ... and so are pipe-sized pieces that could each be a pipe on their own (min_length_m,
+    /// min_points) that proud slices cut apart, when their facing ends are closer than this (0:
+    /// never), m: a support's leg under a pipe cuts 3 to 5 cm out of it. (Pipes found apart are
+    /// not joined: a pipe's end can reach 7 cm into a Ball-Valve's socket, and two such ends are
+    /// 5 cm apart across it. The middle of an R-Tee's run between its sockets, 7 to 8 cm, keeps
+    /// only a few of its surface's points within the band.)
+    double piece_join_gap_m = 0.05;
+  } cuts;
+
+  /// Beyond Algorithm 1: the points a pipe owns away from its ends and beyond them (absorbInterior,
+  /// extendToFittings).
+  struct Ends {
+    /// A pipe's ends may be pushed outward along its axis, 1 cm slice by slice, while the points
+    /// there lie on its surface and not proud of it (a socket: the object starts), up to this
+    /// far, m. Off (0): the walk takes a fitting's socket rim and spigot as readily as the pipe,
+    /// and the crops lose as many object points as they shed pipe points.
+    double max_extension_m = 0.0;
+    /// ... stopping at the first slice whose median stands this proud of the surface, m: the
+    /// sockets stand 6.5 mm proud, the pipe's own points beyond a RANSAC end up to 3 mm (the
+    /// scanner's noise is skewed outward there).
+    double extension_stop_m = 0.0045;
+    /// Away from its ends (further than interior_margin_m) a pipe has no socket on it, so its
+    /// noisier points up to this far outside its surface are its own too, m (at 3 to 4 m the
+    /// scanner puts a tenth of a pipe's points 3.5 to 9 mm proud of it, and they went into the
+    /// crops of the objects beside).
+    double interior_band_outer_m = 0.009;
+    double interior_band_inner_m = 0.009;  ///< ... and inside it (no spigot there either)
+    double interior_margin_m = 0.05;
+  } ends;
+
+  /// Beyond Algorithm 1: collinear pipes joined across a gap the scan explains with a pipe
+  /// (bridgeGaps).
+  struct GapBridging {
+    /// Two collinear pipes whose facing ends are at most this far apart are one pipe when
+    /// nothing the scanner saw contradicts it along the gap (0: never), m: a leg or an object in
+    /// front of a pipe hides a piece of it, and Algorithm 1 alone leaves two pipes (and two
+    /// free ends that look like objects). See bridgeGaps.
+    double max_gap_m = 0.25;
+    /// A return this much nearer than the pipe's surface on its ray, and further than
+    /// bridge_clearance_m from the axis, is an occluder: it hides the gap, m.
+    double occluder_m = 0.05;
+    /// ... nearer than that to the axis it is something on the pipe's line (a valve's body, a
+    /// butterfly valve's disc is 0.12 m across): the gap is not bridged, m.
+    double clearance_m = 0.15;
+    /// A return this much beyond the pipe's surface on its ray sees through the gap: there is no
+    /// pipe, m.
+    double through_m = 0.03;
+    /// A 1 cm slice of the gap whose median surface return lies further than this outside the
+    /// pipe's surface (a socket, 6.5 mm proud; a body) or inside it (a spigot, 7 mm) is a
+    /// fitting, m.
+    double fitting_m = 0.003;
+    /// Two pieces are one pipe only if one pipe-sized cylinder fits both: the median distance of
+    /// each one's points from its surface at most this, m (the scan's noise at 4 m: 2 to 3 mm).
+    double joint_fit_m = 0.004;
+    /// A third pipe whose axis passes this close to the gap's, inside the gap, ... , m
+    double branch_axis_m = 0.04;
+    /// ... with an end this close to the gap, enters a fitting there (an R-Tee's branch): the
+    /// gap is not bridged, m (Algorithm 2's tau_d for lines and for ends).
+    double branch_end_m = 0.22;
+  } bridge;
 };
 
 struct Pipe {
@@ -147,45 +170,6 @@ struct PipeResult {
 /// Finds the pipes among `points[candidates]` (the scan without its planes).
 PipeResult detectPipes(const Points& points, const std::vector<std::size_t>& candidates,
                        const PipeConfig& config = {});
-
-/// Gives each pipe the free `candidates` on its surface away from its ends, in the wider band
-/// (PipeConfig::interior_band_outer_m).
-void absorbInterior(std::vector<Pipe>& pipes, const Points& points,
-                    const std::vector<std::size_t>& candidates, const PipeConfig& config = {});
-
-/// Pushes each pipe's ends along its axis over the free `candidates` on its surface, up to the
-/// first slice that stands proud of it (PipeConfig::max_extension_m).
-void extendToFittings(std::vector<Pipe>& pipes, const Points& points,
-                      const std::vector<std::size_t>& candidates, const PipeConfig& config = {});
-
-/// Joins collinear pipes across a gap of at most PipeConfig::bridge_max_gap_m that the scan
-/// explains with a pipe: one pipe-sized cylinder fits both (PipeConfig::bridge_joint_fit_m),
-/// and along its axis each ray of `points` (the whole scan, sensor at the origin) that would
-/// meet the pipe's surface in the gap either meets it there, with no socket or spigot on it,
-/// or stops well before it at an occluder away from the axis, or there is no ray; a ray that
-/// passes through where the pipe would be, or meets something on its line, keeps them apart.
-/// The free `candidates` on the surface in the gap join the pipe.
-void bridgeGaps(std::vector<Pipe>& pipes, const Points& points,
-                const std::vector<std::size_t>& candidates, const PipeConfig& config = {});
-
-/// Algorithm 1, lines 5-10: merges the collinear, overlapping detections of one pipe.
-std::vector<Pipe> mergePipes(std::vector<Pipe> detections, const Points& points,
-                             const PipeConfig& config = {});
-
-/// Beyond Algorithm 1: a merged pipe cut where 1 cm slices of its inliers stand
-/// `fitting_step_m` proud of its own surface (a fitting's socket joined to the pipes beside it),
-/// the proud points leaving it, unless they are pipe the axis misses (`proud_refit_min_m`),
-/// and where the surface under its axis steps (a fitting's body beside a pipe), unless both
-/// sides are long or both pipe-sized (`step_rejoin_radius_m`); pipe-sized pieces closer than
-/// `piece_join_gap_m` are one again.
-std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
-                                  const PipeConfig& config = {});
-
-/// A piece of a merged pipe whose inliers lie further than PipeConfig::refit_offset_m (median)
-/// from the pipe-sized cylinder about its axis gets the pipe-sized cylinder that fits them best
-/// (Levenberg-Marquardt on point and direction, the radius known), unless that moves the axis
-/// further than Algorithm 1's collinear test allows; its ends follow.
-void refitAxis(Pipe& pipe, const Points& points, const PipeConfig& config = {});
 
 /// Distance from p to the infinite axis of `pipe`.
 float axisDistance(const Pipe& pipe, const Eigen::Vector3f& p);

@@ -48,6 +48,9 @@ const char* deskewName(Deskew deskew);
 /// Throws core::InputError when `name` is none of them.
 Deskew parseDeskew(const std::string& name);
 
+/// Throws core::InputError unless 0 <= noise_scale <= 1e6 (a multiplier of every noise source).
+void validateNoiseScale(double noise_scale);
+
 struct ScanConfig {
   double noise_scale = 1.0;  ///< multiplies every noise source; 0 = noiseless
   ReconstructionModel reconstruction = ReconstructionModel::kExact;
