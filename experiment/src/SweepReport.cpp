@@ -251,24 +251,17 @@ core::Image renderSweepClasses(const std::vector<SweepCell>& cells) {
   return core::renderBarChart(chart);
 }
 
-void writeSweepMerge(const std::vector<SweepCell>& cells, const fs::path& out,
-                     const SweepMergeConfig& config) {
-  fs::create_directories(out);
-  core::writeFileAtomic(out / "table.csv", sweepTableCsv(cells));
-  core::writeFileAtomic(out / "by-range.csv", sweepRangeCsv(cells));
-  core::writeFileAtomic(out / "by-class.csv", sweepClassCsv(cells));
-  core::writePng(renderSweepMethods(cells), out / "methods.png");
-  core::writePng(renderSweepNoise(cells), out / "noise.png");
-  core::writePng(renderSweepRange(cells), out / "range.png");
-  core::writePng(renderSweepClasses(cells), out / "classes.png");
+namespace {
 
-  const auto descriptors = descriptorsPresent(cells);
+// The report's title, what the cells hold and the grid's axes.
+std::string reportHeader(const std::vector<SweepCell>& cells, const SweepMergeConfig& config) {
+  std::string md;
   std::set<std::string> scenes;
   for (const auto& c : cells) scenes.insert(settingOf(c, "scene"));
   int observations = 0, false_detections = 0, scans = 0;
   for (const auto& c : cells)
     observations += c.observations, false_detections += c.false_detections, scans += c.scans;
-  std::string md = "# " + config.title + "\n\n";
+  md = "# " + config.title + "\n\n";
   md += core::str(cells.size(), " closed-loop cells on ", scenes.size(), " structures: ", scans,
                   " scans, ", observations, " observations of true objects, ", false_detections,
                   " false detections. Merged by `pipescan merge` (", core::version(),
@@ -284,7 +277,13 @@ void writeSweepMerge(const std::vector<SweepCell>& cells, const fs::path& out,
     }
     md += ".\n\n";
   }
+  return md;
+}
 
+// Table 5 over the cells: each cell's average recognition, its spread, the paper's beside.
+std::string reportAverages(const std::vector<SweepCell>& cells,
+                           const std::vector<std::string>& descriptors) {
+  std::string md;
   md += "## Average recognition (Table 5) over the cells\n\n";
   md +=
       "Per cell the mean recall over the classes present, then its spread over the cells; "
@@ -304,7 +303,14 @@ void writeSweepMerge(const std::vector<SweepCell>& cells, const fs::path& out,
                       t ? fixed(paperRow(*t, k).average_percent, 1) : "-", " |\n");
     }
   md += "\n![methods](methods.png)\n\n";
+  return md;
+}
 
+// One table per setting the grid varies: the cells' mean with each value.
+std::string reportBySetting(const std::vector<SweepCell>& cells,
+                            const std::vector<std::string>& descriptors) {
+  std::string md;
+  const auto varying = varyingSettings(cells);
   for (const auto& key : varying) {
     md += core::str("## By ", key,
                     "\n\nMean average recognition (%) of the cells with each value.\n\n| ", key,
@@ -327,7 +333,13 @@ void writeSweepMerge(const std::vector<SweepCell>& cells, const fs::path& out,
     md += "\n";
     if (key == "noise_scale") md += "![noise](noise.png)\n\n";
   }
+  return md;
+}
 
+// Observations given their true class by range, pooled over the cells.
+std::string reportByRange(const std::vector<SweepCell>& cells,
+                          const std::vector<std::string>& descriptors) {
+  std::string md;
   md +=
       "## By range\n\nObservations given their true class, pooled over the cells (the "
       "database's views were taken from 2.75 m).\n\n| range (m) |";
@@ -353,6 +365,13 @@ void writeSweepMerge(const std::vector<SweepCell>& cells, const fs::path& out,
       md += core::str(" ", bins[b].observations, " |\n");
     }
   }
+  return md;
+}
+
+// Recall per class, pooled over the cells.
+std::string reportByClass(const std::vector<SweepCell>& cells,
+                          const std::vector<std::string>& descriptors) {
+  std::string md;
   md +=
       "\n![range](range.png)\n\n## By class\n\nRecall per class, pooled over the cells.\n\n| "
       "class |";
@@ -373,6 +392,13 @@ void writeSweepMerge(const std::vector<SweepCell>& cells, const fs::path& out,
       }
     md += core::str(" ", n, " |\n");
   }
+  return md;
+}
+
+// One row a cell.
+std::string reportCells(const std::vector<SweepCell>& cells,
+                        const std::vector<std::string>& descriptors) {
+  std::string md;
   md +=
       "\n![classes](classes.png)\n\n## Cells\n\n| cell | scene | objects | scans | "
       "observations | IJCBB pairings correct (%) |";
@@ -393,7 +419,27 @@ void writeSweepMerge(const std::vector<SweepCell>& cells, const fs::path& out,
       }
     md += "\n";
   }
-  core::writeFileAtomic(out / "report.md", md);
+  return md;
+}
+
+}  // namespace
+
+void writeSweepMerge(const std::vector<SweepCell>& cells, const fs::path& out,
+                     const SweepMergeConfig& config) {
+  fs::create_directories(out);
+  core::writeFileAtomic(out / "table.csv", sweepTableCsv(cells));
+  core::writeFileAtomic(out / "by-range.csv", sweepRangeCsv(cells));
+  core::writeFileAtomic(out / "by-class.csv", sweepClassCsv(cells));
+  core::writePng(renderSweepMethods(cells), out / "methods.png");
+  core::writePng(renderSweepNoise(cells), out / "noise.png");
+  core::writePng(renderSweepRange(cells), out / "range.png");
+  core::writePng(renderSweepClasses(cells), out / "classes.png");
+  const auto descriptors = descriptorsPresent(cells);
+  core::writeFileAtomic(out / "report.md",
+                        reportHeader(cells, config) + reportAverages(cells, descriptors) +
+                            reportBySetting(cells, descriptors) +
+                            reportByRange(cells, descriptors) + reportByClass(cells, descriptors) +
+                            reportCells(cells, descriptors));
 }
 
 }  // namespace pipescan::experiment

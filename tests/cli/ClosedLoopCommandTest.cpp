@@ -28,7 +28,6 @@ extern char** environ;
 #include "pipescan/recognition/tracking/Ijcbb.hpp"
 #include "pipescan/recognition/tracking/ObjectTracking.hpp"
 
-
 namespace pipescan {
 namespace {
 
@@ -164,7 +163,8 @@ TEST_F(ClosedLoopCommand, TenScansAreTrackedEstimatedAndScoredTheSameWithAnyThre
   for (const auto& [k, here] : instances)
     if (instances.count(k - 1))
       for (const auto& a : here)
-        possible += static_cast<int>(std::count(instances[k - 1].begin(), instances[k - 1].end(), a));
+        possible +=
+            static_cast<int>(std::count(instances[k - 1].begin(), instances[k - 1].end(), a));
   EXPECT_GT(possible, 0);
   for (const char* association : {"ijcbb", "icnn", "truth"})
     EXPECT_EQ(m.at("tracking").at(association).at("pairings_possible").get<int>(), possible)

@@ -9,7 +9,6 @@
 #include <sstream>
 
 #include "../TestUtil.hpp"
-
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Random.hpp"
@@ -19,7 +18,6 @@
 #include "pipescan/recognition/scoring/ClosedLoopScore.hpp"
 #include "pipescan/recognition/tracking/Ijcbb.hpp"
 #include "pipescan/recognition/tracking/ObjectTracking.hpp"
-
 
 namespace pipescan {
 namespace {
@@ -232,7 +230,6 @@ TEST(ObservationModel, IsCountedOnTheViewsThatCountPerMarginBand) {
   EXPECT_DOUBLE_EQ(banded.bands[1].P[1][1], 2.0 / 7);
   EXPECT_DOUBLE_EQ(banded.P[1][1], 2.0 / 8);  // both kept views, one matrix
 }
-
 
 TEST(ObservationModel, LoadsWhatItWritesAndNamesABadFile) {
   test::TempDir dir;

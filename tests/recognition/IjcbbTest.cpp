@@ -9,7 +9,6 @@
 #include <sstream>
 
 #include "../TestUtil.hpp"
-
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Random.hpp"
@@ -19,7 +18,6 @@
 #include "pipescan/recognition/scoring/ClosedLoopScore.hpp"
 #include "pipescan/recognition/tracking/Ijcbb.hpp"
 #include "pipescan/recognition/tracking/ObjectTracking.hpp"
-
 
 namespace pipescan {
 namespace {

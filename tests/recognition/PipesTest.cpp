@@ -11,8 +11,8 @@
 
 #include "../../recognition/src/scan/PipeSteps.hpp"
 #include "../TestUtil.hpp"
-#include "SyntheticClouds.hpp"
 #include "../support/FlatDatabase.hpp"
+#include "SyntheticClouds.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/LabelledCloud.hpp"
 #include "pipescan/core/Labels.hpp"

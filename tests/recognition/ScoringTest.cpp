@@ -8,7 +8,6 @@
 #include <sstream>
 
 #include "../TestUtil.hpp"
-
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Random.hpp"
@@ -18,7 +17,6 @@
 #include "pipescan/recognition/scoring/ClosedLoopScore.hpp"
 #include "pipescan/recognition/tracking/Ijcbb.hpp"
 #include "pipescan/recognition/tracking/ObjectTracking.hpp"
-
 
 namespace pipescan {
 namespace {

@@ -12,8 +12,9 @@ namespace pipescan::test {
 
 // The half of a cylinder (radius r, axis from a to b) that faces the sensor at the origin,
 // sampled every `step` m, with Gaussian noise sigma per axis.
-inline void addCylinder(recognition::Points& out, const Eigen::Vector3f& a, const Eigen::Vector3f& b, float r,
-                 float step, float sigma, std::mt19937& rng) {
+inline void addCylinder(recognition::Points& out, const Eigen::Vector3f& a,
+                        const Eigen::Vector3f& b, float r, float step, float sigma,
+                        std::mt19937& rng) {
   std::normal_distribution<float> noise(0.0f, sigma);
   const Eigen::Vector3f axis = (b - a).normalized();
   const Eigen::Vector3f to_sensor = -(0.5f * (a + b));
@@ -42,7 +43,8 @@ inline recognition::Pipe pipeBetween(const Eigen::Vector3f& a, const Eigen::Vect
 }
 
 // Object points: a 6 x 6 x 6 cm block of points at `at`, every 5 mm.
-inline void addBlock(recognition::Points& points, std::vector<std::size_t>& indices, const Eigen::Vector3f& at) {
+inline void addBlock(recognition::Points& points, std::vector<std::size_t>& indices,
+                     const Eigen::Vector3f& at) {
   for (float x = -0.03f; x <= 0.03f; x += 0.005f)
     for (float y = -0.03f; y <= 0.03f; y += 0.005f)
       for (float z = -0.03f; z <= 0.03f; z += 0.005f) {
@@ -51,13 +53,12 @@ inline void addBlock(recognition::Points& points, std::vector<std::size_t>& indi
       }
 }
 
-
 // Points on a surface of revolution about the x axis at (0, 0, 3), its radius `radius(x)`,
 // facing the sensor at the origin, every 4 mm along x from x0 to x1, with radial Gaussian
 // noise; all of them the inliers of one merged pipe along that axis.
 template <typename Radius>
-recognition::Pipe noisyRevolution(recognition::Points& points, float x0, float x1, Radius radius, float sigma,
-                     std::mt19937& rng) {
+recognition::Pipe noisyRevolution(recognition::Points& points, float x0, float x1, Radius radius,
+                                  float sigma, std::mt19937& rng) {
   std::normal_distribution<float> noise(0.0f, sigma);
   recognition::Pipe merged = pipeBetween({x0, 0, 3}, {x1, 0, 3});
   for (float x = x0; x <= x1; x += 0.004f)

@@ -1,8 +1,7 @@
 // Beyond Algorithm 1: the points a pipe owns away from its ends (a wider band: no socket there)
 // and beyond them, walked slice by slice up to a fitting's socket.
-#include <array>
-
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -96,7 +95,8 @@ void extendToFittings(std::vector<Pipe>& pipes, const Points& points,
         empty = 0;
         std::vector<float> e;
         for (const auto& [i, r] : here) e.push_back(r);
-        if (core::upperMedian(std::move(e)) > config.ends.extension_stop_m) break;  // the socket: the object starts
+        if (core::upperMedian(std::move(e)) > config.ends.extension_stop_m)
+          break;  // the socket: the object starts
         for (const auto& [i, r] : here)
           if (r >= -inner && r <= outer) {
             pipe.inliers.push_back(i);

@@ -29,7 +29,8 @@ std::vector<char> stepsAlong(const std::vector<std::vector<float>>& residual, fl
   const std::size_t slices = residual.size();
   std::vector<char> step_before(slices, 0);
   if (config.cuts.jump_m <= 0) return step_before;
-  const auto w = static_cast<std::size_t>(std::max(1.0, std::round(config.cuts.jump_window_m / slice)));
+  const auto w =
+      static_cast<std::size_t>(std::max(1.0, std::round(config.cuts.jump_window_m / slice)));
   const auto enough = static_cast<std::size_t>(std::max(config.cuts.jump_min_points, 3));
   std::vector<float> step(slices, 0.0f);
   for (std::size_t b = 1; b < slices; ++b) {
@@ -42,7 +43,8 @@ std::vector<char> stepsAlong(const std::vector<std::vector<float>>& residual, fl
     const auto [ml, el] = medianAndError(std::move(left));
     const auto [mr, er] = medianAndError(std::move(right));
     const float d = std::abs(ml - mr);
-    if (d > config.cuts.jump_m && d > config.cuts.jump_significance * std::hypot(el, er)) step[b] = d;
+    if (d > config.cuts.jump_m && d > config.cuts.jump_significance * std::hypot(el, er))
+      step[b] = d;
   }
   for (std::size_t b = 1; b < slices; ++b) {
     if (step[b] <= 0) continue;
@@ -62,7 +64,8 @@ std::vector<char> stepsAlong(const std::vector<std::vector<float>>& residual, fl
 // within what Algorithm 1 calls collinear.
 void refitAxis(Pipe& pipe, const Points& points, const PipeConfig& config) {
   if (config.merge.refit_offset_m <= 0 || pipe.inliers.size() < 50) return;
-  const AxisFit fit = fitAxis(pipe, points, config, static_cast<float>(config.merge.refit_offset_m));
+  const AxisFit fit =
+      fitAxis(pipe, points, config, static_cast<float>(config.merge.refit_offset_m));
   if (fit.before <= config.merge.refit_offset_m || fit.shift > config.merge.offset_m ||
       fit.direction.dot(pipe.direction) < std::cos(config.merge.angle_rad))
     return;
@@ -124,7 +127,8 @@ std::vector<char> proudSlices(const Profile& p, const PipeConfig& config) {
 void keepProudPipe(std::vector<char>& proud, const Profile& p, const Pipe& pipe,
                    const Points& points, const PipeConfig& config) {
   if (config.cuts.proud_refit_min_m <= 0 || config.cuts.step_rejoin_radius_m <= 0) return;
-  const auto shortest = static_cast<std::size_t>(std::round(config.cuts.proud_refit_min_m / kSliceM));
+  const auto shortest =
+      static_cast<std::size_t>(std::round(config.cuts.proud_refit_min_m / kSliceM));
   for (std::size_t b = 0; b < p.slices;) {
     if (!proud[b]) {
       ++b;
@@ -152,7 +156,8 @@ void keepProudPipe(std::vector<char>& proud, const Profile& p, const Pipe& pipe,
 void dropStepsBetweenLongSides(std::vector<char>& step_before, const std::vector<char>& proud,
                                const PipeConfig& config) {
   const std::size_t slices = proud.size();
-  const auto long_side = static_cast<std::size_t>(std::round(config.cuts.step_long_side_m / kSliceM));
+  const auto long_side =
+      static_cast<std::size_t>(std::round(config.cuts.step_long_side_m / kSliceM));
   std::size_t last_cut = 0;
   for (std::size_t b = 1; b < slices; ++b) {
     if (proud[b]) last_cut = b + 1;

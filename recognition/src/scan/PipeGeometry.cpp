@@ -3,18 +3,17 @@
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/sac_model_circle.h>
 
-#include <unsupported/Eigen/NonLinearOptimization>
-#include <unsupported/Eigen/NumericalDiff>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <unsupported/Eigen/NonLinearOptimization>
+#include <unsupported/Eigen/NumericalDiff>
 #include <utility>
 
+#include "../PclCloud.hpp"
 #include "PipeSteps.hpp"
 #include "pipescan/core/Median.hpp"
-#include "../PclCloud.hpp"
 
 namespace pipescan::recognition::pipes {
 
@@ -130,7 +129,8 @@ AxisFit fitAxis(const Pipe& pipe, const Points& points, const PipeConfig& config
 // A short piece whose own fit is wider than a pipe: a fitting's body or run (the R-Tee's,
 // 35 mm under 38.5 mm sockets, 17 cm at most) that a pipe-sized cylinder took in.
 bool fittingPiece(const Pipe& pipe, const Points& points, const PipeConfig& config) {
-  if (config.cuts.body_min_radius_m <= 0 || pipe.length() >= config.cuts.body_max_length_m) return false;
+  if (config.cuts.body_min_radius_m <= 0 || pipe.length() >= config.cuts.body_max_length_m)
+    return false;
   return refitRadius(pipe, points) > config.cuts.body_min_radius_m;
 }
 

@@ -90,9 +90,9 @@ std::vector<Pipe> mergePipes(std::vector<Pipe> detections, const Points& points,
 std::vector<Pipe> splitAtFittings(const Pipe& pipe, const Points& points,
                                   const PipeConfig& config = {});
 
-/// A piece of a merged pipe whose inliers lie further than PipeConfig::Merge::refit_offset_m (median)
-/// from the pipe-sized cylinder about its axis gets the pipe-sized cylinder that fits them best
-/// (Levenberg-Marquardt on point and direction, the radius known), unless that moves the axis
+/// A piece of a merged pipe whose inliers lie further than PipeConfig::Merge::refit_offset_m
+/// (median) from the pipe-sized cylinder about its axis gets the pipe-sized cylinder that fits them
+/// best (Levenberg-Marquardt on point and direction, the radius known), unless that moves the axis
 /// further than Algorithm 1's collinear test allows; its ends follow.
 void refitAxis(Pipe& pipe, const Points& points, const PipeConfig& config = {});
 

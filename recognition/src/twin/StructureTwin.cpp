@@ -73,12 +73,20 @@ int portIndex(const ObjectClass& c, const std::string& name) {
 
 }  // namespace
 
-StructureTwin buildTwin(const std::vector<TwinTrack>& tracks,
-                        const std::vector<PipeSighting>& sightings,
-                        const std::vector<ObjectClass>& classes,
-                        const std::vector<ModelCloud>& models, const TwinConfig& config) {
-  StructureTwin twin;
-  // 1. Tracks seen often enough, with a fused pose.
+namespace {
+
+// A port of an object of the twin, by name.
+const ObjectPort& portOf(const StructureTwin& twin, const std::vector<ObjectClass>& classes,
+                         std::size_t i, const std::string& name) {
+  const ObjectClass& k = *classOf(classes, twin.objects[i].class_id);
+  return k.ports[static_cast<std::size_t>(portIndex(k, name))];
+}
+
+// 1. Tracks seen often enough, with a fused pose.
+std::vector<TwinObject> posedTracks(const std::vector<TwinTrack>& tracks,
+                                    const std::vector<ObjectClass>& classes,
+                                    const std::vector<ModelCloud>& models, const TwinConfig& config,
+                                    StructureTwin& twin) {
   std::vector<TwinObject> candidates;
   for (std::size_t t = 0; t < tracks.size(); ++t) {
     const TwinTrack& track = tracks[t];
@@ -100,7 +108,12 @@ StructureTwin buildTwin(const std::vector<TwinTrack>& tracks,
     o.T_world_object = o.fused.T_map_object;
     candidates.push_back(o);
   }
-  // 2. Two objects cannot stand where one does: the one seen more stays.
+  return candidates;
+}
+
+// 2. Two objects cannot stand where one does: the one seen more stays.
+void keepApart(const std::vector<TwinObject>& candidates, const TwinConfig& config,
+               StructureTwin& twin) {
   std::vector<std::size_t> order(candidates.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -118,11 +131,13 @@ StructureTwin buildTwin(const std::vector<TwinTrack>& tracks,
   }
   for (std::size_t i = 0; i < candidates.size(); ++i)
     if (keep[i]) twin.objects.push_back(candidates[i]);
-  if (twin.objects.empty()) return twin;
+}
 
-  // 3. The structure's axes, from the object posed by most observations; objects near them
-  // are squared onto them.
-  // (A solid of revolution's turn about its axis is arbitrary: it cannot set the axes.)
+// 3. The structure's axes, from the object posed by most observations; objects near them are
+// squared onto them. (A solid of revolution's turn about its axis is arbitrary: it cannot set
+// the axes.)
+void squareOntoAxes(const std::vector<ModelCloud>& models, const TwinConfig& config,
+                    StructureTwin& twin) {
   auto axial = [&](std::size_t i) {
     return modelOf(models, twin.objects[i].class_id)->symmetry.axis.has_value();
   };
@@ -151,9 +166,13 @@ StructureTwin buildTwin(const std::vector<TwinTrack>& tracks,
   for (std::size_t i = 0; i < twin.objects.size(); ++i)
     if (twin.objects[i].squared)
       twin.objects[i].T_world_object.linear() = twin.R_map_structure * lattice[i];
+}
 
-  // 4. Pipes: a pair of objects one pipe entered in enough scans, through the ports facing
-  // each other.
+// 4. Pipes: a pair of objects one pipe entered in enough scans, through the ports facing each
+// other.
+std::vector<TwinPipe> proposePipes(const std::vector<PipeSighting>& sightings,
+                                   const std::vector<ObjectClass>& classes,
+                                   const TwinConfig& config, StructureTwin& twin) {
   std::map<int, std::size_t> object_of_track;
   for (std::size_t i = 0; i < twin.objects.size(); ++i) object_of_track[twin.objects[i].track] = i;
   std::map<std::pair<int, int>, int> seen;
@@ -203,21 +222,23 @@ StructureTwin buildTwin(const std::vector<TwinTrack>& tracks,
     pipe.scans = scans;
     proposed.push_back(pipe);
   }
+  return proposed;
+}
 
-  // 5. Positions: the two ports of a pipe share the coordinates across its axis (structure
-  // frame); each set of objects tied so is placed where its members' estimates say on average.
+// 5. Positions: the two ports of a pipe share the coordinates across its axis (structure
+// frame); each set of objects tied so is placed where its members' estimates say on average.
+std::vector<TwinPipe> tiePositions(const std::vector<TwinPipe>& proposed,
+                                   const std::vector<ObjectClass>& classes,
+                                   const TwinConfig& config, StructureTwin& twin) {
   const Eigen::Matrix3d R_s = twin.R_map_structure;
-  auto portOf = [&](std::size_t i, const std::string& name) -> const ObjectPort& {
-    const ObjectClass& k = *classOf(classes, twin.objects[i].class_id);
-    return k.ports[static_cast<std::size_t>(portIndex(k, name))];
-  };
   std::array<OffsetSets, 3> sets = {OffsetSets(twin.objects.size()),
                                     OffsetSets(twin.objects.size()),
                                     OffsetSets(twin.objects.size())};
   std::vector<TwinPipe> tied;
   for (const TwinPipe& pipe : proposed) {
     const std::size_t a = pipe.a, b = pipe.b;
-    const ObjectPort &pa = portOf(a, pipe.port_a), &pb = portOf(b, pipe.port_b);
+    const ObjectPort &pa = portOf(twin, classes, a, pipe.port_a),
+                     &pb = portOf(twin, classes, b, pipe.port_b);
     const Eigen::Matrix3d Ra = R_s.transpose() * twin.objects[a].T_world_object.rotation();
     const Eigen::Matrix3d Rb = R_s.transpose() * twin.objects[b].T_world_object.rotation();
     const Eigen::Vector3d axis_a = Ra * pa.axis, axis_b = Rb * pb.axis;
@@ -258,11 +279,16 @@ StructureTwin buildTwin(const std::vector<TwinTrack>& tracks,
   }
   for (std::size_t i = 0; i < twin.objects.size(); ++i)
     twin.objects[i].T_world_object.translation() = R_s * y[i];
+  return tied;
+}
 
-  // 6. A pipe must leave each port outward, with some length.
+// 6. A pipe must leave each port outward, with some length.
+void keepOutwardPipes(const std::vector<TwinPipe>& tied, const std::vector<ObjectClass>& classes,
+                      const TwinConfig& config, StructureTwin& twin) {
   for (const TwinPipe& pipe : tied) {
     const TwinObject &A = twin.objects[pipe.a], &B = twin.objects[pipe.b];
-    const ObjectPort &pa = portOf(pipe.a, pipe.port_a), &pb = portOf(pipe.b, pipe.port_b);
+    const ObjectPort &pa = portOf(twin, classes, pipe.a, pipe.port_a),
+                     &pb = portOf(twin, classes, pipe.b, pipe.port_b);
     const Eigen::Vector3d from = A.T_world_object * pa.position_m;
     const Eigen::Vector3d to = B.T_world_object * pb.position_m;
     if ((to - from).dot(A.T_world_object.rotation() * pa.axis) < config.min_pipe_m) {
@@ -271,15 +297,18 @@ StructureTwin buildTwin(const std::vector<TwinTrack>& tracks,
     }
     twin.pipes.push_back(pipe);
   }
+}
 
-  // 7. Nothing stands on a pipe that was seen entering the objects at both its ends.
+// 7. Nothing stands on a pipe that was seen entering the objects at both its ends.
+void dropObjectsOnPipes(const std::vector<ObjectClass>& classes, const TwinConfig& config,
+                        StructureTwin& twin) {
   std::vector<char> piped(twin.objects.size(), 0), drop(twin.objects.size(), 0);
   for (const TwinPipe& pipe : twin.pipes) piped[pipe.a] = piped[pipe.b] = 1;
   for (const TwinPipe& pipe : twin.pipes) {
     const Eigen::Vector3d from =
-        twin.objects[pipe.a].T_world_object * portOf(pipe.a, pipe.port_a).position_m;
+        twin.objects[pipe.a].T_world_object * portOf(twin, classes, pipe.a, pipe.port_a).position_m;
     const Eigen::Vector3d to =
-        twin.objects[pipe.b].T_world_object * portOf(pipe.b, pipe.port_b).position_m;
+        twin.objects[pipe.b].T_world_object * portOf(twin, classes, pipe.b, pipe.port_b).position_m;
     const Eigen::Vector3d axis = to - from;
     for (std::size_t i = 0; i < twin.objects.size(); ++i) {
       if (piped[i]) continue;
@@ -296,6 +325,21 @@ StructureTwin buildTwin(const std::vector<TwinTrack>& tracks,
   }
   twin.objects = std::move(kept);
   for (TwinPipe& pipe : twin.pipes) pipe.a = index[pipe.a], pipe.b = index[pipe.b];
+}
+
+}  // namespace
+
+StructureTwin buildTwin(const std::vector<TwinTrack>& tracks,
+                        const std::vector<PipeSighting>& sightings,
+                        const std::vector<ObjectClass>& classes,
+                        const std::vector<ModelCloud>& models, const TwinConfig& config) {
+  StructureTwin twin;
+  keepApart(posedTracks(tracks, classes, models, config, twin), config, twin);
+  if (twin.objects.empty()) return twin;
+  squareOntoAxes(models, config, twin);
+  const std::vector<TwinPipe> proposed = proposePipes(sightings, classes, config, twin);
+  keepOutwardPipes(tiePositions(proposed, classes, config, twin), classes, config, twin);
+  dropObjectsOnPipes(classes, config, twin);
   return twin;
 }
 
