@@ -16,7 +16,10 @@ from pathlib import Path
 TEXT = (".md", ".cpp", ".hpp", ".inc", ".c", ".py", ".sh", ".txt", ".cmake", ".yaml", ".in")
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
 CITED = re.compile(r"(?<![\w/.-])((?:[\w.-]+/)*[\w.-]+\.md)\b")
-TRACKER = re.compile(r"\b[Ii]ssues? #?\d+|shared/reference|\.\./shared\b")
+# A tracker's numbers, and the notes beside the repository that a clone does not have (the
+# names are split so that this file does not match itself).
+NOTES = "sha" + "red"
+TRACKER = re.compile(r"\b[Ii]ssues? #?\d+|" + NOTES + "/reference|\\.\\./" + NOTES + r"\b")
 # Files the commands write (a report beside the data), named in code and docs: not documents.
 WRITTEN = {"report.md", "evaluation.md"}
 
@@ -74,7 +77,7 @@ def check(root):
 
 
 def self_test():
-    """The checker on a tree made to hold one of each problem, and the same names done right."""
+    """The checker on a tree made to hold each kind of problem, and the same names done right."""
     import tempfile
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -83,17 +86,21 @@ def self_test():
         (root / "docs" / "model.md").write_text("# Model\n![fig](fig.png)\n")
         (root / "docs" / "fig.png").write_bytes(b"")
         (root / "README.md").write_text("[model](docs/model.md), [gone](docs/gone.md)\n")
-        (root / "a.cpp").write_text("// model.md §4.2 and notes.md; fixed in issue 12\n")
+        planted_number = "iss" + "ue 12"
+        (root / "a.cpp").write_text(f"// model.md §4.2 and notes.md; fixed in {planted_number}\n")
+        (root / "b.sh").write_text(f"# the model is in ../{NOTES}/reference\n")
         got = sorted(check(root))
         want = sorted(["README.md:1: links to docs/gone.md, which is not in the repository",
                        "README.md:1: cites docs/gone.md, which is not in the repository",
                        "a.cpp:1: cites notes.md, which is not in the repository",
                        "a.cpp:1: points at a tracker or at notes outside the repository: "
-                       "'issue 12'"])
+                       f"'{planted_number}'",
+                       "b.sh:1: points at a tracker or at notes outside the repository: "
+                       f"'../{NOTES}'"])
         if got != want:
             print("self-test: expected", *want, "got", *got, sep="\n  ")
             return 1
-    print("self-test: the four planted problems found, nothing else")
+    print("self-test: the five planted problems found, nothing else")
     return 0
 
 
