@@ -253,6 +253,20 @@ core::Image renderSweepClasses(const std::vector<SweepCell>& cells) {
 
 namespace {
 
+// A table's header cells for every descriptor and method, and the rule under them.
+std::string methodColumns(const std::vector<std::string>& descriptors) {
+  std::string out;
+  for (const auto& d : descriptors)
+    for (int k = 0; k < 3; ++k) out += core::str(" ", title(d), " ", kMethodRows[k], " |");
+  return out;
+}
+
+std::string methodRule(const std::vector<std::string>& descriptors) {
+  std::string out;
+  for (std::size_t i = 0; i < 3 * descriptors.size(); ++i) out += "---|";
+  return out;
+}
+
 // The report's title, what the cells hold and the grid's axes.
 std::string reportHeader(const std::vector<SweepCell>& cells, const SweepMergeConfig& config) {
   std::string md;
@@ -315,10 +329,9 @@ std::string reportBySetting(const std::vector<SweepCell>& cells,
     md += core::str("## By ", key,
                     "\n\nMean average recognition (%) of the cells with each value.\n\n| ", key,
                     " | cells |");
-    for (const auto& d : descriptors)
-      for (int k = 0; k < 3; ++k) md += core::str(" ", title(d), " ", kMethodRows[k], " |");
+    md += methodColumns(descriptors);
     md += "\n|---|---|";
-    for (std::size_t i = 0; i < 3 * descriptors.size(); ++i) md += "---|";
+    md += methodRule(descriptors);
     md += "\n";
     for (const auto& value : valuesOf(cells, key)) {
       std::vector<SweepCell> at;
@@ -343,10 +356,9 @@ std::string reportByRange(const std::vector<SweepCell>& cells,
   md +=
       "## By range\n\nObservations given their true class, pooled over the cells (the "
       "database's views were taken from 2.75 m).\n\n| range (m) |";
-  for (const auto& d : descriptors)
-    for (int k = 0; k < 3; ++k) md += core::str(" ", title(d), " ", kMethodRows[k], " |");
+  md += methodColumns(descriptors);
   md += " observations |\n|---|";
-  for (std::size_t i = 0; i < 3 * descriptors.size(); ++i) md += "---|";
+  md += methodRule(descriptors);
   md += "---|\n";
   if (!descriptors.empty()) {
     const auto bins = pooledRange(cells, descriptors[0], 0);
@@ -375,10 +387,9 @@ std::string reportByClass(const std::vector<SweepCell>& cells,
   md +=
       "\n![range](range.png)\n\n## By class\n\nRecall per class, pooled over the cells.\n\n| "
       "class |";
-  for (const auto& d : descriptors)
-    for (int k = 0; k < 3; ++k) md += core::str(" ", title(d), " ", kMethodRows[k], " |");
+  md += methodColumns(descriptors);
   md += " observations |\n|---|";
-  for (std::size_t i = 0; i < 3 * descriptors.size(); ++i) md += "---|";
+  md += methodRule(descriptors);
   md += "---|\n";
   for (int c = 1; c <= 6; ++c) {
     if (descriptors.empty()) break;
@@ -402,10 +413,9 @@ std::string reportCells(const std::vector<SweepCell>& cells,
   md +=
       "\n![classes](classes.png)\n\n## Cells\n\n| cell | scene | objects | scans | "
       "observations | IJCBB pairings correct (%) |";
-  for (const auto& d : descriptors)
-    for (int k = 0; k < 3; ++k) md += core::str(" ", title(d), " ", kMethodRows[k], " |");
+  md += methodColumns(descriptors);
   md += "\n|---|---|---|---|---|---|";
-  for (std::size_t i = 0; i < 3 * descriptors.size(); ++i) md += "---|";
+  md += methodRule(descriptors);
   md += "\n";
   for (const auto& c : cells) {
     md += core::str("| ", c.name, " | ", settingOf(c, "scene"), " | ", settingOf(c, "objects"),

@@ -34,9 +34,10 @@ void absorbInterior(std::vector<Pipe>& pipes, const Points& points,
     if (t1 <= t0) return;
     for (std::size_t i : candidates) {
       if (held[i]) continue;
-      const AxisPosition at = axisPosition(pipe, points[i], radius);
+      const AxisPoint at = onAxis(pipe, points[i]);
       if (at.t < t0 || at.t > t1) continue;
-      if (at.off_surface < -inner || at.off_surface > outer) continue;
+      const float e = at.offSurface(pipe, radius);
+      if (e < -inner || e > outer) continue;
       band[k].push_back(i);
     }
   });
@@ -72,14 +73,14 @@ void extendToFittings(std::vector<Pipe>& pipes, const Points& points,
     const float t1 = pipe.direction.dot(pipe.ends[1] - pipe.point);
     for (std::size_t i : candidates) {
       if (held[i]) continue;
-      const AxisPosition at = axisPosition(pipe, points[i], radius);
+      const AxisPoint at = onAxis(pipe, points[i]);
       const float t = at.t;
       const int end = t < t0 ? 0 : t > t1 ? 1 : -1;
       if (end < 0) continue;
       const float beyond = end == 0 ? t0 - t : t - t1;
       const int b = static_cast<int>(beyond / kSliceM);
       if (b >= slices) continue;
-      const float e = at.off_surface;
+      const float e = at.offSurface(pipe, radius);
       if (e < -2 * inner || e > 4 * outer) continue;
       by_slice[end][static_cast<std::size_t>(b)].emplace_back(i, e);
     }

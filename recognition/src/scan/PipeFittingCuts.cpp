@@ -93,11 +93,10 @@ Profile profileAlong(const Pipe& pipe, const Points& points, const PipeConfig& c
   p.residual.resize(p.slices);
   p.slice_of.resize(pipe.inliers.size());
   for (std::size_t k = 0; k < pipe.inliers.size(); ++k) {
-    const AxisPosition at =
-        axisPosition(pipe, points[pipe.inliers[k]], static_cast<float>(config.radius_m));
+    const AxisPoint at = onAxis(pipe, points[pipe.inliers[k]]);
     p.slice_of[k] =
         std::min(p.slices - 1, static_cast<std::size_t>(std::max(0.0f, (at.t - t0) / kSliceM)));
-    p.residual[p.slice_of[k]].push_back(at.off_surface);
+    p.residual[p.slice_of[k]].push_back(at.offSurface(pipe, static_cast<float>(config.radius_m)));
   }
   p.median_of.assign(p.slices, 0.0f);
   for (std::size_t b = 0; b < p.slices; ++b) {

@@ -16,16 +16,20 @@ namespace pipescan::recognition::pipes {
 /// three, the scan's lines (4.5 mm apart at 3 m) leave none empty.
 constexpr float kSliceM = 0.01f;
 
-/// A point against a pipe's axis: how far along it from `pipe.point`, and how far off the
-/// pipe-sized surface (distance from the axis minus `radius`), m.
-struct AxisPosition {
+/// A point against a pipe's axis: its offset from `pipe.point` and how far along the axis it
+/// lies, m. How far it lies off the pipe-sized surface is asked only of points in range (the
+/// loops over a scan's candidates test `t` first).
+struct AxisPoint {
+  Eigen::Vector3f d;
   float t;
-  float off_surface;
+  /// Distance from the axis minus `radius`, m.
+  float offSurface(const Pipe& pipe, float radius) const {
+    return (d - t * pipe.direction).norm() - radius;
+  }
 };
-inline AxisPosition axisPosition(const Pipe& pipe, const Eigen::Vector3f& p, float radius) {
+inline AxisPoint onAxis(const Pipe& pipe, const Eigen::Vector3f& p) {
   const Eigen::Vector3f d = p - pipe.point;
-  const float t = pipe.direction.dot(d);
-  return {t, (d - t * pipe.direction).norm() - radius};
+  return {d, pipe.direction.dot(d)};
 }
 
 /// The pipe's extremities: its inliers projected on the axis, minimum and maximum (§2.3); the
