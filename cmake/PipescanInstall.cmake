@@ -15,3 +15,9 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/scenes/ DESTINATION ${CMAKE_INSTALL_DATA
 # The shipped scanner profiles (--profile paper-scanner|realistic), at the source tree's path.
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/sim/profiles/
   DESTINATION ${CMAKE_INSTALL_DATADIR}/pipescan/sim/profiles FILES_MATCHING PATTERN "*.yaml")
+# The frozen benchmark (splits, tracks, structures, missions, waters) and the workflow that
+# runs it, at the source tree's paths (the split files name ../scenes and ../sim/profiles).
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/benchmark/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pipescan/benchmark
+  FILES_MATCHING PATTERN "*.yaml" PATTERN "*.md")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/workflow/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pipescan/workflow
+  FILES_MATCHING PATTERN "*.smk" PATTERN "Snakefile" PATTERN "*.yaml")

@@ -11,5 +11,8 @@ pipescan_add_library(experiment
     src/SweepMerge.cpp
     src/SweepReport.cpp
     src/TrueStructure.cpp
+    src/benchmark/BenchmarkReport.cpp
+    src/benchmark/BenchmarkRun.cpp
+    src/benchmark/BenchmarkSplit.cpp
   PUBLIC_DEPS pipescan::sim pipescan::recognition pipescan::core Eigen3::Eigen
-  PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json yaml-cpp)

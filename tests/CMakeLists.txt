@@ -17,6 +17,7 @@ add_executable(pipescan_tests
   core/ParallelTest.cpp
   core/RandomTest.cpp
   core/RpyTest.cpp
+  experiment/BenchmarkTest.cpp
   models/BuiltinTest.cpp
   models/ModelFileTest.cpp
   models/PrimitivesTest.cpp
@@ -72,6 +73,18 @@ add_test(NAME Docs.CheckerFindsPlantedProblems
   COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.py --self-test)
 add_test(NAME Docs.EveryCitedDocumentIsInTheRepository
   COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs.py ${PROJECT_SOURCE_DIR})
+
+# The golden closed loop: a small improved-set-up run whose metrics.json equals the committed
+# bytes (the same figures on any x86-64 machine), its end-to-end counts recounted apart.
+add_test(NAME Golden.ClosedLoopMetricsAreTheCommittedBytes
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden/run_golden.sh $<TARGET_FILE:pipescan>)
+set_tests_properties(Golden.ClosedLoopMetricsAreTheCommittedBytes PROPERTIES TIMEOUT 600)
+
+# The benchmark on a small run (2 structures, 10 scans), its resumption, its refusals and a
+# failed cell (tests/benchmark/run_small.sh).
+add_test(NAME Benchmark.SmallRunResumesRefusesAndReportsFailures
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/benchmark/run_small.sh $<TARGET_FILE:pipescan>)
+set_tests_properties(Benchmark.SmallRunResumesRefusesAndReportsFailures PROPERTIES TIMEOUT 900)
 
 # Installs into a temporary prefix and builds a consumer project that links pipescan::sim.
 add_test(NAME Install.ConsumerFindsPackage

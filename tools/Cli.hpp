@@ -69,6 +69,9 @@ void registerRecognizeCommand(CLI::App& app);
 void registerMergeCommand(CLI::App& app);
 void registerExportCommand(CLI::App& app);
 void registerClosedLoopCommand(CLI::App& app);
+/// closed-loop, then calibrate (the P(Z|X) closed loops can share).
+void registerCalibrationCommands(CLI::App& app);
+void registerBenchmarkCommand(CLI::App& app);
 
 /// Seconds per stage of a run, in order.
 using StageTimes = std::vector<std::pair<std::string, double>>;

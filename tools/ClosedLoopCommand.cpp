@@ -3,6 +3,8 @@
 
 #include "Cli.hpp"
 #include "Commands.hpp"
+#include "pipescan/core/AtomicFile.hpp"
+#include "pipescan/core/Error.hpp"
 #include "pipescan/experiment/ClosedLoopExperiment.hpp"
 
 namespace pipescan::tools {
@@ -12,6 +14,7 @@ struct ClosedLoopArgs {
   CommonOptions common;
   ScannerOptions scanner;
   experiment::ClosedLoopExperiment experiment;
+  std::filesystem::path times;  ///< a CSV of each stage's wall-clock seconds, apart from the data
 };
 
 experiment::ClosedLoopExperiment experimentOf(const ClosedLoopArgs& a) {
@@ -27,8 +30,67 @@ experiment::ClosedLoopExperiment experimentOf(const ClosedLoopArgs& a) {
 void runClosedLoopCommand(const ClosedLoopArgs& a) {
   const experiment::ClosedLoopExperiment e = experimentOf(a);
   auto progress = makeProgress(a.common, "closed-loop", 1);
-  const auto result = experiment::runClosedLoopExperiment(e, *progress);
+  StageTimes times;
+  const auto result = experiment::runClosedLoopExperiment(e, *progress, &times);
+  if (!a.times.empty()) {
+    std::string csv = "stage,seconds\n";
+    for (const auto& [stage, seconds] : times) csv += core::str(stage, ",", seconds, "\n");
+    core::writeFileAtomic(a.times, csv);
+  }
   if (!a.common.quiet) std::fputs(experiment::closedLoopSummary(e, result).c_str(), stdout);
+}
+
+// What the calibration measures on, shared by closed-loop and calibrate.
+void addCalibrationOptions(CLI::App* cmd, experiment::ClosedLoopExperiment& e) {
+  cmd->add_option("--calibration-structures", e.improved.calibration_structures,
+                  "improved: random structures whose crops give P(Z|X)")
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
+  cmd->add_option("--calibration-scans", e.improved.calibration_scans,
+                  "improved: scans of the orbit around each")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  cmd->add_option("--calibration-seed", e.improved.calibration_seed,
+                  "improved: the calibration structures are random structures 1000 * this + 1, "
+                  "+ 2, ... (0: --seed)")
+      ->capture_default_str();
+}
+
+void addEnvironmentOptions(CLI::App* cmd, ClosedLoopArgs& a) {
+  cmd->add_option("--models", a.experiment.models, "Model catalog folder")
+      ->check(inputFolder())
+      ->capture_default_str();
+  cmd->add_option("--water", a.experiment.water,
+                  "A YAML file with a water: mapping (the scene format's keys) replacing the "
+                  "scene's water and the calibration structures'")
+      ->check(inputFile());
+  addScannerOptions(cmd, a.scanner);
+  addDeskewOption(cmd, a.experiment.scanner.deskew);
+}
+
+void registerCalibrateCommand(CLI::App& app) {
+  auto a = std::make_shared<ClosedLoopArgs>();
+  auto& e = a->experiment;
+  auto* cmd = app.add_subcommand("calibrate", commandDescription("calibrate"));
+  cmd->add_option("--out", e.out, "Output folder (a killed run resumes into it)")
+      ->required()
+      ->check(outputFolder());
+  cmd->add_option("--db", e.db,
+                  "View database (default: the improved set-up's, built into the output folder)")
+      ->check(inputFolder());
+  cmd->add_option("--descriptor", e.descriptor, "cvfh, ourcvfh or all")
+      ->check(CLI::IsMember({"cvfh", "ourcvfh", "all"}))
+      ->capture_default_str();
+  addCalibrationOptions(cmd, e);
+  addEnvironmentOptions(cmd, *a);
+  addSeedOption(cmd, a->common);
+  addThreadsOption(cmd, a->common);
+  addQuietOption(cmd, a->common);
+  cmd->callback([a] {
+    const experiment::ClosedLoopExperiment e = experimentOf(*a);
+    auto progress = makeProgress(a->common, "calibrate", 1);
+    experiment::runCalibration(e, *progress);
+  });
 }
 
 }  // namespace
@@ -74,22 +136,20 @@ void registerClosedLoopCommand(CLI::App& app) {
          "P(Z|X) measured on crops of random structures, unrecognisable views left out")
       ->check(CLI::IsMember({"paper", "improved"}))
       ->capture_default_str();
-  cmd->add_option("--calibration-structures", e.improved.calibration_structures,
-                  "improved: random structures whose crops give P(Z|X)")
-      ->check(CLI::Range(1, 20))
-      ->capture_default_str();
-  cmd->add_option("--calibration-scans", e.improved.calibration_scans,
-                  "improved: scans of the orbit around each")
-      ->check(CLI::Range(1, 1000))
-      ->capture_default_str();
+  addCalibrationOptions(cmd, e);
+  cmd->add_option("--calibration", e.calibration,
+                  "improved: a `pipescan calibrate` folder whose P(Z|X) to use (measured with "
+                  "the same --db, never on the structure scored); default: measured into the "
+                  "output folder")
+      ->check(inputFolder());
   cmd->add_option("--scans", e.max_scans, "Only the mission's first N scans (default: all)")
       ->check(CLI::Range(1, 1000000));
-  cmd->add_option("--models", e.models, "Model catalog folder")
-      ->check(inputFolder())
-      ->capture_default_str();
-  addScannerOptions(cmd, a->scanner);
-  addDeskewOption(cmd, e.scanner.deskew);
+  addEnvironmentOptions(cmd, *a);
   cmd->add_flag("--png", e.png, "Also a picture per scan like the paper's Figure 6");
+  cmd->add_option("--times", a->times,
+                  "Also write each stage's wall-clock seconds to this CSV (kept out of the "
+                  "output folder, whose bytes do not depend on the machine)")
+      ->check(outputFile());
   cmd->add_option("--twin", e.twin,
                   "Also write the rebuilt structure (first descriptor's) to this scene YAML "
                   "(always in the output folder as twin-<descriptor>.yaml)")
@@ -98,6 +158,11 @@ void registerClosedLoopCommand(CLI::App& app) {
   addThreadsOption(cmd, a->common);
   addQuietOption(cmd, a->common);
   cmd->callback([a] { runClosedLoopCommand(*a); });
+}
+
+void registerCalibrationCommands(CLI::App& app) {
+  registerClosedLoopCommand(app);
+  registerCalibrateCommand(app);
 }
 
 }  // namespace pipescan::tools

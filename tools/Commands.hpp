@@ -34,6 +34,14 @@ inline constexpr CommandInfo kCommands[] = {
      "Simulate a mission, recognise every scan, track the objects (IJCBB), estimate their "
      "classes (Bayesian, semantic) and score it all against the ground truth (resumable)",
      true},
+    {"calibrate",
+     "Measure the improved set-up's P(Z|X) on crops of random structures, for closed loops to "
+     "share (--calibration)",
+     true},
+    {"benchmark",
+     "The frozen benchmark: every structure of a split in every sensing track, scored end to "
+     "end, with intervals over structures (resumable)",
+     true},
     {"merge",
      "Merge closed-loop runs (a sweep's cells) into one table, plots and a report, the same "
      "bytes whatever order they ran in",

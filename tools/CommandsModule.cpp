@@ -14,7 +14,8 @@ extern "C" __attribute__((visibility("default"))) void pipescan_register_module_
   registerViewsCommand(*app);
   registerConfusionCommand(*app);
   registerRecognizeCommand(*app);
-  registerClosedLoopCommand(*app);
+  registerCalibrationCommands(*app);
+  registerBenchmarkCommand(*app);
   registerMergeCommand(*app);
   registerExportCommand(*app);
   registerBenchCommand(*app);

@@ -1,11 +1,15 @@
 #include "pipescan/experiment/Calibration.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Format.hpp"
+#include "pipescan/core/JsonFile.hpp"
 #include "pipescan/core/OutputFolder.hpp"
 #include "pipescan/experiment/ScanInputs.hpp"
 #include "pipescan/experiment/SimViewRenderer.hpp"
+#include "pipescan/experiment/TrueStructure.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
 #include "pipescan/sim/scene/RandomScene.hpp"
 
@@ -62,16 +66,34 @@ std::vector<recognition::ObservationModel> syntheticModels(const recognition::Vi
 
 namespace {
 
+// A calibration measured on the structure it then scores would grade the stack on its own
+// training data.
+void refuseScoredStructure(const std::string& hash, const std::string& scored_hash,
+                           const std::string& what, const fs::path& dir) {
+  if (!scored_hash.empty() && hash == scored_hash)
+    throw core::InputError(
+        core::str("calibration: ", what, " is the structure being scored (structure hash ", hash,
+                  "); calibrate on other structures"),
+        dir.string());
+}
+
+std::string databaseKey(const recognition::ViewDatabase& db) {
+  return core::hex64(core::fnv1a(core::readFile(db.dir / "database.key")));
+}
+
 // One calibration structure: a random scene, a short orbit around it, every scan recognised;
 // the crops' observations as the estimation reads them back.
 std::vector<std::vector<recognition::Observation>> calibrationCrops(
     const recognition::ViewDatabase& db, const ClosedLoopExperiment& e,
     const recognition::RecognizeJob& base, const sim::ScannerProfile& profile,
     const sim::MissionSpec& orbit, std::uint64_t seed, const fs::path& here,
-    core::Progress& progress) {
+    const std::string& scored_hash, std::string& structure_hash, core::Progress& progress) {
   fs::create_directories(here);
   core::writeFileAtomic(here / "scene.yaml", sim::randomSceneYaml(seed, {}, e.models));
-  const sim::Scene scene = sim::loadScene(here / "scene.yaml", e.models);
+  sim::Scene scene = sim::loadScene(here / "scene.yaml", e.models);
+  if (!e.water.empty()) scene.water = sim::loadWater(e.water);
+  structure_hash = structureHash(scene);
+  refuseScoredStructure(structure_hash, scored_hash, core::str("random structure ", seed), here);
   sim::MissionConfig mission = missionConfig(e, seed);
   mission.max_scans = e.improved.calibration_scans;
   sim::runMission(scene, orbit, profile, here / "mission", mission, progress);
@@ -92,15 +114,22 @@ std::vector<std::vector<recognition::Observation>> calibrationCrops(
 CropModels cropModels(const recognition::ViewDatabase& db, const ClosedLoopExperiment& e,
                       const recognition::RecognizeJob& base,
                       const recognition::EstimationConfig& kept, const sim::ScannerProfile& profile,
-                      const fs::path& dir, core::Progress& progress) {
+                      const fs::path& dir, const std::string& scored_hash,
+                      core::Progress& progress) {
   const sim::MissionSpec orbit = sim::loadMission(core::dataDir() / "scenes" / "random-orbit.yaml");
   std::vector<std::vector<recognition::Observation>> crops;
   std::string sources;
+  nlohmann::json structures = nlohmann::json::array();
+  const std::uint64_t calibration_seed =
+      e.improved.calibration_seed ? e.improved.calibration_seed : e.seed;
   for (int s = 1; s <= e.improved.calibration_structures; ++s) {
-    const std::uint64_t seed = 1000 * e.seed + static_cast<std::uint64_t>(s);
-    for (auto& scan : calibrationCrops(db, e, base, profile, orbit, seed,
-                                       dir / core::str("structure-", seed), progress))
+    const std::uint64_t seed = 1000 * calibration_seed + static_cast<std::uint64_t>(s);
+    std::string hash;
+    for (auto& scan :
+         calibrationCrops(db, e, base, profile, orbit, seed, dir / core::str("structure-", seed),
+                          scored_hash, hash, progress))
       crops.push_back(std::move(scan));
+    structures.push_back({{"seed", seed}, {"structure_hash", hash}});
     sources += core::str(sources.empty() ? "" : ", ", "random structure ", seed);
   }
   const std::string source =
@@ -116,7 +145,46 @@ CropModels cropModels(const recognition::ViewDatabase& db, const ClosedLoopExper
     recognition::writeObservationModel(out.banded.back(), name,
                                        dir / core::str("observation-crops-bands-", name, ".json"));
   }
+  nlohmann::json manifest = {{"database_key", databaseKey(db)},
+                             {"structures", structures},
+                             {"scans_per_structure", e.improved.calibration_scans},
+                             {"sure_margin", e.improved.sure_margin}};
+  core::writeFileAtomic(dir / "calibration.json", manifest.dump(1) + "\n");
   return out;
+}
+
+void refuseCalibrationOfScored(const ClosedLoopExperiment& e, const std::string& scored_hash) {
+  const std::uint64_t calibration_seed =
+      e.improved.calibration_seed ? e.improved.calibration_seed : e.seed;
+  sim::ModelLibrary library(e.models);
+  for (int s = 1; s <= e.improved.calibration_structures; ++s) {
+    const std::uint64_t seed = 1000 * calibration_seed + static_cast<std::uint64_t>(s);
+    const sim::Scene scene =
+        sim::parseScene(sim::randomSceneYaml(seed, {}, e.models), "calibration.yaml", library);
+    refuseScoredStructure(structureHash(scene), scored_hash, core::str("random structure ", seed),
+                          e.out);
+  }
+}
+
+CropModels loadCalibration(const fs::path& dir, const recognition::ViewDatabase& db,
+                           const std::vector<DescriptorType>& types,
+                           const std::string& scored_hash) {
+  const fs::path file = dir / "calibration.json";
+  const nlohmann::json j = core::readJsonFile(file);
+  try {
+    if (j.at("database_key").get<std::string>() != databaseKey(db))
+      throw core::InputError(
+          core::str("database_key: measured with another view database than ", db.dir.string()),
+          file.string());
+    for (const auto& s : j.at("structures"))
+      refuseScoredStructure(s.at("structure_hash").get<std::string>(), scored_hash,
+                            core::str("random structure ", s.at("seed").get<std::uint64_t>()), dir);
+  } catch (const nlohmann::json::exception& e) {
+    throw core::InputError(core::str("key missing or of the wrong type: ", e.what()),
+                           file.string());
+  }
+  return {loadObservationModels(dir, types, "observation-crops-"),
+          loadObservationModels(dir, types, "observation-crops-bands-")};
 }
 
 }  // namespace pipescan::experiment

@@ -120,8 +120,27 @@ json classScoresJson(const ClassScores& s) {
           {"mean_precision", s.mean_precision}};
 }
 
+json endToEndJson(const EndToEndScores& s) {
+  json per_class = json::object();
+  for (int c = 0; c < 6; ++c)
+    if (s.in_view[c] > 0)
+      per_class[std::to_string(c + 1)] = {
+          {"in_view", s.in_view[c]},
+          {"detected", s.detected[c]},
+          {"right", s.correct[c]},
+          {"recognition", static_cast<double>(s.correct[c]) / s.in_view[c]}};
+  return {{"sightings", s.sightings},
+          {"detected", s.detections},
+          {"right", s.right},
+          {"detection_recall", s.detection_recall},
+          {"recognition", s.recognition},
+          {"mean_class_recognition", s.mean_class_recognition},
+          {"per_class", per_class}};
+}
+
 json trackingJson(const TrackingScores& s) {
   return {{"pairings", s.pairings},
+          {"pairing_precision_all", s.pairing_precision_all},
           {"pairings_correct", s.pairings_correct},
           {"pairings_possible", s.pairings_possible},
           {"pairings_with_false_detections", s.pairings_with_false},
@@ -157,6 +176,31 @@ std::string className(const ClosedLoopJob& job, int id) {
   return core::str("class ", id);
 }
 
+// Every true object in view counted, beside the paper's measure over detected ones.
+std::string endToEndReport(const ClosedLoopJob& job, const ClosedLoopResult& r) {
+  const std::size_t h = job.setups.size() - 1;
+  const EndToEndScores& seen = r.scores[h].front().end_to_end[0];
+  std::string md = core::str(
+      "\n## End to end, set-up '", job.setups[h].name, "'\n\nOver every true object in a scan's ",
+      "view with ", job.min_points_in_view, " points or more (", seen.sightings,
+      " sightings): the share the pipeline detected (", fixed(100 * seen.detection_recall, 1),
+      " %) and the share whose detection got its true class at that scan; a missed object counts "
+      "as wrong. ",
+      fixed(r.scans > 0 ? static_cast<double>(r.false_detections) / r.scans : 0.0, 2),
+      " false detections per scan.\n\n| descriptor | method | end to end, mean over classes (%) | "
+      "end to end, all sightings (%) | average recognition, detected only (%) |\n"
+      "|---|---|---|---|---|\n");
+  for (std::size_t d = 0; d < job.descriptors.size(); ++d)
+    for (int k = 0; k < 3; ++k) {
+      const EndToEndScores& e = r.scores[h][d].end_to_end[k];
+      md +=
+          core::str("| ", descriptorTitle(job.descriptors[d]), " | ", kMethodNames[k], " | ",
+                    fixed(100 * e.mean_class_recognition, 1), " | ", fixed(100 * e.recognition, 1),
+                    " | ", fixed(method(r.scores[h][d], k).mean_recall_percent, 1), " |\n");
+    }
+  return md;
+}
+
 std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
   std::string md = "# " + job.title + "\n\n";
   for (const auto& n : job.notes) md += n + "\n";
@@ -168,22 +212,24 @@ std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
 
   md += "## Tracking (§3.1)\n\n";
   md +=
-      "| association | pairings correct | pairings made / possible | with false detections | "
-      "tracks | purity | fragmentation | scan position error median / max (m) |\n"
-      "|---|---|---|---|---|---|---|---|\n";
+      "| association | pairings correct | pairings correct, false detections counted | pairings "
+      "made / possible | with false detections | tracks | purity | fragmentation | scan position "
+      "error median / max (m) |\n|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t a = 0; a < r.tracking_scores.size(); ++a) {
     const auto& t = r.tracking_scores[a];
     md += core::str(
         "| ", associationName(kAssociations[a]), " | ", fixed(100 * t.pairing_precision, 2),
-        " % | ", t.pairings, " / ", t.pairings_possible, " | ", t.pairings_with_false, " | ",
-        t.tracks, " | ", fixed(t.purity, 3), " | ", fixed(t.fragmentation, 2), " | ",
+        " % | ", fixed(100 * t.pairing_precision_all, 2), " % | ", t.pairings, " / ",
+        t.pairings_possible, " | ", t.pairings_with_false, " | ", t.tracks, " | ",
+        fixed(t.purity, 3), " | ", fixed(t.fragmentation, 2), " | ",
         fixed(t.median_position_error_m, 3), " / ", fixed(t.max_position_error_m, 3), " |\n");
   }
   md +=
       "\nPairings correct: of the true objects' observations of consecutive scans put in one "
       "track, the share that are one object (the target for IJCBB: >= 99 %); pairings that "
       "involve a false detection (mostly an object's second candidate, 15 to 35 cm from it) "
-      "are counted apart. Purity: the share of a track's observations that are its main "
+      "are counted apart, and as wrong in the second column. Purity: the share of a track's "
+      "observations that are its main "
       "object. Fragmentation: tracks per true object. Scan position error: each scan's "
       "sensor as the association placed it (navigation for ICNN and truth), the first scan "
       "aligned.\n\n![object maps](map.png)\n\n";
@@ -200,6 +246,7 @@ std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
                         fixed(method(r.scores[s][d], k).mean_recall_percent, 1), " | ",
                         paper.average_percent > 0 ? fixed(paper.average_percent, 1) : "-", " |\n");
       }
+  md += endToEndReport(job, r);
   md += "\nSet-ups:\n";
   for (const auto& s : job.setups) md += core::str("- **", s.name, "**: ", s.description, "\n");
 
@@ -503,6 +550,7 @@ struct MissionRead {
   std::vector<Eigen::Isometry3d> T_true;
   std::map<int, Eigen::Vector3d> true_world;  // the objects in view, for the map figure
   std::vector<std::map<int, Eigen::Isometry3d>> true_in_scan;  // instance -> T_scanner_object
+  std::vector<std::vector<TrueSighting>> in_view;  // every true object in each scan's view
   int observations_true = 0, false_detections = 0;
 };
 
@@ -523,9 +571,11 @@ MissionRead readMission(const ClosedLoopJob& job) {
     m.objects.push_back(std::move(o));
     m.T_true.push_back(sidecar.T_world_scanner_true);
     m.true_in_scan.emplace_back();
+    m.in_view.emplace_back();
     for (const auto& v : sidecar.objects_in_view) {
       m.true_world.emplace(v.instance, v.T_world_object.translation());
       m.true_in_scan.back()[v.instance] = v.T_scanner_object;
+      m.in_view.back().push_back({v.instance, v.class_id, v.points});
     }
   }
   return m;
@@ -550,7 +600,12 @@ std::vector<std::vector<EstimatedClasses>> estimateAndScore(const ClosedLoopJob&
                              scoreClasses(observations, e.semantic),
                              {scoreByRange(observations, e.descriptor, job.range_edges_m),
                               scoreByRange(observations, e.bayesian, job.range_edges_m),
-                              scoreByRange(observations, e.semantic, job.range_edges_m)}});
+                              scoreByRange(observations, e.semantic, job.range_edges_m)},
+                             {}});
+      int k = 0;
+      for (const auto* given : {&e.descriptor, &e.bayesian, &e.semantic})
+        r.scores[s].back().end_to_end[k++] =
+            scoreEndToEnd(observations, *given, m.in_view, job.min_points_in_view);
     }
   }
 
@@ -570,6 +625,12 @@ void finalClasses(const ClosedLoopJob& job, const MissionRead& m, const Tracking
       class_of[o.instance] = o.class_id;
       ++tracks_of[o.instance][tracking.track_of[k][i]];
     }
+  std::map<int, int> seen;  // instance -> class, in view with enough points at least once
+  for (const auto& scan : m.in_view)
+    for (const TrueSighting& v : scan)
+      if (v.points >= static_cast<std::size_t>(job.min_points_in_view))
+        seen.emplace(v.instance, v.class_id);
+  r.objects_in_view.assign(seen.begin(), seen.end());
   r.final_class.resize(job.descriptors.size());
   for (const auto& [instance, c] : class_of) {
     r.objects.emplace_back(instance, c);
@@ -592,6 +653,7 @@ json metricsJson(const ClosedLoopJob& job, const ClosedLoopResult& r) {
       for (int k = 0; k < 3; ++k) {
         methods[kMethodNames[k]] = classScoresJson(method(r.scores[s][d], k));
         methods[kMethodNames[k]]["by_range"] = rangeJson(r.scores[s][d].by_range[k]);
+        methods[kMethodNames[k]]["end_to_end"] = endToEndJson(r.scores[s][d].end_to_end[k]);
       }
       const ObservationModel& model = job.setups[s].models[d];
       methods["observation_model"] = observationModelJson(model);
@@ -611,6 +673,24 @@ json metricsJson(const ClosedLoopJob& job, const ClosedLoopResult& r) {
   json tracking_json = json::object();
   for (std::size_t a = 0; a < r.tracking_scores.size(); ++a)
     tracking_json[associationName(kAssociations[a])] = trackingJson(r.tracking_scores[a]);
+  json end_of_mission = json::object();
+  for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
+    int right = 0;
+    for (const auto& [instance, c] : r.objects_in_view)
+      for (std::size_t o = 0; o < r.objects.size(); ++o)
+        right += r.objects[o].first == instance && r.final_class[d][o] == c;
+    const int n = static_cast<int>(r.objects_in_view.size());
+    end_of_mission[descriptorName(job.descriptors[d])] = {
+        {"objects_in_view", n}, {"right", right}, {"share_right", n > 0 ? double(right) / n : 0.0}};
+  }
+  const EndToEndScores& seen = r.scores.back().front().end_to_end[0];
+  json detection = {{"min_points_in_view", job.min_points_in_view},
+                    {"sightings", seen.sightings},
+                    {"detected", seen.detections},
+                    {"recall", seen.detection_recall},
+                    {"false_detections", r.false_detections},
+                    {"false_detections_per_scan",
+                     r.scans > 0 ? static_cast<double>(r.false_detections) / r.scans : 0.0}};
   json final_objects = json::array();
   for (std::size_t o = 0; o < r.objects.size(); ++o) {
     json given = json::object();
@@ -626,6 +706,8 @@ json metricsJson(const ClosedLoopJob& job, const ClosedLoopResult& r) {
           {"scans", r.scans},
           {"observations", r.observations},
           {"false_detections", r.false_detections},
+          {"detection", detection},
+          {"objects_at_end_right", end_of_mission},
           {"association", associationName(job.association)},
           {"ijcbb",
            {{"distance_tolerance_m", ij.distance_tolerance_m},

@@ -54,6 +54,7 @@ Inputs readInputs(const ClosedLoopExperiment& e) {
   Inputs in;
   std::tie(in.scene_file, in.trajectory_file) = sceneFiles(e);
   in.scene = sim::loadScene(in.scene_file, e.models);
+  if (!e.water.empty()) in.scene.water = sim::loadWater(e.water);
   in.mission = sim::loadMission(in.trajectory_file);
   in.types = pipelineDescriptors(e.descriptor);
   if (!e.db.empty()) in.given_db = recognition::loadDatabase(e.db);
@@ -72,7 +73,9 @@ std::string experimentKey(const ClosedLoopExperiment& e, const Inputs& in) {
       " setup ", e.setup, " descriptor ", e.descriptor, " db ", e.db.string(), " calibration ",
       e.improved.calibration_structures, "x", e.improved.calibration_scans, " scans ", e.max_scans,
       " noise ", e.scanner.noise_scale, " deskew ", e.scanner.deskew, " reconstruction ",
-      e.scanner.reconstruction, "\nprofile ", profile_text)));
+      e.scanner.reconstruction, " calibration seed ", e.improved.calibration_seed,
+      " calibration folder ", e.calibration.string(), "\nprofile ", profile_text, "\nwater ",
+      e.water.empty() ? std::string() : core::readFile(e.water))));
 }
 
 // The database: given, or the paper's ideal views, or scanner views cut like crops.
@@ -111,13 +114,14 @@ std::vector<EstimationSetup> improvedSetups(const ClosedLoopExperiment& e, const
                       "every described view",
                       in.given_syn,
                       {}});
-  recognition::EstimationConfig robust;
-  robust.min_group_observations = e.improved.min_group_observations;
-  robust.min_group_share = e.improved.min_group_share;
-  recognition::EstimationConfig reject = robust;
-  reject.reject = true;
+  const recognition::EstimationConfig reject = keptViews(e.improved);
+  recognition::EstimationConfig robust = reject;
+  robust.reject = false;
+  const std::string scored = structureHash(in.scene);
   const CropModels crops =
-      cropModels(db, e, job, reject, in.profile, e.out / "calibration", progress);
+      e.calibration.empty()
+          ? cropModels(db, e, job, reject, in.profile, e.out / "calibration", scored, progress)
+          : loadCalibration(e.calibration, db, in.types, scored);
   setups.push_back({"crop model",
                     "P(Z|X) measured on crops of other structures, every "
                     "described view",
@@ -173,6 +177,42 @@ void validateExperiment(const ClosedLoopExperiment& e) {
   need(e.max_scans == -1 || (e.max_scans >= 1 && e.max_scans <= 1000000),
        core::str("scans must be 1 to 1000000, or -1 for all (got ", e.max_scans, ")"));
   need(e.threads >= 0, core::str("threads must be 0 or more (got ", e.threads, ")"));
+  need(e.calibration.empty() || e.setup == "improved",
+       "calibration: only the improved set-up uses a calibration folder");
+}
+
+recognition::EstimationConfig keptViews(const ImprovedSetup& improved) {
+  recognition::EstimationConfig kept;
+  kept.min_group_observations = improved.min_group_observations;
+  kept.min_group_share = improved.min_group_share;
+  kept.reject = true;
+  return kept;
+}
+
+void runCalibration(const ClosedLoopExperiment& e, core::Progress& progress) {
+  validateExperiment(e);
+  core::ThreadLimit limit(e.threads);
+  Inputs in;
+  in.types = pipelineDescriptors(e.descriptor);
+  if (!e.db.empty()) in.given_db = recognition::loadDatabase(e.db);
+  in.profile = sim::loadProfileOrBuiltin(e.scanner.profile);
+  if (!e.water.empty()) (void)sim::loadWater(e.water);  // refused before anything is written
+  const std::string profile_text =
+      e.scanner.profile.empty() ? "" : core::readFile(e.scanner.profile);
+  core::claimOutputFolder(
+      e.out,
+      core::hex64(core::fnv1a(core::str(
+          "calibrate seed ", e.seed, " ", e.improved.calibration_seed, " descriptor ", e.descriptor,
+          " db ", e.db.string(), " ", e.improved.calibration_structures, "x",
+          e.improved.calibration_scans, " noise ", e.scanner.noise_scale, " deskew ",
+          e.scanner.deskew, " reconstruction ", e.scanner.reconstruction, "\nprofile ",
+          profile_text, "\nwater ", e.water.empty() ? std::string() : core::readFile(e.water)))),
+      "calibrate.key", {});
+  const recognition::ViewDatabase db = viewDatabase(e, in, progress);
+  recognition::RecognizeJob base;
+  base.pipeline.descriptors = in.types;
+  (void)cropModels(db, e, base, keptViews(e.improved), in.profile, e.out, "", progress);
+  progress.finish();
 }
 
 std::pair<fs::path, fs::path> sceneFiles(const ClosedLoopExperiment& e) {
@@ -190,6 +230,8 @@ ClosedLoopResult runClosedLoopExperiment(const ClosedLoopExperiment& e, core::Pr
   core::ThreadLimit limit(e.threads);
   StageClock clock(times);
   const Inputs in = readInputs(e);
+  if (e.setup == "improved" && e.calibration.empty())
+    refuseCalibrationOfScored(e, structureHash(in.scene));
   core::claimOutputFolder(e.out, experimentKey(e, in), "closed-loop.key", {});
 
   const recognition::ViewDatabase db = viewDatabase(e, in, progress);

@@ -1,6 +1,11 @@
 #include "pipescan/experiment/TrueStructure.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "pipescan/core/Error.hpp"
+#include "pipescan/core/Format.hpp"
+#include "pipescan/core/OutputFolder.hpp"
 
 namespace pipescan::experiment {
 
@@ -21,6 +26,23 @@ recognition::TrueStructure trueStructure(const sim::Scene& scene) {
     out.pipes.push_back(t);
   }
   return out;
+}
+
+std::string structureHash(const sim::Scene& scene) {
+  // Millimetres and milliradians, sorted: the same structure written in another order, with
+  // other names or other water hashes the same.
+  std::vector<std::string> lines;
+  for (const auto& o : scene.objects) {
+    const Eigen::Vector3d p = o.T_world_object.translation() * 1000.0;
+    const Eigen::Matrix3d R = o.T_world_object.rotation();
+    lines.push_back(core::str(o.model->class_id, " ", std::lround(p.x()), " ", std::lround(p.y()),
+                              " ", std::lround(p.z()), " ", std::lround(1000 * R(0, 0)), " ",
+                              std::lround(1000 * R(1, 1)), " ", std::lround(1000 * R(2, 2))));
+  }
+  std::sort(lines.begin(), lines.end());
+  std::string all = core::str(scene.pipes.size(), " pipes\n");
+  for (const auto& l : lines) all += l + "\n";
+  return core::hex64(core::fnv1a(all));
 }
 
 std::string sceneProblem(const std::filesystem::path& file,

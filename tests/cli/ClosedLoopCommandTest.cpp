@@ -220,6 +220,17 @@ TEST_F(ClosedLoopCommand, BadInputsExitTwoNamingTheFileAndWriteNothing) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("observation-cvfh.json"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
+  // A structure the calibration would be measured on (random structure 1001 for seed 1; the
+  // same structure in other water) is refused before anything is written.
+  const fs::path copy = dir_->path() / "s1001.yaml", water = dir_->path() / "water.yaml";
+  ASSERT_EQ(runPipescan("scene random --seed 1001 --quiet --out " + copy.string()).exit_code, 0);
+  core::writeFileAtomic(water, "water: {attenuation_per_m: 0.398, scattering_per_m: 0.219}\n");
+  r = runPipescan("closed-loop " + copy.string() + " --water " + water.string() + " --out " +
+                  out.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("random structure 1001 is the structure being scored"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 // A noiseless mission with the scans assembled on the true motion, around a small

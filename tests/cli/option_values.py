@@ -22,6 +22,7 @@ import concurrent.futures
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -54,6 +55,10 @@ def base_lines(src, fx):
         ("recognize",): {"input": f"{fx}/m/scans/scan-0000.pcd", "--db": f"{fx}/db",
                          "--out": "{T}/r"},
         ("closed-loop",): {"--scans": "1", "--out": "{T}/cl"},
+        ("calibrate",): {"--calibration-structures": "1", "--calibration-scans": "1",
+                         "--out": "{T}/cal"},
+        ("benchmark",): {"--structures": "1", "--scans": "1", "--track": "clear",
+                         "--out": "{T}/bench"},
         ("merge",): {"CELL": f"{fx}/cell", "--out": "{T}/merged"},
         ("export", "rosbag"): {"MISSION_DIR": f"{fx}/m", "--out": "{T}/m.bag"},
         ("bench", "scan"): {"--repeats": "1"},
@@ -67,13 +72,18 @@ def base_lines(src, fx):
 def run(exe, words, tmp):
     os.makedirs(f"{tmp}/folder")
     args = [w.replace("{T}", tmp) for w in words]
+    # In the run's own folder: a relative value ("nan", "-1") an output option accepts is
+    # written there, and an input option finds nothing there. In a session of its own, so that
+    # a job it started (the benchmark's Snakemake and cells) is stopped with it.
+    p = subprocess.Popen([exe] + args, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, errors="replace", cwd=tmp,
+                         start_new_session=True)
     try:
-        # In the run's own folder: a relative value ("nan", "-1") an output option accepts
-        # is written there, and an input option finds nothing there.
-        p = subprocess.run([exe] + args, stdin=subprocess.DEVNULL, capture_output=True,
-                           timeout=SECONDS, text=True, errors="replace", cwd=tmp)
-        return p.returncode, p.stderr
+        _, err = p.communicate(timeout=SECONDS)
+        return p.returncode, err
     except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        p.communicate()
         return "running", ""
 
 

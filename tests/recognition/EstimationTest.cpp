@@ -145,14 +145,15 @@ TEST(Estimation, EachMethodGivesItsClassPerObservation) {
   EXPECT_EQ(ruled_out.semantic[1][0], 6);
 }
 
-// A model whose two margin bands disagree: a sure view (margin 1.2 or more) of class 1 is
-// class 1 with 0.9; an unsure one is 1 or 6 alike (0.45 each) whatever the class is.
+// A model whose two margin bands disagree, P(Z, B | X) with half of every class's views in
+// each band: a sure view (margin 1.2 or more) of class 1 is class 1 with 0.9 of the band's
+// mass; an unsure one is 1 or 6 alike (0.45 each) whatever the class is.
 recognition::ObservationModel bandedModel() {
   recognition::ObservationModel m = smallModel();
   recognition::ObservationModel::Band unsure{1.05, 10, {}}, sure{1.2, 10, {}};
   for (int i = 0; i < 6; ++i) {
-    unsure.P[i] = {0.45, 0.025, 0.025, 0.025, 0.025, 0.45};
-    for (int j = 0; j < 6; ++j) sure.P[i][j] = i == j ? 0.9 : 0.02;
+    unsure.P[i] = {0.225, 0.0125, 0.0125, 0.0125, 0.0125, 0.225};
+    for (int j = 0; j < 6; ++j) sure.P[i][j] = i == j ? 0.45 : 0.01;
   }
   m.bands = {unsure, sure};
   return m;
@@ -226,8 +227,15 @@ TEST(ObservationModel, IsCountedOnTheViewsThatCountPerMarginBand) {
   EXPECT_DOUBLE_EQ(banded.bands[1].min_margin, 1.2);
   EXPECT_EQ(banded.bands[0].views, 1u);
   EXPECT_EQ(banded.bands[1].views, 1u);
-  EXPECT_DOUBLE_EQ(banded.bands[0].P[1][5], 2.0 / 7);
-  EXPECT_DOUBLE_EQ(banded.bands[1].P[1][1], 2.0 / 7);
+  // P(Z, B | X): the Elbow row over both bands together, (1 + 6) + (1 + 6) with Laplace's one.
+  EXPECT_DOUBLE_EQ(banded.bands[0].P[1][5], 2.0 / 14);
+  EXPECT_DOUBLE_EQ(banded.bands[1].P[1][1], 2.0 / 14);
+  for (int i = 0; i < 6; ++i) {
+    double sum = 0;
+    for (const auto& b : banded.bands)
+      for (double v : b.P[i]) sum += v;
+    EXPECT_NEAR(sum, 1.0, 1e-12) << "class " << i + 1;
+  }
   EXPECT_DOUBLE_EQ(banded.P[1][1], 2.0 / 8);  // both kept views, one matrix
 }
 
@@ -251,6 +259,18 @@ TEST(ObservationModel, LoadsWhatItWritesAndNamesABadFile) {
     for (int i = 0; i < 6; ++i)
       for (int j = 0; j < 6; ++j)
         EXPECT_NEAR(bands.bands[b].P[i][j], banded.bands[b].P[i][j], 1e-15);
+  }
+  // Bands normalised one by one (P(Z | X, B)) are refused: a class's cells sum to 2.
+  auto conditional = banded;
+  for (auto& b : conditional.bands)
+    for (auto& row : b.P)
+      for (double& v : row) v *= 2;
+  recognition::writeObservationModel(conditional, "cvfh", dir.path() / "conditional.json");
+  try {
+    (void)recognition::loadObservationModel(dir.path() / "conditional.json");
+    ADD_FAILURE() << "a model of P(Z | X, B) per band loaded";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("over the bands, not 1"), std::string::npos) << e.what();
   }
   // Bands out of order are refused, naming the key.
   std::string text = core::readFile(dir.path() / "banded.json");
@@ -294,5 +314,79 @@ TEST(ObservationModel, LoadsWhatItWritesAndNamesABadFile) {
   EXPECT_DOUBLE_EQ(c.P[1][1], 1.0 / 6);
 }
 
+// One object seen from scans placed along a line: views 0 and 1 from one direction, then one
+// from 90 degrees off. Its classes per view.
+struct Sightings {
+  std::vector<std::vector<recognition::Observation>> scans;
+  recognition::TrackingResult tracking;
+};
+
+Sightings sightings(const std::vector<int>& z, const std::vector<double>& yaw_deg) {
+  Sightings s;
+  std::vector<recognition::ScanObjects> objects;
+  for (std::size_t k = 0; k < z.size(); ++k) {
+    recognition::Observation o;
+    o.described = {z[k]};
+    o.margin = {2.0};
+    o.prepared_points = 500;
+    o.position = Vector3d(0, 0, 2);
+    o.instance = 7;
+    o.class_id = 2;
+    s.scans.push_back({o});
+    recognition::ScanObjects so;
+    so.positions = {o.position};
+    so.instances = {7};
+    objects.push_back(so);
+  }
+  s.tracking = recognition::trackObjects(objects, recognition::Association::kTruth);
+  for (std::size_t k = 0; k < z.size(); ++k)
+    s.tracking.T_map_scanner[k].linear() =
+        Eigen::AngleAxisd(yaw_deg[k] * M_PI / 180, Vector3d::UnitY()).toRotationMatrix();
+  return s;
+}
+
+TEST(Estimation, ViewsFromTheSameDirectionWeighLess) {
+  // Seen as 6 twice from one direction, then as 2 from 90 deg off. Independent views: 6 wins
+  // (two votes against one); with a view within 20 deg of a counted direction weighing the
+  // angle over 20 deg, the repeated view weighs 0 and the two directions tie 1 to 1, so the
+  // lower id of the two, 2, is the most likely class.
+  const Sightings s = sightings({6, 6, 2}, {0, 0, 90});
+  recognition::ObservationModel m;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) m.P[i][j] = i == j ? 0.5 : 0.1;
+  recognition::EstimationConfig independent, novel;
+  novel.novel_view_deg = 20;
+  EXPECT_EQ(recognition::estimateClasses(s.scans, s.tracking, 0, m, independent).bayesian[2][0], 6);
+  EXPECT_EQ(recognition::estimateClasses(s.scans, s.tracking, 0, m, novel).bayesian[2][0], 2);
+  // Half the angle, half the weight: 6 at 10 deg off gives 6 1.5 votes against 1.
+  const Sightings half = sightings({6, 6, 2}, {0, 10, 90});
+  EXPECT_EQ(recognition::estimateClasses(half.scans, half.tracking, 0, m, novel).bayesian[2][0], 6);
+  // A constant weight changes no decision (the posterior's argmax under a uniform prior).
+  recognition::ClassPosterior a, b;
+  for (int z : {6, 6, 2}) a.update(m.P, z), b.update(m.P, z, 0.3);
+  EXPECT_EQ(a.mostLikely({1, 2, 3, 4, 5, 6}), b.mostLikely({1, 2, 3, 4, 5, 6}));
+}
+
+TEST(Estimation, TheTruthFieldsChangeNoEstimate) {
+  // The estimation reads what the pipeline said; instance and class_id are for scoring. With
+  // them stripped (every view a "false detection") every class of every method is the same.
+  Sightings s = sightings({6, 2, 2, 6, 2}, {0, 30, 60, 90, 120});
+  s.scans[2][0].group = core::Connectivity::kTwoOrthogonal;
+  s.scans[3][0].margin = {1.01};
+  recognition::EstimationConfig reject;
+  reject.reject = true;
+  reject.novel_view_deg = 20;
+  recognition::ObservationModel m;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) m.P[i][j] = i == j ? 0.5 : 0.1;
+  const auto with = recognition::estimateClasses(s.scans, s.tracking, 0, m, reject);
+  for (auto& scan : s.scans)
+    for (auto& o : scan) o.instance = -1, o.class_id = 0;
+  const auto without = recognition::estimateClasses(s.scans, s.tracking, 0, m, reject);
+  EXPECT_EQ(with.descriptor, without.descriptor);
+  EXPECT_EQ(with.bayesian, without.bayesian);
+  EXPECT_EQ(with.semantic, without.semantic);
+  EXPECT_EQ(with.used, without.used);
+}
 }  // namespace
 }  // namespace pipescan

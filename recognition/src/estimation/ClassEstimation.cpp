@@ -37,11 +37,12 @@ std::vector<int> ConnectivityEvidence::compatible(int min_observations, double m
   return out;
 }
 
-void ClassPosterior::update(const ObservationModel::Matrix& P, int z) {
+void ClassPosterior::update(const ObservationModel::Matrix& P, int z, double weight) {
   PIPESCAN_CHECK(z >= 1 && z <= 6);
+  PIPESCAN_CHECK(weight >= 0.0 && weight <= 1.0);
   // Algorithm 4, line 13: P[j] = P(Z_C | X_j) * P(X_j); the normaliser (line 15) is applied
   // when probabilities are read, in logs.
-  for (int j = 0; j < 6; ++j) log_p[j] += std::log(P[j][z - 1]);
+  for (int j = 0; j < 6; ++j) log_p[j] += weight * std::log(P[j][z - 1]);
   ++observations;
 }
 

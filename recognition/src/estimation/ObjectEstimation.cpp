@@ -1,6 +1,7 @@
 #include "pipescan/recognition/estimation/ObjectEstimation.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "pipescan/core/Error.hpp"
 
@@ -11,6 +12,17 @@ bool usable(const Observation& o, std::size_t d, const EstimationConfig& config)
   if (o.described[d] == 0) return false;
   if (!config.reject) return true;
   return o.prepared_points >= config.min_prepared_points && o.margin[d] >= config.min_margin;
+}
+
+// The view's weight: the angle between its line of sight and the nearest counted one's over
+// `novel_deg`, at most 1.
+double viewWeight(const std::vector<Eigen::Vector3d>& counted, const Eigen::Vector3d& sight,
+                  double novel_deg) {
+  if (novel_deg <= 0 || counted.empty()) return 1.0;
+  double nearest = M_PI;
+  for (const Eigen::Vector3d& c : counted)
+    nearest = std::min(nearest, std::acos(std::clamp(c.dot(sight), -1.0, 1.0)));
+  return std::min(1.0, nearest / (novel_deg * M_PI / 180.0));
 }
 
 bool contains(const std::vector<int>& classes, int c) {
@@ -44,9 +56,11 @@ ObservationModel measureObservationModel(const std::vector<std::vector<Observati
       ++views[b];
     }
   ObservationModel m = observationModelFromCounts(all, source);
-  if (!band_margins.empty())
+  if (!band_margins.empty()) {
+    const auto joint = jointProbabilitiesFromCounts(per_band);
     for (std::size_t b = 0; b < starts.size(); ++b)
-      m.bands.push_back({starts[b], views[b], probabilitiesFromCounts(per_band[b])});
+      m.bands.push_back({starts[b], views[b], joint[b]});
+  }
   return m;
 }
 
@@ -56,6 +70,7 @@ EstimatedClasses estimateClasses(const std::vector<std::vector<Observation>>& sc
   PIPESCAN_CHECK_EQ(scans.size(), tracking.track_of.size());
   std::vector<ClassPosterior> posterior(tracking.tracks.size());
   std::vector<ConnectivityEvidence> evidence(tracking.tracks.size());
+  std::vector<std::vector<Eigen::Vector3d>> sights(tracking.tracks.size());  // counted, map frame
   EstimatedClasses out;
   const std::vector<int> all = {1, 2, 3, 4, 5, 6};  // Algorithm 4, line 2
   for (std::size_t k = 0; k < scans.size(); ++k) {
@@ -72,7 +87,14 @@ EstimatedClasses estimateClasses(const std::vector<std::vector<Observation>>& sc
       // The connectivity is the segmentation's, whatever the descriptor made of the crop.
       evidence[t].add(o.group);
       if (usable(o, d, config)) {
-        posterior[t].update(model.forMargin(o.margin[d]), o.described[d]);
+        // The line of sight from the scanner to the object, in the map as tracking placed it.
+        const Eigen::Vector3d sight =
+            k < tracking.T_map_scanner.size() && o.position.norm() > 0
+                ? Eigen::Vector3d(tracking.T_map_scanner[k].rotation() * o.position.normalized())
+                : Eigen::Vector3d::UnitX();
+        posterior[t].update(model.forMargin(o.margin[d]), o.described[d],
+                            viewWeight(sights[t], sight, config.novel_view_deg));
+        sights[t].push_back(sight);
         out.used[k][i] = 1;
       }
       const std::vector<int> compatible =

@@ -17,7 +17,7 @@ using Matrix = ObservationModel::Matrix;
 // One P(Z|X) as written: rows and columns in the order of `ids`, each row a distribution
 // with no cell 0. `key` names it in errors ("P", "bands[1].P").
 Matrix readMatrix(const json& P, const std::vector<int>& ids, const std::string& key,
-                  const std::string& name) {
+                  const std::string& name, bool rows_sum_to_one = true) {
   const auto rows = P.get<std::vector<std::vector<double>>>();
   if (rows.size() != 6) throw core::InputError(key + " must cover the six classes 1..6", name);
   Matrix m{};
@@ -33,7 +33,7 @@ Matrix readMatrix(const json& P, const std::vector<int>& ids, const std::string&
       m[ids[r] - 1][ids[c] - 1] = v;
       sum += v;
     }
-    if (std::abs(sum - 1.0) > 1e-6)
+    if (rows_sum_to_one && std::abs(sum - 1.0) > 1e-6)
       throw core::InputError(core::str(key, " row ", r, " sums to ", sum, ", not 1"), name);
   }
   return m;
@@ -64,6 +64,18 @@ Matrix probabilitiesFromCounts(const ClassCounts& counts) {
   return P;
 }
 
+std::vector<Matrix> jointProbabilitiesFromCounts(const std::vector<ClassCounts>& per_band) {
+  std::vector<Matrix> P(per_band.size(), Matrix{});
+  for (int i = 0; i < 6; ++i) {
+    double total = 0;
+    for (const ClassCounts& counts : per_band)
+      for (int j = 0; j < 6; ++j) total += counts[i][j] + 1.0;
+    for (std::size_t b = 0; b < per_band.size(); ++b)
+      for (int j = 0; j < 6; ++j) P[b][i][j] = (per_band[b][i][j] + 1.0) / total;
+  }
+  return P;
+}
+
 ObservationModel observationModelFromCounts(const ClassCounts& counts, const std::string& source) {
   ObservationModel m;
   m.source = source;
@@ -75,7 +87,11 @@ ObservationModel loadObservationModel(const std::filesystem::path& file) {
   const std::string name = file.string();
   const json j = core::readJsonFile(file);
   ObservationModel m;
-  m.source = name;
+  // What the matrix was measured on when the file says, else the file's name: never the folder
+  // it was read from, which would put the reader's paths into the results.
+  m.source = j.is_object() && j.contains("source") && j["source"].is_string()
+                 ? j["source"].get<std::string>()
+                 : file.filename().string();
   try {
     const auto ids = j.at("class_ids").get<std::vector<int>>();
     std::vector<int> sorted = ids;
@@ -102,8 +118,18 @@ ObservationModel loadObservationModel(const std::filesystem::path& file) {
             throw core::InputError(key + ".views is not a count of views", name);
           out.views = band["views"].get<std::size_t>();
         }
-        out.P = readMatrix(band.at("P"), ids, key + ".P", name);
+        out.P = readMatrix(band.at("P"), ids, key + ".P", name, false);
         m.bands.push_back(out);
+      }
+      // P(Z, B | X): for each true class the cells of every band together sum to 1.
+      for (int i = 0; i < 6; ++i) {
+        double sum = 0;
+        for (const auto& band : m.bands)
+          for (double v : band.P[i]) sum += v;
+        if (!m.bands.empty() && std::abs(sum - 1.0) > 1e-6)
+          throw core::InputError(core::str("bands: class ", i + 1, "'s cells sum to ", sum,
+                                           " over the bands, not 1 (they hold P(Z, B | X))"),
+                                 name);
       }
     }
   } catch (const json::exception& e) {
@@ -120,8 +146,9 @@ json observationModelJson(const ObservationModel& model) {
     bands.push_back({{"min_margin", b.min_margin}, {"views", b.views}, {"P", matrixJson(b.P)}});
   j["bands"] = bands;
   j["bands_meaning"] =
-      "P(Z|X) of the views whose margin (second-best class distance over the best's) is "
-      "min_margin or more, up to the next band's";
+      "P(Z, B | X): the probability that a view of class X is recognised as Z with a margin "
+      "(second-best class distance over the best's) in band B, min_margin or more up to the "
+      "next band's; a class's cells over every band sum to 1";
   return j;
 }
 

@@ -33,6 +33,44 @@ std::vector<RangeBin> scoreByRange(const std::vector<std::vector<Observation>>& 
   return bins;
 }
 
+EndToEndScores scoreEndToEnd(const std::vector<std::vector<Observation>>& scans,
+                             const std::vector<std::vector<int>>& given,
+                             const std::vector<std::vector<TrueSighting>>& in_view,
+                             int min_points) {
+  PIPESCAN_CHECK_EQ(scans.size(), given.size());
+  PIPESCAN_CHECK_EQ(scans.size(), in_view.size());
+  EndToEndScores s;
+  s.min_points = min_points;
+  for (std::size_t k = 0; k < scans.size(); ++k)
+    for (const TrueSighting& v : in_view[k]) {
+      if (v.points < static_cast<std::size_t>(min_points) || v.class_id < 1 || v.class_id > 6)
+        continue;
+      const int c = v.class_id - 1;
+      ++s.in_view[c];
+      // The scan's candidate matched to this object (the evaluation matches one at most).
+      for (std::size_t i = 0; i < scans[k].size(); ++i)
+        if (scans[k][i].instance == v.instance) {
+          ++s.detected[c];
+          s.correct[c] += given[k][i] == v.class_id;
+          break;
+        }
+    }
+  int classes = 0;
+  double sum = 0;
+  for (int c = 0; c < 6; ++c) {
+    s.sightings += s.in_view[c];
+    s.detections += s.detected[c];
+    s.right += s.correct[c];
+    if (s.in_view[c] > 0) ++classes, sum += static_cast<double>(s.correct[c]) / s.in_view[c];
+  }
+  if (s.sightings > 0) {
+    s.detection_recall = static_cast<double>(s.detections) / s.sightings;
+    s.recognition = static_cast<double>(s.right) / s.sightings;
+  }
+  if (classes > 0) s.mean_class_recognition = sum / classes;
+  return s;
+}
+
 ClassScores scoreClasses(const std::vector<std::vector<Observation>>& scans,
                          const std::vector<std::vector<int>>& given) {
   PIPESCAN_CHECK_EQ(scans.size(), given.size());
@@ -88,9 +126,8 @@ TrackingScores scoreTracking(const std::vector<std::vector<Observation>>& scans,
     for (std::size_t i = 0; i < cur.size(); ++i)
       for (std::size_t j = 0; j < prev.size(); ++j) {
         const bool paired = tracking.track_of[k][i] == tracking.track_of[k - 1][j];
-        // A false detection has no true object to pair right or wrong: mostly an object's
-        // second candidate, 15 to 35 cm from it, whose track is that object's physically.
-        // Such pairings are counted apart.
+        // A false detection has no true object to be paired with: such a pairing is counted
+        // apart, and as wrong in pairing_precision_all.
         if (cur[i].instance < 0 || prev[j].instance < 0) {
           s.pairings_with_false += paired;
           continue;
@@ -102,6 +139,8 @@ TrackingScores scoreTracking(const std::vector<std::vector<Observation>>& scans,
       }
   }
   s.pairing_precision = s.pairings > 0 ? static_cast<double>(s.pairings_correct) / s.pairings : 0;
+  const int made = s.pairings + s.pairings_with_false;
+  s.pairing_precision_all = made > 0 ? static_cast<double>(s.pairings_correct) / made : 0;
   s.pairing_recall =
       s.pairings_possible > 0 ? static_cast<double>(s.pairings_correct) / s.pairings_possible : 0;
 

@@ -38,7 +38,13 @@ void setLane(RTCRay16& ray, int k, const Eigen::Vector3f& org, const Eigen::Vect
 
 }  // namespace
 
-Device::Device() : device_(rtcNewDevice(nullptr)) {
+// Embree picks its kernels by the processor (SSE, AVX, AVX2 with FMA, AVX-512) and their hit
+// distances and barycentrics differ in the last bits between them: the same scan on two
+// machines gave other points. The SSE2 kernels exist on every x86-64 processor and cost about
+// 5 % of a scan's time here, so every machine traces with them and computes the same bytes.
+constexpr const char* kDeviceConfig = "isa=sse2";
+
+Device::Device() : device_(rtcNewDevice(kDeviceConfig)) {
   if (!device_) throw std::runtime_error("cannot create an Embree device");
   rtcSetDeviceErrorFunction(device_, onError, nullptr);
 }

@@ -48,13 +48,7 @@ class SceneParser {
       : reader_(file.string()), file_(file), library_(library) {}
 
   Scene parse(const std::string& text) {
-    YAML::Node root;
-    try {
-      root = YAML::Load(text);
-    } catch (const YAML::Exception& e) {
-      throw InputError(str("YAML syntax: ", e.msg), file_.string(), e.mark.line + 1);
-    }
-    if (!root.IsMap()) throw InputError("a scene must be a YAML mapping", file_.string());
+    const YAML::Node root = mapping(text, "a scene");
     reader_.allowKeys(root, {"name", "tank", "water", "objects", "pipes", "supports"}, "scene");
     scene_.file = file_;
     scene_.name = root["name"] ? reader_.text(root["name"], "name") : file_.stem().string();
@@ -80,7 +74,28 @@ class SceneParser {
     return std::move(scene_);
   }
 
+  // A file holding only a scene's `water:` mapping, the keys of the scene format's.
+  Water parseWaterFile(const std::string& text) {
+    const YAML::Node root = mapping(text, "a water file");
+    reader_.allowKeys(root, {"water"}, "water file");
+    if (!root["water"]) reader_.fail(root, "a water file needs a water: mapping");
+    parseWater(root["water"]);
+    return scene_.water;
+  }
+
  private:
+  // The file's YAML, which must be a mapping; `what` names the file's kind in the error.
+  YAML::Node mapping(const std::string& text, const char* what) const {
+    YAML::Node root;
+    try {
+      root = YAML::Load(text);
+    } catch (const YAML::Exception& e) {
+      throw InputError(str("YAML syntax: ", e.msg), file_.string(), e.mark.line + 1);
+    }
+    if (!root.IsMap()) throw InputError(str(what, " must be a YAML mapping"), file_.string());
+    return root;
+  }
+
   void parseTank(const YAML::Node& n) {
     reader_.allowKeys(n, {"size", "walls"}, "tank");
     if (n["size"]) {
@@ -358,6 +373,14 @@ Scene parseScene(const std::string& yaml_text, const std::filesystem::path& file
                  ModelLibrary& library) {
   return translateYamlErrors(file.string(),
                              [&] { return SceneParser(file, library).parse(yaml_text); });
+}
+
+Water loadWater(const std::filesystem::path& file) {
+  core::checkInputFile(file);
+  ModelLibrary library(file.parent_path());  // never asked for a model
+  return translateYamlErrors(file.string(), [&] {
+    return SceneParser(file, library).parseWaterFile(core::readFile(file));
+  });
 }
 
 Scene loadScene(const std::filesystem::path& file, const std::filesystem::path& models_dir) {

@@ -33,12 +33,29 @@ struct CropModels {
 };
 
 /// P(Z|X) measured on the pipeline's own crops, from missions around random structures (seeds
-/// of their own, so never the structure being scored), recognised with the same database as
-/// `base`; `kept` says which views the banded model counts.
+/// of their own), recognised with the same database as `base`; `kept` says which views the
+/// banded model counts. Writes the models and DIR/calibration.json (the database's key, each
+/// structure's hash); throws core::InputError when a calibration structure has the hash
+/// `scored_hash` (structureHash() of the structure being scored; "" to skip the check).
 CropModels cropModels(const recognition::ViewDatabase& db, const ClosedLoopExperiment& experiment,
                       const recognition::RecognizeJob& base,
                       const recognition::EstimationConfig& kept, const sim::ScannerProfile& profile,
-                      const std::filesystem::path& dir, core::Progress& progress);
+                      const std::filesystem::path& dir, const std::string& scored_hash,
+                      core::Progress& progress);
+
+/// Throws core::InputError when one of the structures cropModels() would calibrate on has the
+/// hash `scored_hash`: checked before anything is written.
+void refuseCalibrationOfScored(const ClosedLoopExperiment& experiment,
+                               const std::string& scored_hash);
+
+/// The crop models a `pipescan calibrate` folder holds; throws core::InputError naming the file
+/// when they were measured with another database or on the structure being scored.
+CropModels loadCalibration(const std::filesystem::path& dir, const recognition::ViewDatabase& db,
+                           const std::vector<recognition::DescriptorType>& types,
+                           const std::string& scored_hash);
+
+/// The views the improved set-up's banded model counts (§5.4.4's rejection, Table 4 groups).
+recognition::EstimationConfig keptViews(const ImprovedSetup& improved);
 
 /// The mission's scanning as the experiment's scanner settings ask.
 sim::MissionConfig missionConfig(const ClosedLoopExperiment& experiment, std::uint64_t seed);

@@ -45,6 +45,8 @@ struct ClosedLoopJob {
   /// What the run was (scene, seed, noise scale, ...): metrics.json's `settings`;
   /// `pipescan merge` makes them a sweep table's columns.
   std::vector<std::pair<std::string, std::string>> settings;
+  /// A true object counts in a scan's view from this many of its points (end-to-end scores).
+  int min_points_in_view = 200;
   /// Range bins of metrics.json's `by_range`, m.
   std::vector<double> range_edges_m = {2.0, 2.5, 3.0, 3.5, 4.0};
   /// The database's models (buildModelClouds); empty: no poses, no rebuilt structure.
@@ -63,6 +65,8 @@ struct MethodScores {
   recognition::ClassScores descriptor, bayesian, semantic;
   /// Per method (descriptor, Bayesian, semantic): observations and correct ones by range.
   std::array<std::vector<recognition::RangeBin>, 3> by_range;
+  /// Per method: every true object in view counted, a missed one as wrong.
+  std::array<recognition::EndToEndScores, 3> end_to_end;
 };
 
 struct ClosedLoopResult {
@@ -76,6 +80,9 @@ struct ClosedLoopResult {
   /// holding most of its observations at the mission's end (0 when never observed).
   std::vector<std::pair<int, int>> objects;   ///< (instance, true class)
   std::vector<std::vector<int>> final_class;  ///< [descriptor][object]
+  /// The true objects in view (min_points_in_view or more) in at least one scan: the objects
+  /// a mission's end is scored over (one never detected is wrong).
+  std::vector<std::pair<int, int>> objects_in_view;  ///< (instance, true class)
   /// Per descriptor: the rebuilt structure, its check ("" valid) and its scores.
   std::vector<recognition::StructureTwin> twins;
   std::vector<std::string> twin_check;

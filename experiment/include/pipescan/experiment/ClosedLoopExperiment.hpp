@@ -43,6 +43,8 @@ struct ImprovedSetup {
   /// The descriptor's margin (second-best over best chi-square distance) from which a view
   /// counts as sure: P(Z|X) is measured per band, under and from it.
   double sure_margin = 1.2;
+  /// Seed of the calibration structures (1000 * seed + 1, ...); 0: the experiment's seed.
+  std::uint64_t calibration_seed = 0;
   int min_group_observations = 2;  ///< a Table 4 group restricts a track once seen this often
   double min_group_share = 0.4;    ///< ... and in this share of the track's observations
 };
@@ -55,6 +57,12 @@ struct ClosedLoopExperiment {
   std::filesystem::path confusion;   ///< a folder of SYN observation-<d>.json; empty: computed
   std::filesystem::path models = core::dataDir() / "models";  ///< model catalog folder
   std::filesystem::path twin;  ///< also copy the first descriptor's rebuilt scene here
+  /// A water file (`water:` with the scene format's keys) replacing the scene's water and the
+  /// calibration structures'; empty: each scene's own.
+  std::filesystem::path water;
+  /// improved: a `pipescan calibrate` folder whose crop models to use; empty: measured into
+  /// the output folder.
+  std::filesystem::path calibration;
   ScannerSettings scanner;
   std::string descriptor = "all";     ///< cvfh, ourcvfh or all (both)
   std::string association = "ijcbb";  ///< what feeds the estimation: ijcbb, icnn or truth
@@ -83,6 +91,10 @@ using StageTimes = std::vector<std::pair<std::string, double>>;
 /// stage's seconds.
 ClosedLoopResult runClosedLoopExperiment(const ClosedLoopExperiment& experiment,
                                          core::Progress& progress, StageTimes* times = nullptr);
+
+/// `pipescan calibrate`: the improved set-up's crop models measured into experiment.out (the
+/// view database given, or built there), for closed loops to share through `calibration`.
+void runCalibration(const ClosedLoopExperiment& experiment, core::Progress& progress);
 
 /// The run's headline lines as `pipescan closed-loop` prints them.
 std::string closedLoopSummary(const ClosedLoopExperiment& experiment,

@@ -32,7 +32,8 @@ struct ClassPosterior {
 
   /// Algorithm 4, lines 12-17: multiplies in P(Z = z | X = j) for every class j (z in 1..6),
   /// read from `P` (ObservationModel::forMargin gives the one for a view's margin).
-  void update(const ObservationModel::Matrix& P, int z);
+  /// `weight` in [0, 1] scales the view's log-likelihood (1: Algorithm 4 as written).
+  void update(const ObservationModel::Matrix& P, int z, double weight = 1.0);
   /// Normalised probabilities restricted to `classes` (Algorithm 5: the others are 0).
   std::array<double, 6> probabilities(const std::vector<int>& classes) const;
   /// Algorithm 4, line 18: the most likely class among `classes` (ties: the lower id); 0 before

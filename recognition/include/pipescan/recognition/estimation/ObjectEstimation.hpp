@@ -49,6 +49,11 @@ struct EstimationConfig {
   /// descriptor class (the semantic estimate only where its groups allow it), not "no
   /// estimate". Off: 0 until a view counts.
   bool descriptor_until_kept = true;
+  /// Consecutive views of one object from nearly one direction repeat one partial view and
+  /// its error; Algorithm 4 multiplies them in as if independent. From this angle between a
+  /// view's line of sight and the nearest of those its track has counted, a view weighs 1,
+  /// under it the angle over this (its log-likelihood so scaled), deg; 0: every view weighs 1.
+  double novel_view_deg = 0.0;
 };
 
 /// Per observation ([scan][object]) the class each method gives it: the descriptor alone, and

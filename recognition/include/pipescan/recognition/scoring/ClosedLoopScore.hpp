@@ -40,13 +40,39 @@ std::vector<RangeBin> scoreByRange(const std::vector<std::vector<Observation>>& 
                                    const std::vector<std::vector<int>>& given,
                                    const std::vector<double>& edges_m);
 
+/// A true object in a scan's view, from the scan's ground truth.
+struct TrueSighting {
+  int instance = 0, class_id = 0;  ///< class 1..6
+  std::size_t points = 0;          ///< its points in the scan
+};
+
+/// End-to-end recognition: over every true object in view with enough points, whether the
+/// pipeline detected it and whether the method gave its detection the true class at that
+/// scan. A missed object counts as wrong, where the paper's average recognition (Table 5)
+/// counts the detected ones only.
+struct EndToEndScores {
+  int min_points = 0;  ///< an object counts in view from this many points
+  std::array<int, 6> in_view{}, detected{}, correct{};  ///< per true class (index class - 1)
+  int sightings = 0, detections = 0, right = 0;         ///< over every class
+  double detection_recall = 0;                          ///< detections / sightings
+  double recognition = 0;                               ///< right / sightings
+  double mean_class_recognition = 0;  ///< mean over the classes in view of right / in view
+};
+
+/// `in_view[scan]` from the sidecars; `given[scan][candidate]` a method's classes.
+EndToEndScores scoreEndToEnd(const std::vector<std::vector<Observation>>& scans,
+                             const std::vector<std::vector<int>>& given,
+                             const std::vector<std::vector<TrueSighting>>& in_view, int min_points);
+
 /// How well an association tracked the objects.
 struct TrackingScores {
   /// Pairings between consecutive scans: observations of true objects in scans k-1 and k put
   /// in one track, and those of them that are one object.
   int pairings = 0, pairings_correct = 0;
-  /// Pairings between consecutive scans that involve a false detection (not scored).
+  /// Pairings between consecutive scans that involve a false detection: never right.
   int pairings_with_false = 0;
+  /// pairings_correct over every pairing made, those with false detections included.
+  double pairing_precision_all = 0;
   /// Object pairs seen (and matched) in both scans k-1 and k: the pairings there are to make.
   int pairings_possible = 0;
   double pairing_precision = 0, pairing_recall = 0;

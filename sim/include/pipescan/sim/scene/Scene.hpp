@@ -118,6 +118,9 @@ class ModelLibrary {
 /// `models_dir`/catalog.json, mesh files are relative to the scene file. Throws
 /// core::InputError with file, line and reason for anything invalid.
 Scene loadScene(const std::filesystem::path& file, const std::filesystem::path& models_dir);
+/// Loads a file holding only `water:` with the scene format's keys (a scene's water replaced,
+/// say a structure scored in coastal water); throws InputError naming the file and key.
+Water loadWater(const std::filesystem::path& file);
 
 /// Parses scene text (for generators and tests); `file` only names it in errors.
 Scene parseScene(const std::string& yaml_text, const std::filesystem::path& file,
