@@ -78,13 +78,16 @@ add_test(NAME Docs.EveryCitedDocumentIsInTheRepository
 # bytes (the same figures on any x86-64 machine), its end-to-end counts recounted apart.
 add_test(NAME Golden.ClosedLoopMetricsAreTheCommittedBytes
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden/run_golden.sh $<TARGET_FILE:pipescan>)
-set_tests_properties(Golden.ClosedLoopMetricsAreTheCommittedBytes PROPERTIES TIMEOUT 600)
+set_tests_properties(Golden.ClosedLoopMetricsAreTheCommittedBytes PROPERTIES TIMEOUT 600
+  COST 5000)
 
 # The benchmark on a small run (2 structures, 10 scans), its resumption, its refusals and a
 # failed cell (tests/benchmark/run_small.sh).
 add_test(NAME Benchmark.SmallRunResumesRefusesAndReportsFailures
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/benchmark/run_small.sh $<TARGET_FILE:pipescan>)
-set_tests_properties(Benchmark.SmallRunResumesRefusesAndReportsFailures PROPERTIES TIMEOUT 900)
+# The two longest tests start first (COST), beside the many short ones.
+set_tests_properties(Benchmark.SmallRunResumesRefusesAndReportsFailures PROPERTIES TIMEOUT 900
+  COST 10000)
 
 # Installs into a temporary prefix and builds a consumer project that links pipescan::sim.
 add_test(NAME Install.ConsumerFindsPackage

@@ -3,6 +3,7 @@
 
 #include "Cli.hpp"
 #include "Commands.hpp"
+#include "pipescan/core/Error.hpp"
 #include "pipescan/experiment/Benchmark.hpp"
 
 namespace pipescan::tools {
@@ -13,8 +14,19 @@ void registerBenchmarkCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("benchmark", commandDescription("benchmark"));
   cmd->add_option("--split", o->split,
                   "dev (choose settings here), test (report only) or a split file of one's own")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            if (v == "dev" || v == "test") return "";
+            if (std::filesystem::path(v).extension() == ".yaml" &&
+                std::filesystem::is_regular_file(v))
+              return "";
+            return "'" + core::printable(v) + "' is not dev, test or a split file (.yaml)";
+          },
+          "dev|test|FILE.yaml"));
+  cmd->add_option("--track", o->track, "clear, realistic, survey or all")
+      ->check(CLI::IsMember({"clear", "realistic", "survey", "all"}))
       ->capture_default_str();
-  cmd->add_option("--track", o->track, "clear, realistic, survey or all")->capture_default_str();
   cmd->add_option("--out", o->out, "Output folder (a killed run resumes into it)")
       ->required()
       ->check(outputFolder());

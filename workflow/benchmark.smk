@@ -61,7 +61,8 @@ rule calibration:
 
 rule cell:
     input:
-        "calibration/{track}/calibration.json",
+        calibration="calibration/{track}/calibration.json",
+        scene=lambda w: CELLS[f"{w.track}/{w.structure}"]["scene"],
     output:
         "cells/{track}/{structure}/metrics.json",
     log:
@@ -77,7 +78,7 @@ rule cell:
         cell=lambda w: CELLS[f"{w.track}/{w.structure}"],
         scans=f"--scans {SCANS}" if SCANS > 0 else "",
     shell:
-        "{PIPESCAN:q} closed-loop {params.cell[scene]:q} --trajectory {params.cell[trajectory]:q} "
+        "{PIPESCAN:q} closed-loop {input.scene:q} --trajectory {params.cell[trajectory]:q} "
         "--db calibration/{wildcards.track}/views-scanner-crops "
         "--calibration calibration/{wildcards.track} {params.env} --seed {params.cell[seed]} "
         "{params.scans} --threads {threads} --out cells/{wildcards.track}/{wildcards.structure} "

@@ -37,7 +37,7 @@ refuse() {  # refuse EXPECTED-TEXT ARGS...
   grep -q -- "$expected" "$work/out.txt" || fail "benchmark $*: '$(cat "$work/out.txt")' does not name $expected"
 }
 refuse "split: 'nosuch'" --split nosuch --out "$work/bad1"
-refuse "track: 'murky'" --track murky --out "$work/bad2"
+refuse "--track: murky" --track murky --out "$work/bad2"
 cat > "$work/twice.yaml" <<YAML
 split: mine
 defaults: {orbit: $here/../../scenes/random-orbit.yaml, survey: $here/../../benchmark/missions/survey.yaml}

@@ -82,15 +82,16 @@ TEST_F(ClosedLoopCommand, TenScansAreTrackedEstimatedAndScoredTheSameWithAnyThre
       setups.back().at("descriptors").at("cvfh").at("observation_model").at("bands");
   ASSERT_EQ(bands.size(), 2u);
   // The first band starts where the estimation stops rejecting views (else a kept view would
-  // have no P(Z|X)), the bands ascend, and each row of each band's P(Z|X) is a distribution.
+  // have no P(Z|X)), the bands ascend, and the bands hold P(Z, B | X): each true class's
+  // cells over both bands together are a distribution.
   EXPECT_EQ(bands[0].at("min_margin").get<double>(), setups.back().at("min_margin").get<double>());
   EXPECT_GT(bands[1].at("min_margin").get<double>(), bands[0].at("min_margin").get<double>());
-  for (const auto& band : bands)
-    for (const auto& row : band.at("P")) {
-      double sum = 0;
-      for (const auto& p : row) sum += p.get<double>();
-      EXPECT_NEAR(sum, 1.0, 1e-9);
-    }
+  for (std::size_t i = 0; i < 6; ++i) {
+    double sum = 0;
+    for (const auto& band : bands)
+      for (const auto& p : band.at("P").at(i)) sum += p.get<double>();
+    EXPECT_NEAR(sum, 1.0, 1e-9) << "class " << i + 1;
+  }
   EXPECT_FALSE(
       setups.front().at("descriptors").at("cvfh").at("observation_model").contains("bands"));
   for (const auto& setup : setups)

@@ -218,13 +218,22 @@ BenchmarkResult runBenchmark(const BenchmarkOptions& o, core::Progress& progress
   const std::vector<std::string> scenes = sceneTexts(split, core::dataDir() / "models");
   const json config = workflowConfig(o, split, tracks);
 
-  json keyed = config;  // the command's own path may change between a run and its resumption
-  keyed.erase("pipescan");
+  // What changes a cell's bytes besides its own inputs (each closed loop's folder key guards
+  // those): a run of other tracks or fewer structures resumes into the same folder.
+  const json keyed = {{"split", split.name},
+                      {"scans", o.scans},
+                      {"seed", o.seed},
+                      {"calibration", {o.calibration_structures, o.calibration_scans}}};
   core::claimOutputFolder(o.out, core::hex64(core::fnv1a(keyed.dump())), "benchmark.key",
                           {"structures"});
   fs::create_directories(o.out / "structures");
-  for (std::size_t i = 0; i < scenes.size(); ++i)
-    core::writeFileAtomic(o.out / "structures" / (split.structures[i].name + ".yaml"), scenes[i]);
+  // A structure file is a cell's input: rewritten only when it changed, so that a rerun
+  // redoes the cells whose structure changed and no other.
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    const fs::path file = o.out / "structures" / (split.structures[i].name + ".yaml");
+    if (!fs::exists(file) || core::readFile(file) != scenes[i])
+      core::writeFileAtomic(file, scenes[i]);
+  }
   core::writeFileAtomic(o.out / "config.json", config.dump(1) + "\n");
   progress.reset(core::str("benchmark ", split.name, ": ", split.structures.size() * tracks.size(),
                            " cells (Snakemake, ", o.executor, "; logs/snakemake.log)"),
