@@ -34,7 +34,8 @@ void runClosedLoopCommand(const ClosedLoopArgs& a) {
   const auto result = experiment::runClosedLoopExperiment(e, *progress, &times);
   if (!a.times.empty()) {
     std::string csv = "stage,seconds\n";
-    for (const auto& [stage, seconds] : times) csv += core::str(stage, ",", seconds, "\n");
+    for (const auto& [stage, seconds] : times)
+      csv += core::str("\"", stage, "\",", seconds, "\n");  // stage names hold commas
     core::writeFileAtomic(a.times, csv);
   }
   if (!a.common.quiet) std::fputs(experiment::closedLoopSummary(e, result).c_str(), stdout);

@@ -21,6 +21,8 @@ rows=$(tail -n +2 "$work/small/results.csv" | grep -c ',ok,' || true)
 grep -q '^clear,cvfh_semantic_end_to_end_mean_class,2,' "$work/small/summary.csv" ||
   fail "summary.csv lacks the pooled end-to-end figure"
 grep -q '| clear | ' "$work/small/report.md" || fail "report.md lacks the clear track's row"
+grep -q '^stages-clear-r11,"scan pipeline",' "$work/small/times.csv" ||
+  fail "times.csv lacks the cells' stage times: $(head -5 "$work/small/times.csv")"
 sha() { (cd "$1" && sha256sum results.csv summary.csv report.md cells/*/*/metrics.json); }
 before=$(sha "$work/small")
 start=$(date +%s)
