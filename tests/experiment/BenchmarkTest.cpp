@@ -62,6 +62,9 @@ TEST(Benchmark, WaterFileReplacesTheScenesAndNamesItsErrors) {
     EXPECT_EQ(e.file(), (dir.path() / "bad.yaml").string());
     EXPECT_EQ(e.line(), 2);
   }
+  // Water that would leave a scan without a point is refused where it is read.
+  core::writeFileAtomic(dir.path() / "murk.yaml", "water: {attenuation_per_m: 1e300}\n");
+  EXPECT_THROW((void)sim::loadWater(dir.path() / "murk.yaml"), core::InputError);
 }
 
 TEST(Benchmark, SplitFilesAreRefusedWithFileAndLine) {

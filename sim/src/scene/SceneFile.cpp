@@ -123,7 +123,13 @@ class SceneParser {
       if (v < 0) reader_.fail(n[key], str(key, " must not be negative"));
       return v * scale;
     };
-    if (n["attenuation_per_m"]) w.attenuation_per_m = notNegative("attenuation_per_m");
+    if (n["attenuation_per_m"]) {
+      w.attenuation_per_m = notNegative("attenuation_per_m");
+      // The murkiest harbour water measured is near 10 /m; at 100 /m the beam keeps e^-100
+      // of itself over one metre, and a scan would hold no point.
+      if (w.attenuation_per_m > 100.0)
+        reader_.fail(n["attenuation_per_m"], "attenuation_per_m must be at most 100 (per metre)");
+    }
     if (n["scattering_per_m"]) {
       w.scattering_per_m = notNegative("scattering_per_m");
       // c = a + b: the light scattered is part of the light the beam loses.
