@@ -77,6 +77,15 @@ void refuseScoredStructure(const std::string& hash, const std::string& scored_ha
         dir.string());
 }
 
+// The calibration structures' seeds: 1000 * the calibration seed (the run's when 0) + 1, + 2...
+std::vector<std::uint64_t> calibrationSeeds(const ClosedLoopExperiment& e) {
+  const std::uint64_t base = e.improved.calibration_seed ? e.improved.calibration_seed : e.seed;
+  std::vector<std::uint64_t> seeds;
+  for (int s = 1; s <= e.improved.calibration_structures; ++s)
+    seeds.push_back(1000 * base + static_cast<std::uint64_t>(s));
+  return seeds;
+}
+
 std::string databaseKey(const recognition::ViewDatabase& db) {
   return core::hex64(core::fnv1a(core::readFile(db.dir / "database.key")));
 }
@@ -120,10 +129,7 @@ CropModels cropModels(const recognition::ViewDatabase& db, const ClosedLoopExper
   std::vector<std::vector<recognition::Observation>> crops;
   std::string sources;
   nlohmann::json structures = nlohmann::json::array();
-  const std::uint64_t calibration_seed =
-      e.improved.calibration_seed ? e.improved.calibration_seed : e.seed;
-  for (int s = 1; s <= e.improved.calibration_structures; ++s) {
-    const std::uint64_t seed = 1000 * calibration_seed + static_cast<std::uint64_t>(s);
+  for (std::uint64_t seed : calibrationSeeds(e)) {
     std::string hash;
     for (auto& scan :
          calibrationCrops(db, e, base, profile, orbit, seed, dir / core::str("structure-", seed),
@@ -154,11 +160,8 @@ CropModels cropModels(const recognition::ViewDatabase& db, const ClosedLoopExper
 }
 
 void refuseCalibrationOfScored(const ClosedLoopExperiment& e, const std::string& scored_hash) {
-  const std::uint64_t calibration_seed =
-      e.improved.calibration_seed ? e.improved.calibration_seed : e.seed;
   sim::ModelLibrary library(e.models);
-  for (int s = 1; s <= e.improved.calibration_structures; ++s) {
-    const std::uint64_t seed = 1000 * calibration_seed + static_cast<std::uint64_t>(s);
+  for (std::uint64_t seed : calibrationSeeds(e)) {
     const sim::Scene scene =
         sim::parseScene(sim::randomSceneYaml(seed, {}, e.models), "calibration.yaml", library);
     refuseScoredStructure(structureHash(scene), scored_hash, core::str("random structure ", seed),
