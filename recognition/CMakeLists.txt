@@ -31,7 +31,11 @@ pipescan_add_library(recognition
     src/VoxelGrid.cpp
     src/scoring/ClosedLoopScore.cpp
     src/scoring/ScanEvaluation.cpp
+    src/scoring/TrajectoryScore.cpp
     src/scoring/TwinScore.cpp
+    src/slam/OdometryNoise.cpp
+    src/slam/PoseGraph.cpp
+    src/slam/ObjectSlam.cpp
     src/tracking/Ijcbb.cpp
     src/tracking/ObjectTracking.cpp
     src/twin/StructureTwin.cpp
@@ -39,5 +43,5 @@ pipescan_add_library(recognition
   PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json pipescan::sys_pcl_features
     pipescan::sys_pcl_filters pipescan::sys_pcl_search pipescan::sys_pcl_kdtree
     pipescan::sys_pcl_sample_consensus pipescan::sys_pcl_segmentation pipescan::sys_pcl_common
-    pipescan::sys_lz4)
+    pipescan::sys_lz4 Ceres::ceres)
 target_include_directories(pipescan_recognition SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

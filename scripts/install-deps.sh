@@ -12,6 +12,7 @@ packages=(
   cmake
   libassimp-dev
   libbenchmark-dev
+  libceres-dev
   libclang-rt-14-dev
   libcli11-dev
   libeigen3-dev

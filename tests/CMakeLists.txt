@@ -13,6 +13,7 @@ add_executable(pipescan_tests
   core/AtomicFileTest.cpp
   core/ImageTest.cpp
   core/LabelledCloudTest.cpp
+  core/NavigationLogTest.cpp
   core/PoseJsonTest.cpp
   core/ParallelTest.cpp
   core/RandomTest.cpp
@@ -24,6 +25,7 @@ add_executable(pipescan_tests
   recognition/ChiSquareTest.cpp
   recognition/EstimationTest.cpp
   recognition/IjcbbTest.cpp
+  recognition/ObjectSlamTest.cpp
   recognition/PipesTest.cpp
   recognition/PlanesTest.cpp
   recognition/PoseTest.cpp

@@ -128,8 +128,9 @@ void registerClosedLoopCommand(CLI::App& app) {
       ->check(CLI::IsMember({"cvfh", "ourcvfh", "all"}))
       ->capture_default_str();
   cmd->add_option("--association", e.association,
-                  "What feeds the estimation: ijcbb, icnn (dead reckoning) or truth (labels)")
-      ->check(CLI::IsMember({"ijcbb", "icnn", "truth"}))
+                  "What feeds the estimation: ijcbb, icnn (dead reckoning), truth (labels) or "
+                  "slam (IJCBB against the pose graph's map)")
+      ->check(CLI::IsMember({"ijcbb", "icnn", "truth", "slam"}))
       ->capture_default_str();
   cmd->add_option(
          "--setup", e.setup,

@@ -1,6 +1,7 @@
 #include "pipescan/experiment/ClosedLoop.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -11,7 +12,9 @@
 #include "pipescan/core/Format.hpp"
 #include "pipescan/core/JsonFile.hpp"
 #include "pipescan/core/Median.hpp"
+#include "pipescan/core/NavigationLog.hpp"
 #include "pipescan/core/PoseJson.hpp"
+#include "pipescan/core/Rpy.hpp"
 #include "pipescan/core/Version.hpp"
 #include "pipescan/experiment/ClosedLoopFigures.hpp"
 #include "pipescan/recognition/PaperTables.hpp"
@@ -98,7 +101,7 @@ namespace {
 using core::fixed;
 
 constexpr Association kAssociations[] = {Association::kIjcbb, Association::kIcnn,
-                                         Association::kTruth};
+                                         Association::kTruth, Association::kSlam};
 
 json classScoresJson(const ClassScores& s) {
   json per_class = json::object();
@@ -150,7 +153,18 @@ json trackingJson(const TrackingScores& s) {
           {"purity", s.purity},
           {"fragmentation", s.fragmentation},
           {"median_scan_position_error_m", s.median_position_error_m},
-          {"max_scan_position_error_m", s.max_position_error_m}};
+          {"max_scan_position_error_m", s.max_position_error_m},
+          {"loop_closures", s.loop_closures},
+          {"loop_closures_wrong", s.loop_closures_wrong}};
+}
+
+json trajectoryJson(const TrajectoryErrors& e) {
+  return {{"ate_rmse_m", e.ate_rmse_m},
+          {"ate_max_m", e.ate_max_m},
+          {"ate_aligned_rmse_m", e.ate_aligned_rmse_m},
+          {"ate_aligned_max_m", e.ate_aligned_max_m},
+          {"rpe_rmse_m", e.rpe_rmse_m},
+          {"rpe_rmse_deg", e.rpe_rmse_rad * 180.0 / M_PI}};
 }
 
 json rangeJson(const std::vector<RangeBin>& bins) {
@@ -201,6 +215,34 @@ std::string endToEndReport(const ClosedLoopJob& job, const ClosedLoopResult& r) 
   return md;
 }
 
+// The scans' placement per method against the truth, and the SLAM's loop closures (§7).
+std::string trajectoryReport(const ClosedLoopResult& r) {
+  std::string md =
+      "## Trajectory and object SLAM (§7)\n\n| placement | ATE RMSE / max (m) | ATE after "
+      "SE(3) alignment, RMSE / max (m) | RPE per scan, RMSE (m / deg) |\n|---|---|---|---|\n";
+  for (const auto& [name, e] : r.trajectories)
+    md += core::str("| ", name, " | ", fixed(e.ate_rmse_m, 3), " / ", fixed(e.ate_max_m, 3), " | ",
+                    fixed(e.ate_aligned_rmse_m, 3), " / ", fixed(e.ate_aligned_max_m, 3), " | ",
+                    fixed(e.rpe_rmse_m, 3), " / ", fixed(e.rpe_rmse_rad * 180 / M_PI, 2), " |\n");
+  md += "\n| association | loop closures | wrong |\n|---|---|---|\n";
+  for (std::size_t a = 0; a < r.tracking_scores.size(); ++a)
+    md += core::str("| ", associationName(kAssociations[a]), " | ",
+                    r.tracking_scores[a].loop_closures, " | ",
+                    r.tracking_scores[a].loop_closures_wrong, " |\n");
+  md += core::str(
+      "\nATE: each scan's scanner position against the truth with no alignment (the map frame "
+      "is the first scan's navigation frame), then after the best rigid alignment; RPE: the error "
+      "of each scan-to-scan motion. Dead reckoning is the navigation's pose; IJCBB chains each "
+      "scan's pairing transform onto the previous estimate; SLAM solves the pose graph of scans "
+      "and objects (odometry, attitude and depth priors, object observations under Cauchy's "
+      "loss), ",
+      r.slam_pairings_undone,
+      " pairings undone by the solved graph. A loop closure: an observation joining a track last "
+      "seen 5 or more scans before. trajectory.csv: the SLAM's scanner poses with their "
+      "1-sigma.\n\n![trajectories](trajectory.png)\n\n");
+  return md;
+}
+
 std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
   std::string md = "# " + job.title + "\n\n";
   for (const auto& n : job.notes) md += n + "\n";
@@ -233,6 +275,7 @@ std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
       "object. Fragmentation: tracks per true object. Scan position error: each scan's "
       "sensor as the association placed it (navigation for ICNN and truth), the first scan "
       "aligned.\n\n![object maps](map.png)\n\n";
+  md += trajectoryReport(r);
 
   md +=
       "## Average recognition (Table 5)\n\n| descriptor | set-up | method | ours (%) | "
@@ -542,6 +585,40 @@ std::string observationsCsv(const ClosedLoopJob& job,
 
 namespace {
 
+// The SLAM's scanner pose per scan as navigation.csv writes a pose (m, deg), with the graph's
+// 1-sigma per axis (the first scan anchors the map: zero).
+std::string trajectoryCsv(const ClosedLoopJob& job, const std::vector<ScanObjects>& scans,
+                          const TrackingResult& slam, const std::vector<Eigen::Vector3d>& sigma) {
+  std::string csv = "scan,t,x,y,z,roll,pitch,yaw,sigma_x,sigma_y,sigma_z\n";
+  char line[320];
+  for (std::size_t k = 0; k < slam.T_map_scanner.size(); ++k) {
+    const Eigen::Isometry3d& T = slam.T_map_scanner[k];
+    const Eigen::Vector3d p = T.translation();
+    const Eigen::Vector3d a = core::rpyFromRotation(T.linear()) * (180.0 / M_PI);
+    const Eigen::Vector3d s = k < sigma.size() ? sigma[k] : Eigen::Vector3d::Constant(NAN);
+    std::snprintf(line, sizeof line, "%s,%.3f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f\n",
+                  job.scans[k].stem.c_str(), scans[k].t_s, p.x(), p.y(), p.z(), a.x(), a.y(), a.z(),
+                  s.x(), s.y(), s.z());
+    csv += line;
+  }
+  return csv;
+}
+
+// The SLAM's objects in the map frame (anchored by the first scan's navigation pose only).
+std::string objectMapCsv(const TrackingResult& slam) {
+  std::string csv = "track,x,y,z,observations,first_scan,last_scan\n";
+  char line[200];
+  for (std::size_t t = 0; t < slam.tracks.size(); ++t) {
+    const Track& track = slam.tracks[t];
+    const Eigen::Vector3d& p = track.position_map;
+    std::snprintf(line, sizeof line, "%zu,%.6f,%.6f,%.6f,%zu,%d,%d\n", t, p.x(), p.y(), p.z(),
+                  track.observations.size(), track.observations.front().first,
+                  track.observations.back().first);
+    csv += line;
+  }
+  return csv;
+}
+
 // What runClosedLoop reads of the mission: every scan's observations read back from the scan
 // pipeline's output, their positions and navigation for tracking, and the sidecars' truth.
 struct MissionRead {
@@ -556,12 +633,23 @@ struct MissionRead {
 
 MissionRead readMission(const ClosedLoopJob& job) {
   MissionRead m;
+  std::vector<core::NavigationRow> navigation;
+  if (!job.navigation.empty()) navigation = core::readNavigationLog(job.navigation);
   for (const auto& s : job.scans) {
     m.observations.push_back(
         readObservations(job.recognize_dir / (s.stem + ".json"), job.descriptors));
     const core::ScanSidecar sidecar = core::readScanSidecar(s.sidecar);
     ScanObjects o;
     o.T_world_scanner_nav = sidecar.T_world_scanner_assumed;
+    o.t_s = sidecar.t_start_s;
+    if (!navigation.empty() &&
+        (o.t_s < navigation.front().t_s - 1e-6 || o.t_s > navigation.back().t_s + 1e-6))
+      throw core::InputError(core::str("no navigation sample at scan ", s.stem, "'s start (", o.t_s,
+                                       " s; the log covers ", navigation.front().t_s, " to ",
+                                       navigation.back().t_s, " s)"),
+                             job.navigation.string());
+    if (!m.objects.empty())
+      o.dvl_lost_s = core::dvlLostSeconds(navigation, m.objects.back().t_s, o.t_s);
     for (const Observation& obs : m.observations.back()) {
       o.positions.push_back(obs.position);
       o.instances.push_back(obs.instance);
@@ -699,6 +787,8 @@ json metricsJson(const ClosedLoopJob& job, const ClosedLoopResult& r) {
     final_objects.push_back(
         {{"instance", r.objects[o].first}, {"class_id", r.objects[o].second}, {"semantic", given}});
   }
+  json trajectories = json::object();
+  for (const auto& [name, e] : r.trajectories) trajectories[name] = trajectoryJson(e);
   const IjcbbConfig& ij = job.tracking.ijcbb;
   json settings = json::object();
   for (const auto& [k, v] : job.settings) settings[k] = v;
@@ -718,6 +808,13 @@ json metricsJson(const ClosedLoopJob& job, const ClosedLoopResult& r) {
             {"residual_tie", ij.residual_tie}}},
           {"icnn_gate_m", job.tracking.icnn_gate_m},
           {"tracking", tracking_json},
+          {"trajectory", trajectories},
+          {"slam",
+           {{"pairings_undone", r.slam_pairings_undone},
+            {"reject_chi2", job.slam.reject_chi2},
+            {"gate_sigmas", job.slam.gate_sigmas},
+            {"window_scans", job.slam.window_scans},
+            {"observation_sigma_m", job.slam.observation_sigma_m}}},
           {"setups", setups},
           {"headline_setup", job.setups.back().name},
           {"objects_at_end", final_objects},
@@ -756,6 +853,22 @@ void writeFigures(const ClosedLoopJob& job, const MissionRead& m, const ClosedLo
   }
   core::writePng(renderObjectMaps(observations, r.tracking[1], r.tracking[0], true_map),
                  job.out / "map.png");
+  std::vector<TrajectoryLine> lines(4);
+  lines[0].name = "truth";
+  for (const auto& T : T_true) lines[0].positions.push_back(T.translation());
+  const std::pair<const char*, Association> drawn[] = {{"dead reckoning", Association::kIcnn},
+                                                       {"IJCBB, chained", Association::kIjcbb},
+                                                       {"SLAM", Association::kSlam}};
+  for (int l = 0; l < 3; ++l) {
+    lines[l + 1].name = drawn[l].first;
+    for (const auto& T : r.tracking[static_cast<int>(drawn[l].second)].T_map_scanner)
+      lines[l + 1].positions.push_back(T.translation());
+  }
+  std::vector<Eigen::Vector3d> world_objects, mapped;
+  for (const auto& [instance, p] : m.true_world) world_objects.push_back(p);
+  for (const Track& t : r.tracking[static_cast<int>(Association::kSlam)].tracks)
+    if (t.observations.size() >= 5) mapped.push_back(t.position_map);
+  core::writePng(renderTrajectories(lines, world_objects, mapped), job.out / "trajectory.png");
   for (std::size_t d = 0; d < r.twins.size(); ++d)
     if (r.twin_scores[d])
       core::writePng(renderTwin(r.twins[d], *job.truth, r.twin_scores[d]->T_world_map, job.classes),
@@ -774,9 +887,24 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
   r.observations = m.observations_true;
   r.false_detections = m.false_detections;
   for (Association a : kAssociations) {
-    r.tracking.push_back(trackObjects(m.objects, a, job.tracking));
+    if (a == Association::kSlam) {
+      const auto start = std::chrono::steady_clock::now();
+      SlamResult slam = runObjectSlam(m.objects, job.slam);
+      r.slam_seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      r.slam_position_sigma_m = std::move(slam.position_sigma_m);
+      r.slam_pairings_undone = slam.pairings_undone;
+      r.tracking.push_back(std::move(slam.tracking));
+    } else {
+      r.tracking.push_back(trackObjects(m.objects, a, job.tracking));
+    }
     r.tracking_scores.push_back(scoreTracking(m.observations, r.tracking.back(), m.T_true));
   }
+  for (const auto& [name, a] :
+       {std::pair{"dead_reckoning", Association::kIcnn}, std::pair{"ijcbb", Association::kIjcbb},
+        std::pair{"slam", Association::kSlam}})
+    r.trajectories.emplace_back(
+        name, scoreTrajectory(r.tracking[static_cast<int>(a)].T_map_scanner, m.T_true));
   const TrackingResult& tracking = r.tracking[static_cast<int>(job.association)];
   const auto estimates = estimateAndScore(job, m, tracking, r);
   const auto& headline = estimates.back();
@@ -791,6 +919,12 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
   core::writeFileAtomic(job.out / "metrics.json", metricsJson(job, r).dump(1) + "\n");
   core::writeFileAtomic(job.out / "observations.csv",
                         observationsCsv(job, m.observations, tracking, headline));
+  core::writeFileAtomic(
+      job.out / "trajectory.csv",
+      trajectoryCsv(job, m.objects, r.tracking[static_cast<int>(Association::kSlam)],
+                    r.slam_position_sigma_m));
+  core::writeFileAtomic(job.out / "slam-objects.csv",
+                        objectMapCsv(r.tracking[static_cast<int>(Association::kSlam)]));
   writeFigures(job, m, r);
   core::writeFileAtomic(job.out / "report.md", report(job, r) + "\n" + structureReport(job, r));
   return r;

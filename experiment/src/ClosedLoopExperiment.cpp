@@ -27,9 +27,12 @@ namespace {
 class StageClock {
  public:
   explicit StageClock(StageTimes* times) : times_(times) {}
-  void lap(const std::string& stage) {
+  /// The time since the last lap; `part_s` of it, timed inside, as a stage of its own.
+  void lap(const std::string& stage, const std::string& part = "", double part_s = 0) {
     const auto now = std::chrono::steady_clock::now();
-    if (times_) times_->push_back({stage, std::chrono::duration<double>(now - last_).count()});
+    const double s = std::chrono::duration<double>(now - last_).count();
+    if (times_ && !part.empty()) times_->push_back({part, part_s});
+    if (times_) times_->push_back({stage, s - part_s});
     last_ = now;
   }
 
@@ -149,6 +152,20 @@ std::vector<EstimationSetup> improvedSetups(const ClosedLoopExperiment& e, const
   return setups;
 }
 
+// The navigation model's noise as the SLAM's odometry factors read it.
+recognition::NavigationNoise navigationNoise(const sim::NavigationConfig& n) {
+  recognition::NavigationNoise out;
+  out.rate_hz = n.rate_hz;
+  out.dvl_noise_mps = n.dvl_noise_mps;
+  out.dvl_bias_mps = n.dvl_bias_mps.norm();
+  out.heading_noise_rad = n.heading_noise_rad;
+  out.attitude_noise_rad = n.attitude_noise_rad;
+  out.depth_noise_m = n.depth_noise_m;
+  out.jump_sigma_m = n.jump_sigma_m;
+  out.jump_rate_per_s = std::max(n.jump_rate_per_s, n.jump_rate_near_wall_per_s);
+  return out;
+}
+
 }  // namespace
 
 void validateExperiment(const ClosedLoopExperiment& e) {
@@ -162,9 +179,9 @@ void validateExperiment(const ClosedLoopExperiment& e) {
            recognition::parseDescriptor(e.descriptor) == DescriptorType::kCvfh ||
            recognition::parseDescriptor(e.descriptor) == DescriptorType::kOurCvfh,
        core::str("descriptor: '", core::printable(e.descriptor), "' is not cvfh, ourcvfh or all"));
-  need(
-      recognition::parseAssociation(e.association).has_value(),
-      core::str("association: '", core::printable(e.association), "' is not ijcbb, icnn or truth"));
+  need(recognition::parseAssociation(e.association).has_value(),
+       core::str("association: '", core::printable(e.association),
+                 "' is not ijcbb, icnn, truth or slam"));
   (void)sim::parseDeskew(e.scanner.deskew);
   (void)sim::parseReconstruction(e.scanner.reconstruction);
   need(e.scanner.noise_scale >= 0 && e.scanner.noise_scale <= 1e6,
@@ -249,6 +266,7 @@ ClosedLoopResult runClosedLoopExperiment(const ClosedLoopExperiment& e, core::Pr
   clock.lap("scan pipeline");
   const bool paper = e.setup == "paper";
   ClosedLoopJob loop = closedLoopJob(e, in.scene, in.scene_file, in.trajectory_file, db);
+  loop.slam.navigation = navigationNoise(in.mission.navigation);
   loop.setups = paper ? paperSetups(e, in, db, progress) : improvedSetups(e, in, db, job, progress);
   clock.lap(paper ? "SYN confusion" : "calibration (P(Z|X) from crops)");
   progress.finish();
@@ -259,7 +277,7 @@ ClosedLoopResult runClosedLoopExperiment(const ClosedLoopExperiment& e, core::Pr
         e.out / core::str("twin-", recognition::descriptorName(in.types.front()), ".yaml");
     core::writeFileAtomic(e.twin, core::readFile(from));
   }
-  clock.lap("tracking, estimation, report");
+  clock.lap("tracking, estimation, report", "object SLAM (pose graph)", result.slam_seconds);
   return result;
 }
 

@@ -88,6 +88,19 @@ core::Image renderClassBars(const std::string& title, const MethodScores& m,
   return image;
 }
 
+namespace {
+
+// A true object on a map: a black ring of 9 px around `centre`.
+void drawRing(core::Image& image, const Eigen::Vector2d& centre) {
+  for (int a = 0; a < 24; ++a) {
+    const double a0 = a * M_PI / 12, a1 = (a + 1) * M_PI / 12;
+    image.drawLine(centre.x() + 9 * std::cos(a0), centre.y() + 9 * std::sin(a0),
+                   centre.x() + 9 * std::cos(a1), centre.y() + 9 * std::sin(a1), kInk, 2);
+  }
+}
+
+}  // namespace
+
 core::Image renderObjectMaps(const std::vector<std::vector<Observation>>& scans,
                              const TrackingResult& navigation, const TrackingResult& ijcbb,
                              const std::vector<Eigen::Vector3d>& true_objects) {
@@ -137,15 +150,59 @@ core::Image renderObjectMaps(const std::vector<std::vector<Observation>>& scans,
         if (x < x0 + 2 || y < y0 + 2 || x > x0 + panel - 3 || y > y0 + panel - 3) continue;
         image.fillRect(x - 2, y - 2, 5, 5, kPalette[t.track_of[k][i] % 10]);
       }
-    for (const auto& o : true_objects) {
-      const Eigen::Vector2d q = px(o);
-      for (int a = 0; a < 24; ++a) {
-        const double a0 = a * M_PI / 12, a1 = (a + 1) * M_PI / 12;
-        image.drawLine(q.x() + 9 * std::cos(a0), q.y() + 9 * std::sin(a0), q.x() + 9 * std::cos(a1),
-                       q.y() + 9 * std::sin(a1), kInk, 2);
-      }
-    }
+    for (const auto& o : true_objects) drawRing(image, px(o));
     image.drawText(x0, y0 + panel + 12, p == 0 ? "navigation (dead reckoning)" : "IJCBB", kInk, 2);
+  }
+  return image;
+}
+
+core::Image renderTrajectories(const std::vector<TrajectoryLine>& lines,
+                               const std::vector<Eigen::Vector3d>& true_objects,
+                               const std::vector<Eigen::Vector3d>& mapped_objects) {
+  const int panel = 800, top = 70, gap = 20, legend = 30 * static_cast<int>(lines.size()) + 20;
+  core::Image image(panel + 2 * gap, panel + top + legend, {255, 255, 255});
+  image.drawText(gap, 14, "scanner positions, top view of the map frame, no alignment", kInk, 2);
+  image.drawText(gap, 40, "rings: true objects; squares: SLAM objects seen 5 times or more", kInk,
+                 2);
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  auto grow = [&](const Eigen::Vector3d& p) {
+    lo = lo.cwiseMin(p.head<2>());
+    hi = hi.cwiseMax(p.head<2>());
+  };
+  for (const auto& l : lines)
+    for (const auto& p : l.positions) grow(p);
+  for (const auto& p : true_objects) grow(p);
+  if (lo.x() > hi.x()) lo = hi = Eigen::Vector2d::Zero();
+  const Eigen::Vector2d centre = 0.5 * (lo + hi);
+  const double half = std::max(0.5 * (hi - lo).maxCoeff() + 0.3, 0.5);
+  const double scale = panel / (2.0 * half);
+  const int x0 = gap, y0 = top;
+  image.fillRect(x0, y0, panel, panel, {248, 248, 250});
+  auto px = [&](const Eigen::Vector3d& q) {
+    return Eigen::Vector2d(x0 + (q.x() - centre.x() + half) * scale,
+                           y0 + (centre.y() + half - q.y()) * scale);
+  };
+  for (double g = std::ceil((centre.x() - half) / 0.5) * 0.5; g < centre.x() + half; g += 0.5)
+    image.drawLine(px({g, 0, 0}).x(), y0, px({g, 0, 0}).x(), y0 + panel - 1, kGrid);
+  for (double g = std::ceil((centre.y() - half) / 0.5) * 0.5; g < centre.y() + half; g += 0.5)
+    image.drawLine(x0, px({0, g, 0}).y(), x0 + panel - 1, px({0, g, 0}).y(), kGrid);
+  for (const auto& o : true_objects) drawRing(image, px(o));
+  const core::Rgb colours[] = {kInk, kPalette[1], kPalette[0], kPalette[2], kPalette[3]};
+  for (std::size_t l = 0; l < lines.size(); ++l) {
+    const auto& p = lines[l].positions;
+    const core::Rgb c = colours[l % 5];
+    for (std::size_t k = 1; k < p.size(); ++k) {
+      const Eigen::Vector2d a = px(p[k - 1]), b = px(p[k]);
+      image.drawLine(a.x(), a.y(), b.x(), b.y(), c, l == 0 ? 3 : 2);
+    }
+    const int y = y0 + panel + 14 + 30 * static_cast<int>(l);
+    image.fillRect(x0, y + 4, 24, 6, c);
+    image.drawText(x0 + 34, y, lines[l].name, kInk, 2);
+  }
+  for (const auto& o : mapped_objects) {
+    const Eigen::Vector2d q = px(o);
+    image.fillRect(static_cast<int>(std::lround(q.x())) - 3,
+                   static_cast<int>(std::lround(q.y())) - 3, 7, 7, kPalette[2]);
   }
   return image;
 }

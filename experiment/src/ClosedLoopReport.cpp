@@ -58,6 +58,7 @@ ClosedLoopJob closedLoopJob(const ClosedLoopExperiment& e, const sim::Scene& sce
   const bool paper = e.setup == "paper";
   ClosedLoopJob loop;
   loop.scans = core::readMissionScans(e.out / "mission");
+  loop.navigation = e.out / "mission" / "navigation.csv";
   loop.descriptors = pipelineDescriptors(e.descriptor);
   loop.classes = db.config.classes;
   loop.association = *recognition::parseAssociation(e.association);
@@ -87,14 +88,20 @@ std::string closedLoopSummary(const ClosedLoopExperiment& e, const ClosedLoopRes
   std::string out = core::str("wrote ", e.out.string(), ": ", r.scans, " scans, ", r.observations,
                               " observations, ", r.false_detections, " false detections\n");
   char line[512];
-  const char* names[] = {"ijcbb", "icnn", "truth"};
-  for (std::size_t t = 0; t < r.tracking_scores.size() && t < 3; ++t) {
+  const char* names[] = {"ijcbb", "icnn", "truth", "slam"};
+  for (std::size_t t = 0; t < r.tracking_scores.size() && t < 4; ++t) {
     const auto& s = r.tracking_scores[t];
     std::snprintf(line, sizeof line,
                   "  tracking %-5s  pairings correct %6.2f %% (%d made, %d possible), purity "
                   "%.3f, fragmentation %.2f\n",
                   names[t], 100 * s.pairing_precision, s.pairings, s.pairings_possible, s.purity,
                   s.fragmentation);
+    out += line;
+  }
+  for (const auto& [name, t] : r.trajectories) {
+    std::snprintf(line, sizeof line,
+                  "  trajectory %-15s ATE %.3f m RMSE (max %.3f), aligned %.3f m, RPE %.3f m\n",
+                  name.c_str(), t.ate_rmse_m, t.ate_max_m, t.ate_aligned_rmse_m, t.rpe_rmse_m);
     out += line;
   }
   for (std::size_t d = 0; d < r.twins.size(); ++d) {

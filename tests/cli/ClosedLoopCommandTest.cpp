@@ -167,7 +167,7 @@ TEST_F(ClosedLoopCommand, TenScansAreTrackedEstimatedAndScoredTheSameWithAnyThre
         possible +=
             static_cast<int>(std::count(instances[k - 1].begin(), instances[k - 1].end(), a));
   EXPECT_GT(possible, 0);
-  for (const char* association : {"ijcbb", "icnn", "truth"})
+  for (const char* association : {"ijcbb", "icnn", "truth", "slam"})
     EXPECT_EQ(m.at("tracking").at(association).at("pairings_possible").get<int>(), possible)
         << association;
   EXPECT_EQ(m.at("tracking").at("truth").at("pairings_correct").get<int>(), possible);
@@ -177,9 +177,27 @@ TEST_F(ClosedLoopCommand, TenScansAreTrackedEstimatedAndScoredTheSameWithAnyThre
   // One thread: the same bytes.
   const fs::path one = dir_->path() / "out-1";
   ASSERT_EQ(runPipescan(args(one) + " --threads 1 --quiet").exit_code, 0);
-  for (const char* f :
-       {"metrics.json", "observations.csv", "report.md", "map.png", "bars-ourcvfh.png"})
+  for (const char* f : {"metrics.json", "observations.csv", "report.md", "map.png",
+                        "bars-ourcvfh.png", "trajectory.csv", "trajectory.png", "slam-objects.csv"})
     EXPECT_EQ(readText(one / f), readText(out / f)) << f;
+  // The trajectories: navigation's, IJCBB's chained and the SLAM's, each scan's 1-sigma
+  // positive after the anchoring first scan.
+  for (const char* placement : {"dead_reckoning", "ijcbb", "slam"})
+    EXPECT_GE(m.at("trajectory").at(placement).at("ate_rmse_m").get<double>(), 0) << placement;
+  std::istringstream trajectory(readText(out / "trajectory.csv"));
+  std::string row;
+  std::getline(trajectory, row);
+  EXPECT_EQ(row, "scan,t,x,y,z,roll,pitch,yaw,sigma_x,sigma_y,sigma_z");
+  int scans = 0;
+  while (std::getline(trajectory, row)) {
+    const double sigma_x =
+        std::stod(row.substr(row.rfind(',', row.rfind(',', row.rfind(',') - 1) - 1) + 1));
+    if (scans++ == 0)
+      EXPECT_EQ(sigma_x, 0.0) << row;
+    else
+      EXPECT_GT(sigma_x, 0.0) << row;
+  }
+  EXPECT_EQ(scans, m.at("scans").get<int>());
 }
 
 TEST_F(ClosedLoopCommand, KilledRunResumesToTheSameBytes) {
@@ -202,8 +220,9 @@ TEST_F(ClosedLoopCommand, KilledRunResumesToTheSameBytes) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const fs::path whole = dir_->path() / "whole";
   ASSERT_EQ(runPipescan(args(whole) + " --quiet").exit_code, 0);
-  for (const char* f : {"metrics.json", "observations.csv", "report.md", "map.png",
-                        "calibration/observation-crops-cvfh.json"})
+  for (const char* f :
+       {"metrics.json", "observations.csv", "report.md", "map.png", "trajectory.csv",
+        "slam-objects.csv", "calibration/observation-crops-cvfh.json"})
     EXPECT_EQ(readText(out / f), readText(whole / f)) << f;
 }
 

@@ -174,6 +174,36 @@ TEST(Navigation, ForcedJumpAppearsAtItsTimeWithItsSize) {
   }
 }
 
+TEST(Navigation, ForcedDropoutHoldsTheVelocityForItsSpanOnly) {
+  // The default mission read from its file, with a 5 s loss of bottom lock from 20 s written in.
+  std::string text = sim::loadMission(sourceDir() / "scenes" / "test-mission.yaml").text;
+  text += "  forced_dropouts:\n    - {t: 20, duration_s: 5}\n";
+  TempDir dir;
+  const auto file = dir.path() / "m.yaml";
+  std::ofstream(file) << text;
+  const sim::MissionSpec mission = sim::loadMission(file);
+  ASSERT_EQ(mission.navigation.forced_dropouts.size(), 1u);
+  const sim::VehicleTrajectory truth = sim::missionTrajectory(mission, 1);
+  sim::NavigationConfig c = perfectNavigation();
+  c.forced_dropouts = mission.navigation.forced_dropouts;
+  const auto log = sim::simulateNavigation(truth, 0, 40, sim::Tank{}, c, 1);
+  ASSERT_EQ(log.dropouts.size(), 1u);
+  for (const auto& s : log.samples) {
+    const bool lost = s.t_s - 0.1 >= 20 - 1e-9 && s.t_s - 0.1 < 25 - 1e-9;
+    EXPECT_EQ(s.dvl_valid, !lost) << "t = " << s.t_s;
+  }
+  // Perfect sensors otherwise: the estimate is exact before the loss and off after it (the
+  // vehicle changes speed while the held velocity does not).
+  const auto error = [&](double t) {
+    for (const auto& s : log.samples)
+      if (std::abs(s.t_s - t) < 1e-6)
+        return (s.T_world_body_estimate.translation() - s.T_world_body_true.translation()).norm();
+    return -1.0;
+  };
+  EXPECT_LT(error(19.9), 1e-9);
+  EXPECT_GT(error(26.0), 1e-3);
+}
+
 TEST(Navigation, JumpsComeMoreOftenNearWalls) {
   sim::Waypoint w;
   w.position_m = Eigen::Vector3d(0, 3.5, 2);  // 0.5 m from the y = 4 wall
@@ -216,7 +246,7 @@ TEST(Mission, SameSeedSameBytesWithAnyThreadCount) {
   std::istringstream csv(readText(dir.path() / "a" / "navigation.csv"));
   std::string header;
   std::getline(csv, header);
-  EXPECT_EQ(header, "t,x,y,z,roll,pitch,yaw,est_x,est_y,est_z,est_roll,est_pitch,est_yaw");
+  EXPECT_EQ(header, "t,x,y,z,roll,pitch,yaw,est_x,est_y,est_z,est_roll,est_pitch,est_yaw,dvl");
   // The last station's hold ends at 99 x 4.5 + 2.5 = 448 s: 4480 steps at 10 Hz.
   EXPECT_EQ(manifest.at("navigation").at("samples").get<std::size_t>(), 4481u);
 

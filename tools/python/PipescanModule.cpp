@@ -439,10 +439,10 @@ PYBIND11_MODULE(_pipescan, m) {
         return (out / "metrics.json").string();
       },
       py::arg("out"), py::arg("scene") = py::none(), py::arg("trajectory") = py::none(),
-      py::arg("setup") = "improved", py::arg("descriptor") = "all",
-      py::arg("association") = "ijcbb", py::arg("seed") = 1, py::arg("scans") = -1,
-      py::arg("calibration_structures") = 5, py::arg("calibration_scans") = 30,
-      py::arg("db") = py::none(), py::arg("confusion") = py::none(), py::arg("noise_scale") = 1.0,
+      py::arg("setup") = "improved", py::arg("descriptor") = "all", py::arg("association") = "slam",
+      py::arg("seed") = 1, py::arg("scans") = -1, py::arg("calibration_structures") = 5,
+      py::arg("calibration_scans") = 30, py::arg("db") = py::none(),
+      py::arg("confusion") = py::none(), py::arg("noise_scale") = 1.0,
       py::arg("profile") = py::none(), py::arg("models") = py::none(), py::arg("threads") = 0,
       "`pipescan closed-loop`: simulate a mission, recognise, track, estimate and score it "
       "into `out` (resumable); returns the path of its metrics.json");

@@ -93,6 +93,14 @@ BenchmarkCell readBenchmarkCell(const fs::path& file, std::string track, std::st
     c.values.push_back({"ijcbb_fragmentation", ij.at("fragmentation").get<double>()});
     c.counts.push_back(
         {"ijcbb_pairings_correct_all", {ij.at("pairings_correct").get<double>(), made}});
+    const json& slam = m.at("tracking").at("slam");
+    c.counts.push_back({"slam_pairings_correct_all",
+                        {slam.at("pairings_correct").get<double>(),
+                         slam.at("pairings").get<double>() +
+                             slam.at("pairings_with_false_detections").get<double>()}});
+    for (const char* placement : {"dead_reckoning", "ijcbb", "slam"})
+      c.values.push_back({core::str("ate_rmse_m_", placement),
+                          m.at("trajectory").at(placement).at("ate_rmse_m").get<double>()});
     const json& headline = m.at("setups").back();
     for (const char* d : kDescriptors) readDescriptor(m, headline, d, c);
   } catch (const json::exception& e) {
@@ -161,7 +169,15 @@ std::vector<Figure> figures() {
        pooledRatio("false_detections_per_scan")},
       {"ijcbb_pairings_correct_all", "IJCBB pairings right, those with false detections counted",
        pooledRatio("ijcbb_pairings_correct_all")},
+      {"slam_pairings_correct_all",
+       "object SLAM pairings right, those with false detections counted",
+       pooledRatio("slam_pairings_correct_all")},
   };
+  for (const char* placement : {"dead_reckoning", "ijcbb", "slam"})
+    f.push_back(
+        {core::str("ate_rmse_m_", placement),
+         core::str("scan positions placed by ", placement, ": ATE RMSE with no alignment, m, mean"),
+         meanValue(core::str("ate_rmse_m_", placement))});
   for (const char* d : kDescriptors) {
     for (const char* m : kMethods) {
       const std::string k = core::str(d, "_", m);
@@ -287,6 +303,19 @@ void writeBenchmarkReport(const BenchmarkOptions& o, const BenchmarkSplit& split
                     percent(f["cvfh_semantic_average_recognition"]), " | ",
                     percent(f["ourcvfh_semantic_end_to_end_mean_class"]), " | ",
                     percent(f["cvfh_objects_right"]), " |\n");
+  }
+  md +=
+      "\nTracking and the scans' placement (§7): pairings right (those with false detections "
+      "counted wrong) and the absolute trajectory error with no alignment (RMSE over a mission's "
+      "scans, m, mean over structures):\n\n| track | IJCBB pairings right | SLAM pairings right | "
+      "ATE dead reckoning | ATE IJCBB, chained | ATE SLAM |\n|---|---|---|---|---|---|\n";
+  for (const auto& t : tracks) {
+    auto& f = by_track[t.name];
+    md += core::str("| ", t.name, " | ", percent(f["ijcbb_pairings_correct_all"]), " | ",
+                    percent(f["slam_pairings_correct_all"]), " | ",
+                    number(f["ate_rmse_m_dead_reckoning"].value, 3), " | ",
+                    number(f["ate_rmse_m_ijcbb"].value, 3), " | ",
+                    number(f["ate_rmse_m_slam"].value, 3), " |\n");
   }
   md +=
       "\nEvery figure per track, method and descriptor: summary.csv; per cell: results.csv; "

@@ -118,7 +118,8 @@ ClassScores scoreClasses(const std::vector<std::vector<Observation>>& scans,
 
 TrackingScores scoreTracking(const std::vector<std::vector<Observation>>& scans,
                              const TrackingResult& tracking,
-                             const std::vector<Eigen::Isometry3d>& T_world_scanner_true) {
+                             const std::vector<Eigen::Isometry3d>& T_world_scanner_true,
+                             int loop_gap_scans) {
   PIPESCAN_CHECK_EQ(scans.size(), tracking.track_of.size());
   TrackingScores s;
   for (std::size_t k = 1; k < scans.size(); ++k) {
@@ -155,6 +156,15 @@ TrackingScores scoreTracking(const std::vector<std::vector<Observation>>& scans,
       ++objects[instance];
       ++matched;
       tracks_of_object[instance].insert(static_cast<int>(t));
+    }
+    const auto& seen = tracking.tracks[t].observations;
+    for (std::size_t o = 1; o < seen.size(); ++o) {
+      if (seen[o].first - seen[o - 1].first < loop_gap_scans) continue;
+      const int before = scans[seen[o - 1].first][seen[o - 1].second].instance;
+      const int now = scans[seen[o].first][seen[o].second].instance;
+      if (now < 0) continue;  // a false detection's: among pairings_with_false
+      ++s.loop_closures;
+      s.loop_closures_wrong += now != before;
     }
     int top = 0;
     for (const auto& [instance, n] : objects) top = std::max(top, n);

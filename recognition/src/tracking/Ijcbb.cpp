@@ -206,4 +206,21 @@ std::vector<int> icnn(const std::vector<Vector3d>& E, const std::vector<Vector3d
   return pairing;
 }
 
+void rejoinUnpaired(const std::vector<Eigen::Vector3d>& positions,
+                    const std::vector<Eigen::Vector3d>& features, const Eigen::Isometry3d& T,
+                    double gate_m, std::vector<int>& pairing) {
+  std::vector<int> free_obs, free_tracks;
+  std::vector<char> taken(features.size(), 0);
+  for (int j : pairing)
+    if (j >= 0) taken[j] = 1;
+  std::vector<Eigen::Vector3d> E, F;
+  for (std::size_t i = 0; i < positions.size(); ++i)
+    if (pairing[i] < 0) free_obs.push_back(static_cast<int>(i)), E.push_back(positions[i]);
+  for (std::size_t j = 0; j < features.size(); ++j)
+    if (!taken[j]) free_tracks.push_back(static_cast<int>(j)), F.push_back(features[j]);
+  const std::vector<int> extra = icnn(E, F, T, gate_m);
+  for (std::size_t e = 0; e < extra.size(); ++e)
+    if (extra[e] >= 0) pairing[free_obs[e]] = free_tracks[extra[e]];
+}
+
 }  // namespace pipescan::recognition

@@ -9,8 +9,10 @@ namespace pipescan::recognition {
 
 namespace {
 
-constexpr core::Named<Association> kAssociationNames[] = {
-    {Association::kIjcbb, "ijcbb"}, {Association::kIcnn, "icnn"}, {Association::kTruth, "truth"}};
+constexpr core::Named<Association> kAssociationNames[] = {{Association::kIjcbb, "ijcbb"},
+                                                          {Association::kIcnn, "icnn"},
+                                                          {Association::kTruth, "truth"},
+                                                          {Association::kSlam, "slam"}};
 
 }  // namespace
 
@@ -28,25 +30,6 @@ void join(Track& track, int scan, int object, const Eigen::Vector3d& position_ma
   const double n = static_cast<double>(track.observations.size());
   track.position_map = (track.position_map * n + position_map) / (n + 1.0);
   track.observations.emplace_back(scan, object);
-}
-
-// The observations `pairing` leaves out, placed by T, with the nearest tracks it leaves out
-// (ICNN in the corrected frame).
-void rejoin(const std::vector<Eigen::Vector3d>& positions,
-            const std::vector<Eigen::Vector3d>& features, const Eigen::Isometry3d& T, double gate_m,
-            std::vector<int>& pairing) {
-  std::vector<int> free_obs, free_tracks;
-  std::vector<char> taken(features.size(), 0);
-  for (int j : pairing)
-    if (j >= 0) taken[j] = 1;
-  std::vector<Eigen::Vector3d> E, F;
-  for (std::size_t i = 0; i < positions.size(); ++i)
-    if (pairing[i] < 0) free_obs.push_back(static_cast<int>(i)), E.push_back(positions[i]);
-  for (std::size_t j = 0; j < features.size(); ++j)
-    if (!taken[j]) free_tracks.push_back(static_cast<int>(j)), F.push_back(features[j]);
-  const std::vector<int> extra = icnn(E, F, T, gate_m);
-  for (std::size_t e = 0; e < extra.size(); ++e)
-    if (extra[e] >= 0) pairing[free_obs[e]] = free_tracks[extra[e]];
 }
 
 }  // namespace
@@ -72,11 +55,12 @@ TrackingResult trackObjects(const std::vector<ScanObjects>& scans, Association m
       IjcbbResult a = ijcbb(s.positions, features, T, config.ijcbb);
       if (k > 0) T = a.T_features_measurements;
       pairing = a.pairing;
-      rejoin(s.positions, features, T, config.rejoin_gate_m, pairing);
+      rejoinUnpaired(s.positions, features, T, config.rejoin_gate_m, pairing);
       r.ijcbb.push_back(std::move(a));
     } else if (method == Association::kIcnn) {
       pairing = icnn(s.positions, features, T, config.icnn_gate_m);
     } else {
+      PIPESCAN_CHECK(method == Association::kTruth);  // kSlam: runObjectSlam
       PIPESCAN_CHECK_EQ(s.instances.size(), s.positions.size());
       for (std::size_t i = 0; i < s.positions.size(); ++i) {
         const auto it = track_of_instance.find(s.instances[i]);

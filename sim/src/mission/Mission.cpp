@@ -72,16 +72,17 @@ Eigen::Vector3d rpyDeg(const Eigen::Matrix3d& R) {
 }
 
 std::string navigationCsv(const NavigationLog& log) {
-  std::string out = "t,x,y,z,roll,pitch,yaw,est_x,est_y,est_z,est_roll,est_pitch,est_yaw\n";
+  std::string out = "t,x,y,z,roll,pitch,yaw,est_x,est_y,est_z,est_roll,est_pitch,est_yaw,dvl\n";
   char line[320];
   for (const auto& s : log.samples) {
     const Eigen::Vector3d p = s.T_world_body_true.translation();
     const Eigen::Vector3d a = rpyDeg(s.T_world_body_true.linear());
     const Eigen::Vector3d q = s.T_world_body_estimate.translation();
     const Eigen::Vector3d b = rpyDeg(s.T_world_body_estimate.linear());
-    std::snprintf(
-        line, sizeof line, "%.3f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f\n",
-        s.t_s, p.x(), p.y(), p.z(), a.x(), a.y(), a.z(), q.x(), q.y(), q.z(), b.x(), b.y(), b.z());
+    std::snprintf(line, sizeof line,
+                  "%.3f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,%d\n", s.t_s,
+                  p.x(), p.y(), p.z(), a.x(), a.y(), a.z(), q.x(), q.y(), q.z(), b.x(), b.y(),
+                  b.z(), s.dvl_valid ? 1 : 0);
     out += line;
   }
   return out;

@@ -213,12 +213,12 @@ class MissionParser {
   }
 
   NavigationConfig navigation(const YAML::Node& n) const {
-    r_.allowKeys(
-        n,
-        {"rate_hz", "dvl_noise_mps", "dvl_bias_mps", "dvl_dropout_rate_per_s", "dvl_dropout_mean_s",
-         "heading_noise_deg", "attitude_noise_deg", "depth_noise_m", "jump_rate_per_s",
-         "jump_rate_near_wall_per_s", "near_wall_m", "jump_sigma_m", "forced_jumps"},
-        "navigation");
+    r_.allowKeys(n,
+                 {"rate_hz", "dvl_noise_mps", "dvl_bias_mps", "dvl_dropout_rate_per_s",
+                  "dvl_dropout_mean_s", "heading_noise_deg", "attitude_noise_deg", "depth_noise_m",
+                  "jump_rate_per_s", "jump_rate_near_wall_per_s", "near_wall_m", "jump_sigma_m",
+                  "forced_jumps", "forced_dropouts"},
+                 "navigation");
     NavigationConfig c;
     c.rate_hz = positive(n, "rate_hz", c.rate_hz);
     if (c.rate_hz > 1000) r_.fail(n["rate_hz"], "rate_hz must be at most 1000");
@@ -250,6 +250,21 @@ class MissionParser {
         if (offset.cwiseAbs().maxCoeff() > 100.0)
           r_.fail(j["offset"], "offset must be within +-100 m");
         c.forced_jumps.push_back({r_.number(j["t"], "t"), offset});
+      }
+    }
+    if (const auto& list = n["forced_dropouts"]) {
+      if (!list.IsSequence()) r_.fail(list, "forced_dropouts must be a list");
+      for (const auto& d : list) {
+        r_.allowKeys(d, {"t", "duration_s"}, "a forced dropout");
+        if (!d["t"] || !d["duration_s"]) r_.fail(d, "a forced dropout needs t and duration_s");
+        const double t = r_.number(d["t"], "t");
+        const double length = r_.number(d["duration_s"], "duration_s");
+        if (std::abs(t) > kMaxTimeS)
+          r_.fail(d["t"], core::str("t must be within +-", kMaxTimeS, " s"));
+        if (!(length > 0 && length <= kMaxTimeS))
+          r_.fail(d["duration_s"], core::str("duration_s must be above 0 and at most ", kMaxTimeS,
+                                             " s (got ", length, ")"));
+        c.forced_dropouts.emplace_back(t, t + length);
       }
     }
     return c;

@@ -60,7 +60,9 @@ NavigationLog simulateNavigation(const PoseSource& truth, double t0, double t1, 
       dropout_until = t - dt - c.dvl_dropout_mean_s * std::log1p(-u_length);
       log.dropouts.emplace_back(t - dt, dropout_until);
     }
-    const bool dvl_valid = t - dt >= dropout_until;
+    bool forced = false;
+    for (const auto& [from, to] : c.forced_dropouts) forced |= t - dt >= from && t - dt < to;
+    const bool dvl_valid = !forced && t - dt >= dropout_until;
     const Eigen::Vector3d v_body = prev.T_world_body_true.linear().transpose() *
                                    (T_true.translation() - prev.T_world_body_true.translation()) /
                                    dt;
@@ -104,6 +106,9 @@ NavigationLog simulateNavigation(const PoseSource& truth, double t0, double t1, 
     next.dvl_valid = dvl_valid;
     log.samples.push_back(next);
   }
+  for (const auto& d : c.forced_dropouts)
+    if (d.first < t1 && d.second > t0) log.dropouts.push_back(d);
+  std::sort(log.dropouts.begin(), log.dropouts.end());
   return log;
 }
 

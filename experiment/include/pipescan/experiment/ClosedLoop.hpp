@@ -12,7 +12,9 @@
 #include "pipescan/recognition/estimation/ObjectEstimation.hpp"
 #include "pipescan/recognition/scoring/ClosedLoopScore.hpp"
 #include "pipescan/recognition/scoring/ScanEvaluation.hpp"
+#include "pipescan/recognition/scoring/TrajectoryScore.hpp"
 #include "pipescan/recognition/scoring/TwinScore.hpp"
+#include "pipescan/recognition/slam/ObjectSlam.hpp"
 #include "pipescan/recognition/tracking/ObjectTracking.hpp"
 #include "pipescan/recognition/twin/StructureTwin.hpp"
 
@@ -33,11 +35,15 @@ struct EstimationSetup {
 struct ClosedLoopJob {
   std::vector<core::MissionScan> scans;  ///< the mission's scans (sidecars carry the truth)
   std::filesystem::path recognize_dir;   ///< runRecognize's folder for those scans
+  /// The mission's navigation.csv, for the DVL's losses of bottom lock between scans (the
+  /// SLAM's odometry widens over them); empty: the DVL counted locked throughout.
+  std::filesystem::path navigation;
   std::vector<recognition::DescriptorType> descriptors;
   std::vector<recognition::ObjectClass> classes;  ///< names for the report, ids 1..6
   recognition::Association association =
       recognition::Association::kIjcbb;  ///< feeds the estimation
   recognition::TrackingConfig tracking;
+  recognition::SlamConfig slam;         ///< the object SLAM's (its navigation noise: the mission's)
   std::vector<EstimationSetup> setups;  ///< each scored; the last is the headline
   std::filesystem::path out;            ///< metrics.json, report.md, figures
   std::string title;                    ///< the report's first line
@@ -71,9 +77,15 @@ struct MethodScores {
 
 struct ClosedLoopResult {
   int scans = 0, observations = 0, false_detections = 0;
-  std::vector<std::string> setups;                    ///< the set-ups' names, in the job's order
-  std::vector<recognition::TrackingResult> tracking;  ///< per association: IJCBB, ICNN, truth
+  std::vector<std::string> setups;  ///< the set-ups' names, in the job's order
+  /// Per association: IJCBB, ICNN, truth, SLAM (kAssociations' order).
+  std::vector<recognition::TrackingResult> tracking;
   std::vector<recognition::TrackingScores> tracking_scores;
+  /// The scans' placement against the truth: dead reckoning, IJCBB's chained transforms, SLAM.
+  std::vector<std::pair<std::string, recognition::TrajectoryErrors>> trajectories;
+  std::vector<Eigen::Vector3d> slam_position_sigma_m;  ///< per scan, the graph's covariance
+  int slam_pairings_undone = 0;
+  double slam_seconds = 0;  ///< the SLAM's wall-clock time (for the stage times only)
   /// [setup][descriptor]
   std::vector<std::vector<MethodScores>> scores;
   /// Per true object and descriptor of the headline setup: the semantic class of the track

@@ -64,9 +64,9 @@ struct ClosedLoopExperiment {
   /// the output folder.
   std::filesystem::path calibration;
   ScannerSettings scanner;
-  std::string descriptor = "all";     ///< cvfh, ourcvfh or all (both)
-  std::string association = "ijcbb";  ///< what feeds the estimation: ijcbb, icnn or truth
-  std::string setup = "improved";     ///< paper or improved
+  std::string descriptor = "all";    ///< cvfh, ourcvfh or all (both)
+  std::string association = "slam";  ///< what feeds the estimation: ijcbb, icnn, truth or slam
+  std::string setup = "improved";    ///< paper or improved
   PaperSetup paper;
   ImprovedSetup improved;
   int max_scans = -1;      ///< only the mission's first N scans; -1: all

@@ -21,6 +21,17 @@ core::Image renderClassBars(const std::string& title, const MethodScores& scores
 /// Figure 12, seen from above: every observation placed by navigation (left, coloured by its
 /// ICNN track) and by the chained IJCBB transforms (right, by its IJCBB track); the true
 /// objects as black rings. Positions in the map frame (the first scan's navigation).
+/// The paper's Figure 12 with the trajectories added: a top view of the map frame with the true
+/// scanner positions, dead reckoning, IJCBB's chained placement and the SLAM's, the true objects
+/// and the SLAM's map. No alignment: the map frame is the first scan's navigation frame.
+struct TrajectoryLine {
+  std::string name;
+  std::vector<Eigen::Vector3d> positions;
+};
+core::Image renderTrajectories(const std::vector<TrajectoryLine>& lines,
+                               const std::vector<Eigen::Vector3d>& true_objects,
+                               const std::vector<Eigen::Vector3d>& mapped_objects);
+
 core::Image renderObjectMaps(const std::vector<std::vector<recognition::Observation>>& scans,
                              const recognition::TrackingResult& navigation,
                              const recognition::TrackingResult& ijcbb,

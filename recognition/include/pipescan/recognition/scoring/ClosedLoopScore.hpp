@@ -84,11 +84,16 @@ struct TrackingScores {
   /// Median and largest position error of the scans as the method placed them, m (against
   /// the true scanner poses, the first scan aligned).
   double median_position_error_m = 0, max_position_error_m = 0;
+  /// Loop closures: an observation of a true object joining a track last observed
+  /// `loop_gap_scans` or more scans before (the object was out of view meanwhile), and those
+  /// where the track's last observation was another object or a false detection.
+  int loop_closures = 0, loop_closures_wrong = 0;
 };
 
 /// `T_world_scanner_true` per scan; the map frame is aligned to the world by the first scan.
 TrackingScores scoreTracking(const std::vector<std::vector<Observation>>& scans,
                              const TrackingResult& tracking,
-                             const std::vector<Eigen::Isometry3d>& T_world_scanner_true);
+                             const std::vector<Eigen::Isometry3d>& T_world_scanner_true,
+                             int loop_gap_scans = 5);
 
 }  // namespace pipescan::recognition

@@ -66,4 +66,10 @@ IjcbbResult ijcbb(const std::vector<Eigen::Vector3d>& E, const std::vector<Eigen
 std::vector<int> icnn(const std::vector<Eigen::Vector3d>& E, const std::vector<Eigen::Vector3d>& F,
                       const Eigen::Isometry3d& T_features_measurements, double gate_m);
 
+/// The measurements `pairing` leaves out (-1), placed by `T_features_measurements`, paired
+/// with the nearest features it leaves out within `gate_m` (ICNN in the corrected frame).
+void rejoinUnpaired(const std::vector<Eigen::Vector3d>& E, const std::vector<Eigen::Vector3d>& F,
+                    const Eigen::Isometry3d& T_features_measurements, double gate_m,
+                    std::vector<int>& pairing);
+
 }  // namespace pipescan::recognition

@@ -14,6 +14,7 @@ enum class Association {
   kIjcbb,  ///< §3.1: inter-object distances, scans placed by the chained transforms
   kIcnn,   ///< nearest neighbour, scans placed by dead-reckoning navigation
   kTruth,  ///< the simulator's instance labels (the oracle the others are scored against)
+  kSlam,   ///< §7: IJCBB against the map a pose graph predicts, scans placed by the graph
 };
 const char* associationName(Association a);
 std::optional<Association> parseAssociation(const std::string& name);
@@ -22,6 +23,8 @@ std::optional<Association> parseAssociation(const std::string& name);
 struct ScanObjects {
   /// Navigation's scanner pose (dead reckoning, the sidecar's assumed pose).
   Eigen::Isometry3d T_world_scanner_nav = Eigen::Isometry3d::Identity();
+  double t_s = 0;         ///< the scan's start on the mission's clock, s
+  double dvl_lost_s = 0;  ///< time without DVL bottom lock since the previous scan's start, s
   std::vector<Eigen::Vector3d> positions;  ///< scanner frame, m
   /// For kTruth only: the true instance of each object, -1 for a false detection.
   std::vector<int> instances;

@@ -31,6 +31,8 @@ struct NavigationConfig {
   double near_wall_m = 1.0;                          ///< distance to a wall that counts as near
   double jump_sigma_m = 0.25;                        ///< horizontal jump size, per axis
   std::vector<NavigationJump> forced_jumps;          ///< jumps at given times (tests, what-ifs)
+  /// Losses of bottom lock at given times, [start, end) in s (a transit over deep water).
+  std::vector<std::pair<double, double>> forced_dropouts;
 };
 
 /// One dead-reckoning step: the true and the estimated T_world_body.
