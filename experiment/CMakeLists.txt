@@ -7,6 +7,7 @@ pipescan_add_library(experiment
     src/ClosedLoopExperiment.cpp
     src/ClosedLoopFigures.cpp
     src/ClosedLoopReport.cpp
+    src/ClosedLoopUnscored.cpp
     src/ScanInputs.cpp
     src/SweepMerge.cpp
     src/SweepReport.cpp

@@ -27,6 +27,7 @@ packages=(
   libsensor-msgs-dev
   libstb-dev
   libtbb-dev
+  libtf2-dev
   libtf2-msgs-dev
   libtinygltf-dev
   libyaml-cpp-dev
@@ -36,9 +37,13 @@ packages=(
   pkg-config
   pybind11-dev
   python3-dev
+  python3-geometry-msgs
+  python3-nav-msgs
   python3-numpy
   python3-pytest
   python3-rosbag
+  python3-sensor-msgs
+  python3-tf2-msgs
   slurm-wlm
   snakemake
 )

@@ -8,6 +8,7 @@ target_link_libraries(pipescan_kill_shim PRIVATE ${CMAKE_DL_LIBS})
 add_executable(pipescan_tests
   cli/CliTest.cpp
   cli/ClosedLoopCommandTest.cpp
+  cli/MissionImportTest.cpp
   cli/HardeningTest.cpp
   cli/RecognizeCommandTest.cpp
   core/AtomicFileTest.cpp

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
@@ -84,10 +85,11 @@ std::string valueProblem(const std::string& value) {
 }
 
 // Why `value` names no readable input file (core::checkInputFile's reason), or "".
-std::string inputFileProblem(const std::string& value) {
+std::string inputFileProblem(const std::string& value,
+                             std::uintmax_t max_bytes = core::kMaxInputBytes) {
   if (std::string problem = valueProblem(value); !problem.empty()) return problem;
   try {
-    core::checkInputFile(value);
+    core::checkInputFile(value, max_bytes);
   } catch (const core::InputError& e) {
     return e.what();
   }
@@ -112,6 +114,14 @@ void hardenOptions(CLI::App* app) {
 
 CLI::Validator inputFile() {
   return CLI::Validator([](std::string& value) { return inputFileProblem(value); }, "");
+}
+
+CLI::Validator largeInputFile() {
+  return CLI::Validator(
+      [](std::string& value) {
+        return inputFileProblem(value, std::numeric_limits<std::uintmax_t>::max());
+      },
+      "");
 }
 
 CLI::Validator inputFolder() {

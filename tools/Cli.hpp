@@ -27,6 +27,8 @@ struct CommonOptions {
 /// Input checks at parsing, so the error names the option: a regular file within the input size
 /// limit (core::checkInputFile), or an existing folder.
 CLI::Validator inputFile();
+/// The same without the size limit: a recording (a ROS bag) may hold gigabytes, read in pieces.
+CLI::Validator largeInputFile();
 CLI::Validator inputFolder();
 CLI::Validator inputFileOrFolder();
 /// `--out` and `--png` checks (core::outputPathProblem): refused at parsing, before any work.
@@ -68,6 +70,7 @@ void registerConfusionCommand(CLI::App& app);
 void registerRecognizeCommand(CLI::App& app);
 void registerMergeCommand(CLI::App& app);
 void registerExportCommand(CLI::App& app);
+void registerImportCommand(CLI::App& app);
 void registerClosedLoopCommand(CLI::App& app);
 /// closed-loop, then calibrate (the P(Z|X) closed loops can share).
 void registerCalibrationCommands(CLI::App& app);

@@ -115,6 +115,12 @@ void registerClosedLoopCommand(CLI::App& app) {
                   "Mission YAML (default with a SCENE: scenes/random-orbit.yaml, an orbit "
                   "around the tank's axis, where random structures stand)")
       ->check(inputFile());
+  cmd->add_option("--mission", e.mission,
+                  "Run this mission folder (`pipescan mission`'s, or `pipescan import rosbag`'s, "
+                  "which has no ground truth and is not scored) instead of simulating one; "
+                  "SCENE then only scores the rebuilt structure, --trajectory the navigation "
+                  "noise the SLAM assumes")
+      ->check(inputFolder());
   cmd->add_option("--out", e.out, "Output folder (a killed run resumes into it)")
       ->required()
       ->check(outputFolder());

@@ -48,6 +48,10 @@ inline constexpr CommandInfo kCommands[] = {
      true},
     {"export", "Export a mission for other tools: rosbag (ROS 1 bag of clouds, odometry, tf)",
      true},
+    {"import",
+     "Import a recorded mission: rosbag (ROS 1 bag of clouds with odometry or tf) as a mission "
+     "folder without ground truth",
+     true},
     {"bench", "Benchmarks with figures to report", true},
 };
 

@@ -18,5 +18,6 @@ extern "C" __attribute__((visibility("default"))) void pipescan_register_module_
   registerBenchmarkCommand(*app);
   registerMergeCommand(*app);
   registerExportCommand(*app);
+  registerImportCommand(*app);
   registerBenchCommand(*app);
 }

@@ -1,5 +1,6 @@
 #include "pipescan/core/NavigationLog.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -47,18 +48,26 @@ std::vector<NavigationRow> readNavigationLog(const std::filesystem::path& file) 
       char* end = nullptr;
       v[k] = std::strtod(p, &end);
       const bool last = k == columns - 1;
-      if (end == p || !std::isfinite(v[k]) || (!last && *end != ',') || (last && *end != '\0'))
+      const bool true_pose = k >= 1 && k <= 6;  // NaN there: a log without ground truth
+      if (end == p || !(std::isfinite(v[k]) || (true_pose && std::isnan(v[k]))) ||
+          (!last && *end != ',') || (last && *end != '\0'))
         throw InputError(
             str("expected ", columns, " comma-separated numbers, column ", k + 1, " is not one"),
             name, number);
       p = end + 1;
     }
+    const int nans =
+        static_cast<int>(std::count_if(v + 1, v + 7, [](double x) { return std::isnan(x); }));
+    if (nans != 0 && nans != 6)
+      throw InputError("the true pose (columns 2 to 7) is either all numbers or all nan", name,
+                       number);
+    if (nans == 6) std::fill(v + 1, v + 7, 0.0);
     if (v[13] != 0 && v[13] != 1)
       throw InputError(str("column 14 (dvl) is ", v[13], ", not 0 or 1"), name, number);
     if (!out.empty() && !(v[0] > out.back().t_s))
       throw InputError(str("time ", v[0], " s does not follow ", out.back().t_s, " s"), name,
                        number);
-    out.push_back({v[0], pose(v + 1), pose(v + 7), v[13] == 1});
+    out.push_back({v[0], nans == 0, pose(v + 1), pose(v + 7), v[13] == 1});
   }
   if (out.empty()) throw InputError("no navigation samples", name);
   return out;

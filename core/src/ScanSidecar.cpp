@@ -29,8 +29,10 @@ ScanSidecar readScanSidecar(const fs::path& file) {
   ScanSidecar s;
   const char* key = "";
   try {
+    key = "ground_truth";
+    s.ground_truth = j.value(key, true);
     key = "T_world_scanner_true";
-    s.T_world_scanner_true = poseFromJson(j.at(key));
+    if (s.ground_truth) s.T_world_scanner_true = poseFromJson(j.at(key));
     key = "T_world_scanner_assumed";
     s.T_world_scanner_assumed = poseFromJson(j.at(key));
     key = "t_start_s";

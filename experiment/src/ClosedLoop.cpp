@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "ClosedLoopUnscored.hpp"
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Format.hpp"
@@ -678,11 +679,12 @@ std::vector<std::vector<EstimatedClasses>> estimateAndScore(const ClosedLoopJob&
   const auto& observations = m.observations;
   std::vector<std::vector<EstimatedClasses>> estimates(job.setups.size());
   for (std::size_t s = 0; s < job.setups.size(); ++s) {
-    r.scores.emplace_back();
+    if (job.ground_truth) r.scores.emplace_back();
     for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
       estimates[s].push_back(estimateClasses(observations, tracking, d, job.setups[s].models[d],
                                              job.setups[s].estimation));
       const EstimatedClasses& e = estimates[s].back();
+      if (!job.ground_truth) continue;  // estimated, not scored
       r.scores[s].push_back({scoreClasses(observations, e.descriptor),
                              scoreClasses(observations, e.bayesian),
                              scoreClasses(observations, e.semantic),
@@ -839,6 +841,7 @@ void writeFigures(const ClosedLoopJob& job, const MissionRead& m, const ClosedLo
                                  {"the observation model of set-up '" + job.setups[h].name + "'"},
                                  job.classes, model),
                    job.out / ("heatmap-" + slug + "-model.png"));
+    if (!job.ground_truth) continue;  // nothing scored
     for (int k = 0; k < 3; ++k)
       core::writePng(renderScoresHeatmap(core::str(title, " ", kMethodRows[k], " (%)"),
                                          method(r.scores[h][d], k), job.classes),
@@ -847,7 +850,7 @@ void writeFigures(const ClosedLoopJob& job, const MissionRead& m, const ClosedLo
                    job.out / ("bars-" + slug + ".png"));
   }
   std::vector<Eigen::Vector3d> true_map;
-  if (!objects.empty()) {
+  if (!objects.empty() && job.ground_truth) {
     const Eigen::Isometry3d T_map_world = objects[0].T_world_scanner_nav * T_true[0].inverse();
     for (const auto& [instance, p] : m.true_world) true_map.push_back(T_map_world * p);
   }
@@ -855,7 +858,8 @@ void writeFigures(const ClosedLoopJob& job, const MissionRead& m, const ClosedLo
                  job.out / "map.png");
   std::vector<TrajectoryLine> lines(4);
   lines[0].name = "truth";
-  for (const auto& T : T_true) lines[0].positions.push_back(T.translation());
+  if (job.ground_truth)
+    for (const auto& T : T_true) lines[0].positions.push_back(T.translation());
   const std::pair<const char*, Association> drawn[] = {{"dead reckoning", Association::kIcnn},
                                                        {"IJCBB, chained", Association::kIjcbb},
                                                        {"SLAM", Association::kSlam}};
@@ -868,6 +872,7 @@ void writeFigures(const ClosedLoopJob& job, const MissionRead& m, const ClosedLo
   for (const auto& [instance, p] : m.true_world) world_objects.push_back(p);
   for (const Track& t : r.tracking[static_cast<int>(Association::kSlam)].tracks)
     if (t.observations.size() >= 5) mapped.push_back(t.position_map);
+  if (!job.ground_truth) lines.erase(lines.begin());  // no true line to draw
   core::writePng(renderTrajectories(lines, world_objects, mapped), job.out / "trajectory.png");
   for (std::size_t d = 0; d < r.twins.size(); ++d)
     if (r.twin_scores[d])
@@ -881,11 +886,12 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
   PIPESCAN_CHECK(!job.setups.empty());
   for (const auto& s : job.setups) PIPESCAN_CHECK_EQ(s.models.size(), job.descriptors.size());
   ClosedLoopResult r;
+  r.scored = job.ground_truth;
   r.scans = static_cast<int>(job.scans.size());
   for (const auto& s : job.setups) r.setups.push_back(s.name);
   const MissionRead m = readMission(job);
-  r.observations = m.observations_true;
-  r.false_detections = m.false_detections;
+  r.observations = job.ground_truth ? m.observations_true : m.false_detections;
+  r.false_detections = job.ground_truth ? m.false_detections : 0;
   for (Association a : kAssociations) {
     if (a == Association::kSlam) {
       const auto start = std::chrono::steady_clock::now();
@@ -898,25 +904,38 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
     } else {
       r.tracking.push_back(trackObjects(m.objects, a, job.tracking));
     }
-    r.tracking_scores.push_back(scoreTracking(m.observations, r.tracking.back(), m.T_true));
+    if (job.ground_truth)
+      r.tracking_scores.push_back(scoreTracking(m.observations, r.tracking.back(), m.T_true));
   }
-  for (const auto& [name, a] :
-       {std::pair{"dead_reckoning", Association::kIcnn}, std::pair{"ijcbb", Association::kIjcbb},
-        std::pair{"slam", Association::kSlam}})
-    r.trajectories.emplace_back(
-        name, scoreTrajectory(r.tracking[static_cast<int>(a)].T_map_scanner, m.T_true));
+  if (job.ground_truth)
+    for (const auto& [name, a] :
+         {std::pair{"dead_reckoning", Association::kIcnn}, std::pair{"ijcbb", Association::kIjcbb},
+          std::pair{"slam", Association::kSlam}})
+      r.trajectories.emplace_back(
+          name, scoreTrajectory(r.tracking[static_cast<int>(a)].T_map_scanner, m.T_true));
   const TrackingResult& tracking = r.tracking[static_cast<int>(job.association)];
   const auto estimates = estimateAndScore(job, m, tracking, r);
   const auto& headline = estimates.back();
-  finalClasses(job, m, tracking, headline, r);
+  if (job.ground_truth) finalClasses(job, m, tracking, headline, r);
+  for (const EstimatedClasses& e : headline) {
+    r.track_class.emplace_back();
+    for (const Track& t : tracking.tracks)
+      r.track_class.back().push_back(
+          e.semantic[t.observations.back().first][t.observations.back().second]);
+  }
   // Poses per observation against the sidecars, per track, the structure rebuilt.
   if (!job.models.empty())
     rebuildStructures(job, m.observations, tracking, headline, m.true_in_scan,
-                      m.objects.empty() ? Eigen::Isometry3d::Identity()
-                                        : m.T_true[0] * m.objects[0].T_world_scanner_nav.inverse(),
+                      m.objects.empty() || !job.ground_truth
+                          ? Eigen::Isometry3d::Identity()
+                          : m.T_true[0] * m.objects[0].T_world_scanner_nav.inverse(),
                       r);
   fs::create_directories(job.out);
-  core::writeFileAtomic(job.out / "metrics.json", metricsJson(job, r).dump(1) + "\n");
+  core::writeFileAtomic(
+      job.out / "metrics.json",
+      (job.ground_truth ? metricsJson(job, r) : unscoredMetricsJson(job, r, structureJson(job, r)))
+              .dump(1) +
+          "\n");
   core::writeFileAtomic(job.out / "observations.csv",
                         observationsCsv(job, m.observations, tracking, headline));
   core::writeFileAtomic(
@@ -926,7 +945,9 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
   core::writeFileAtomic(job.out / "slam-objects.csv",
                         objectMapCsv(r.tracking[static_cast<int>(Association::kSlam)]));
   writeFigures(job, m, r);
-  core::writeFileAtomic(job.out / "report.md", report(job, r) + "\n" + structureReport(job, r));
+  core::writeFileAtomic(job.out / "report.md",
+                        (job.ground_truth ? report(job, r) : unscoredReport(job, r)) + "\n" +
+                            structureReport(job, r));
   return r;
 }
 

@@ -8,6 +8,7 @@
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/Format.hpp"
+#include "pipescan/core/JsonFile.hpp"
 #include "pipescan/core/OutputFolder.hpp"
 #include "pipescan/core/Parallel.hpp"
 #include "pipescan/experiment/Calibration.hpp"
@@ -44,7 +45,9 @@ class StageClock {
 // What the experiment reads, all of it before anything is written: a bad input stops the run
 // with nothing half-made.
 struct Inputs {
-  fs::path scene_file, trajectory_file;
+  fs::path scene_file, trajectory_file;  // empty with --mission when not known
+  fs::path mission_dir;                  // the mission to run: given, or simulated into out
+  bool ground_truth = true;              // the mission's sidecars hold the truth
   sim::Scene scene;
   sim::MissionSpec mission;
   std::vector<DescriptorType> types;
@@ -53,12 +56,49 @@ struct Inputs {
   sim::ScannerProfile profile;
 };
 
+// A file a simulated mission's manifest names, when it still holds the bytes it was run with.
+fs::path unchangedInput(const nlohmann::json& inputs, const char* key, const char* hash_key) {
+  const fs::path file = inputs.value(key, std::string());
+  std::error_code ec;
+  if (file.empty() || !fs::is_regular_file(file, ec) || !inputs.contains(hash_key)) return {};
+  const std::uint64_t recorded = inputs.at(hash_key).get<std::uint64_t>();
+  const std::string text = core::readFile(file);
+  const bool same = std::string(key) == "trajectory"
+                        ? core::fnv1a(sim::loadMission(file).text) == recorded
+                        : core::fnv1a(text) == recorded;
+  return same ? file : fs::path();
+}
+
+// --mission: the folder's scans, and what is known of how it was made.
+void readGivenMission(const ClosedLoopExperiment& e, Inputs& in) {
+  in.mission_dir = e.mission;
+  if (core::readMissionScans(e.mission).empty())
+    throw core::InputError("the mission lists no scans", (e.mission / "manifest.json").string());
+  const nlohmann::json manifest = core::readJsonFile(e.mission / "manifest.json");
+  in.ground_truth = manifest.value("ground_truth", true);
+  const nlohmann::json inputs = manifest.value("inputs", nlohmann::json::object());
+  in.scene_file = !e.scene.empty()  ? e.scene
+                  : in.ground_truth ? unchangedInput(inputs, "scene", "scene_fnv1a")
+                                    : fs::path();
+  in.trajectory_file = !e.trajectory.empty() ? e.trajectory
+                       : in.ground_truth ? unchangedInput(inputs, "trajectory", "trajectory_fnv1a")
+                                         : fs::path();
+  if (!in.ground_truth && e.association == "truth")
+    throw core::InputError("association: 'truth' needs ground truth, which this mission has not",
+                           (e.mission / "manifest.json").string());
+}
+
 Inputs readInputs(const ClosedLoopExperiment& e) {
   Inputs in;
-  std::tie(in.scene_file, in.trajectory_file) = sceneFiles(e);
-  in.scene = sim::loadScene(in.scene_file, e.models);
+  if (e.mission.empty()) {
+    std::tie(in.scene_file, in.trajectory_file) = sceneFiles(e);
+    in.mission_dir = e.out / "mission";
+  } else {
+    readGivenMission(e, in);
+  }
+  if (!in.scene_file.empty()) in.scene = sim::loadScene(in.scene_file, e.models);
   if (!e.water.empty()) in.scene.water = sim::loadWater(e.water);
-  in.mission = sim::loadMission(in.trajectory_file);
+  if (!in.trajectory_file.empty()) in.mission = sim::loadMission(in.trajectory_file);
   in.types = pipelineDescriptors(e.descriptor);
   if (!e.db.empty()) in.given_db = recognition::loadDatabase(e.db);
   if (!e.confusion.empty())
@@ -71,8 +111,10 @@ Inputs readInputs(const ClosedLoopExperiment& e) {
 std::string experimentKey(const ClosedLoopExperiment& e, const Inputs& in) {
   const std::string profile_text =
       e.scanner.profile.empty() ? "" : core::readFile(e.scanner.profile);
+  auto text = [](const fs::path& f) { return f.empty() ? std::string() : core::readFile(f); };
   return core::hex64(core::fnv1a(core::str(
-      core::readFile(in.scene_file), "\n", core::readFile(in.trajectory_file), "\nseed ", e.seed,
+      text(in.scene_file), "\n", text(in.trajectory_file), "\nmission ",
+      e.mission.empty() ? std::string() : text(e.mission / "manifest.json"), "\nseed ", e.seed,
       " setup ", e.setup, " descriptor ", e.descriptor, " db ", e.db.string(), " calibration ",
       e.improved.calibration_structures, "x", e.improved.calibration_scans, " scans ", e.max_scans,
       " noise ", e.scanner.noise_scale, " deskew ", e.scanner.deskew, " reconstruction ",
@@ -120,7 +162,7 @@ std::vector<EstimationSetup> improvedSetups(const ClosedLoopExperiment& e, const
   const recognition::EstimationConfig reject = keptViews(e.improved);
   recognition::EstimationConfig robust = reject;
   robust.reject = false;
-  const std::string scored = structureHash(in.scene);
+  const std::string scored = in.scene_file.empty() ? std::string() : structureHash(in.scene);
   const CropModels crops =
       e.calibration.empty()
           ? cropModels(db, e, job, reject, in.profile, e.out / "calibration", scored, progress)
@@ -247,18 +289,23 @@ ClosedLoopResult runClosedLoopExperiment(const ClosedLoopExperiment& e, core::Pr
   core::ThreadLimit limit(e.threads);
   StageClock clock(times);
   const Inputs in = readInputs(e);
-  if (e.setup == "improved" && e.calibration.empty())
+  if (e.setup == "improved" && e.calibration.empty() && !in.scene_file.empty())
     refuseCalibrationOfScored(e, structureHash(in.scene));
   core::claimOutputFolder(e.out, experimentKey(e, in), "closed-loop.key", {});
 
   const recognition::ViewDatabase db = viewDatabase(e, in, progress);
   clock.lap("view database");
-  sim::MissionConfig mission_config = missionConfig(e, e.seed);
-  mission_config.max_scans = e.max_scans;
-  sim::runMission(in.scene, in.mission, in.profile, e.out / "mission", mission_config, progress);
-  clock.lap("mission");
+  if (e.mission.empty()) {
+    sim::MissionConfig mission_config = missionConfig(e, e.seed);
+    mission_config.max_scans = e.max_scans;
+    sim::runMission(in.scene, in.mission, in.profile, in.mission_dir, mission_config, progress);
+    clock.lap("mission");
+  }
   recognition::RecognizeJob job;
-  job.scans = scanInputs(e.out / "mission");
+  job.scans = scanInputs(in.mission_dir);
+  if (!e.mission.empty() && e.max_scans >= 0 &&
+      job.scans.size() > static_cast<std::size_t>(e.max_scans))
+    job.scans.resize(static_cast<std::size_t>(e.max_scans));
   job.out = e.out / "recognize";
   job.png = e.png;
   job.pipeline.descriptors = in.types;
@@ -266,6 +313,9 @@ ClosedLoopResult runClosedLoopExperiment(const ClosedLoopExperiment& e, core::Pr
   clock.lap("scan pipeline");
   const bool paper = e.setup == "paper";
   ClosedLoopJob loop = closedLoopJob(e, in.scene, in.scene_file, in.trajectory_file, db);
+  loop.scans.resize(job.scans.size());
+  loop.ground_truth = in.ground_truth;
+  if (in.scene_file.empty() || !in.ground_truth) loop.truth.reset();
   loop.slam.navigation = navigationNoise(in.mission.navigation);
   loop.setups = paper ? paperSetups(e, in, db, progress) : improvedSetups(e, in, db, job, progress);
   clock.lap(paper ? "SYN confusion" : "calibration (P(Z|X) from crops)");

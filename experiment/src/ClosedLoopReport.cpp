@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "pipescan/core/AtomicFile.hpp"
@@ -29,10 +30,11 @@ std::vector<std::pair<std::string, std::string>> runSettings(const ClosedLoopExp
                                                              const recognition::ViewDatabase& db) {
   const std::string db_mode =
       nlohmann::json::parse(db.renderer).value("mode", std::string("unknown"));
-  return {
-      {"scene", scene.name.empty() ? scene_file.stem().string() : scene.name},
+  std::vector<std::pair<std::string, std::string>> settings = {
+      {"scene", !scene.name.empty() ? scene.name : scene_file.stem().string()},
       {"scene_file", scene_file.filename().string()},
-      {"scene_fnv1a", core::hex64(core::fnv1a(core::readFile(scene_file)))},
+      {"scene_fnv1a",
+       scene_file.empty() ? std::string() : core::hex64(core::fnv1a(core::readFile(scene_file)))},
       {"objects", std::to_string(scene.objects.size())},
       {"trajectory", trajectory_file.filename().string()},
       {"seed", std::to_string(e.seed)},
@@ -47,6 +49,10 @@ std::vector<std::pair<std::string, std::string>> runSettings(const ClosedLoopExp
        core::str(db_mode, db.config.crop_views ? "-crops" : "", "-level", db.config.level)},
       {"database_views", std::to_string(db.views.size())},
       {"scans_limit", e.max_scans < 0 ? "all" : std::to_string(e.max_scans)}};
+  if (!e.mission.empty())  // a given mission folder, not one simulated here
+    settings.insert(settings.begin() + 3,
+                    {"mission", e.mission.lexically_normal().filename().string()});
+  return settings;
 }
 
 }  // namespace
@@ -57,22 +63,29 @@ ClosedLoopJob closedLoopJob(const ClosedLoopExperiment& e, const sim::Scene& sce
                             const recognition::ViewDatabase& db) {
   const bool paper = e.setup == "paper";
   ClosedLoopJob loop;
-  loop.scans = core::readMissionScans(e.out / "mission");
-  loop.navigation = e.out / "mission" / "navigation.csv";
+  const fs::path mission = e.mission.empty() ? e.out / "mission" : e.mission;
+  loop.scans = core::readMissionScans(mission);
+  loop.navigation = mission / "navigation.csv";
   loop.descriptors = pipelineDescriptors(e.descriptor);
   loop.classes = db.config.classes;
   loop.association = *recognition::parseAssociation(e.association);
   loop.out = e.out;
-  loop.title = core::str("Closed loop: ", scene_file.filename().string(), " with ",
-                         trajectory_file.filename().string(), ", seed ", e.seed);
+  loop.title = e.mission.empty()
+                   ? core::str("Closed loop: ", scene_file.filename().string(), " with ",
+                               trajectory_file.filename().string(), ", seed ", e.seed)
+                   : core::str("Closed loop: the mission in ", e.mission.string(),
+                               scene_file.empty() ? "" : " of " + scene_file.filename().string(),
+                               ", seed ", e.seed);
   loop.notes = {core::str(
       "Database: ", paper ? "ideal views (the paper's set-up)" : "scanner views cut like crops",
       ", ", db.views.size(), " views. Made by `pipescan closed-loop`.")};
   loop.settings = runSettings(e, scene, scene_file, trajectory_file, db);
   // Poses per track and the structure rebuilt from them, scored against the scene.
   loop.models = recognition::buildModelClouds(db);
-  loop.environment.name =
-      core::str("twin-of-", scene.name.empty() ? scene_file.stem().string() : scene.name);
+  loop.environment.name = core::str(
+      "twin-of-", !scene.name.empty()   ? scene.name
+                  : !scene_file.empty() ? scene_file.stem().string()
+                                        : e.mission.lexically_normal().filename().string());
   loop.environment.tank_size_m = scene.tank.size_m;
   loop.environment.walls = scene.tank.walls;
   loop.environment.refractive_index = scene.water.refractive_index;
@@ -85,9 +98,26 @@ ClosedLoopJob closedLoopJob(const ClosedLoopExperiment& e, const sim::Scene& sce
 
 std::string closedLoopSummary(const ClosedLoopExperiment& e, const ClosedLoopResult& r) {
   const auto types = pipelineDescriptors(e.descriptor);
+  char line[512];
+  if (!r.scored) {
+    const auto& tracks =
+        r.tracking[static_cast<int>(*recognition::parseAssociation(e.association))];
+    std::string out = core::str("wrote ", e.out.string(), ": ", r.scans, " scans, ", r.observations,
+                                " detections, ", tracks.tracks.size(),
+                                " tracks; no ground truth, nothing scored\n");
+    for (std::size_t d = 0; d < types.size(); ++d) {
+      std::map<int, int> per_class;
+      for (std::size_t t = 0; t < tracks.tracks.size(); ++t)
+        if (tracks.tracks[t].observations.size() >= 2) ++per_class[r.track_class[d][t]];
+      out += core::str("  ", recognition::descriptorTitle(types[d]),
+                       " classes of the tracks seen twice or more:");
+      for (const auto& [c, n] : per_class) out += core::str(" class ", c, " x", n);
+      out += "\n";
+    }
+    return out;
+  }
   std::string out = core::str("wrote ", e.out.string(), ": ", r.scans, " scans, ", r.observations,
                               " observations, ", r.false_detections, " false detections\n");
-  char line[512];
   const char* names[] = {"ijcbb", "icnn", "truth", "slam"};
   for (std::size_t t = 0; t < r.tracking_scores.size() && t < 4; ++t) {
     const auto& s = r.tracking_scores[t];

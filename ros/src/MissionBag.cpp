@@ -28,18 +28,42 @@ namespace fs = std::filesystem;
 namespace {
 
 struct ScanPoses {
-  Eigen::Isometry3d T_body_scanner, T_world_body_true;
-  double t_start_s = 0;
+  Eigen::Isometry3d T_body_scanner;
+  core::NavigationRow row;  // the vehicle at the scan's start, true and as navigated
 };
 
 ScanPoses readScanPoses(const fs::path& sidecar) {
   const nlohmann::json j = core::readJsonFile(sidecar);
   try {
-    return {core::poseFromJson(j.at("T_body_scanner")),
-            core::poseFromJson(j.at("T_world_body_true")), j.at("t_start_s").get<double>()};
+    ScanPoses p;
+    p.T_body_scanner = core::poseFromJson(j.at("T_body_scanner"));
+    p.row.t_s = j.at("t_start_s").get<double>();
+    p.row.T_world_body_navigation =
+        j.contains("T_world_body_navigation")
+            ? core::poseFromJson(j.at("T_world_body_navigation"))
+            : core::poseFromJson(j.at("T_world_scanner_assumed")) * p.T_body_scanner.inverse();
+    p.row.truth = j.value("ground_truth", true);
+    if (p.row.truth) p.row.T_world_body_true = core::poseFromJson(j.at("T_world_body_true"));
+    return p;
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError(core::str("not a mission scan's sidecar: ", e.what()), sidecar.string());
   }
+}
+
+// The navigation samples and the vehicle at every scan's start, in time order. At a scan's very
+// start the sidecar's pose stands for the sample (navigation.csv rounds to the micrometre, and
+// a reader interpolating at the cloud's stamp must find the pose the scan was assembled with).
+std::vector<core::NavigationRow> timeline(const std::vector<core::NavigationRow>& log,
+                                          const std::vector<ScanPoses>& poses) {
+  std::vector<core::NavigationRow> rows;
+  for (const ScanPoses& p : poses) rows.push_back(p.row);
+  rows.insert(rows.end(), log.begin(), log.end());
+  std::stable_sort(rows.begin(), rows.end(),
+                   [](const auto& a, const auto& b) { return a.t_s < b.t_s; });
+  rows.erase(std::unique(rows.begin(), rows.end(),
+                         [](const auto& a, const auto& b) { return b.t_s - a.t_s < 1e-9; }),
+             rows.end());
+  return rows;
 }
 
 ::ros::Time stamp(double t_s, const MissionBagConfig& config) {
@@ -146,17 +170,19 @@ MissionBagSummary writeMissionBag(const fs::path& mission_dir, const fs::path& b
                                   const MissionBagConfig& config) {
   // Everything is read and checked before the bag is opened.
   const std::vector<core::MissionScan> scans = core::readMissionScans(mission_dir);
-  const std::vector<core::NavigationRow> log =
-      core::readNavigationLog(mission_dir / "navigation.csv");
   std::vector<ScanPoses> poses;
   for (const auto& s : scans) poses.push_back(readScanPoses(s.sidecar));
+  const std::vector<core::NavigationRow> log =
+      timeline(core::readNavigationLog(mission_dir / "navigation.csv"), poses);
   if (config.stamp_offset_s + log.front().t_s <= 0)
     throw core::InputError("the stamp offset puts the mission before ROS time 0");
+  // A real (imported) mission has no truth: tf then carries the navigation's pose.
+  const bool truth = std::all_of(log.begin(), log.end(), [](const auto& r) { return r.truth; });
 
   // tf world -> body: every navigation sample and every scan's start, in time order.
   std::multimap<double, Eigen::Isometry3d> tf_poses;
-  for (const auto& row : log) tf_poses.emplace(row.t_s, row.T_world_body_true);
-  for (const auto& p : poses) tf_poses.emplace(p.t_start_s, p.T_world_body_true);
+  for (const auto& row : log)
+    tf_poses.emplace(row.t_s, truth ? row.T_world_body_true : row.T_world_body_navigation);
 
   if (!bag_file.parent_path().empty()) fs::create_directories(bag_file.parent_path());
   core::AtomicFile file(bag_file);
@@ -165,8 +191,7 @@ MissionBagSummary writeMissionBag(const fs::path& mission_dir, const fs::path& b
     rosbag::Bag bag;
     bag.open(file.tempPath().string(), rosbag::bagmode::Write);
     bag.setCompression(config.lz4 ? rosbag::compression::LZ4 : rosbag::compression::Uncompressed);
-    const double t0 =
-        std::min(log.front().t_s, poses.empty() ? log.front().t_s : poses[0].t_start_s);
+    const double t0 = log.front().t_s;
     if (!poses.empty()) {
       // tf_static, latched as a ROS node would publish it.
       // A connection header given to rosbag replaces its own, so it names the type too.
@@ -188,7 +213,7 @@ MissionBagSummary writeMissionBag(const fs::path& mission_dir, const fs::path& b
     auto next_tf = tf_poses.begin();
     while (next_nav < log.size() || next_scan < scans.size() || next_tf != tf_poses.end()) {
       const double t_nav = next_nav < log.size() ? log[next_nav].t_s : INFINITY;
-      const double t_scan = next_scan < scans.size() ? poses[next_scan].t_start_s : INFINITY;
+      const double t_scan = next_scan < scans.size() ? poses[next_scan].row.t_s : INFINITY;
       const double t_tf = next_tf != tf_poses.end() ? next_tf->first : INFINITY;
       if (t_tf <= t_nav && t_tf <= t_scan) {
         tf2_msgs::TFMessage tf;
@@ -198,11 +223,12 @@ MissionBagSummary writeMissionBag(const fs::path& mission_dir, const fs::path& b
         ++summary.tf;
         ++next_tf;
       } else if (t_nav <= t_scan) {
-        bag.write(config.true_odometry_topic, stamp(t_nav, config),
-                  odometry(log, next_nav, true, config));
+        if (truth)
+          bag.write(config.true_odometry_topic, stamp(t_nav, config),
+                    odometry(log, next_nav, true, config));
         bag.write(config.navigation_odometry_topic, stamp(t_nav, config),
                   odometry(log, next_nav, false, config));
-        summary.odometry += 2;
+        summary.odometry += truth ? 2 : 1;
         ++next_nav;
       } else {
         const core::LabelledCloud cloud = core::readPcd(scans[next_scan].cloud);

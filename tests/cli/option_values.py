@@ -61,6 +61,8 @@ def base_lines(src, fx):
                          "--out": "{T}/bench"},
         ("merge",): {"CELL": f"{fx}/cell", "--out": "{T}/merged"},
         ("export", "rosbag"): {"MISSION_DIR": f"{fx}/m", "--out": "{T}/m.bag"},
+        ("import", "rosbag"): {"BAG": f"{fx}/m.bag", "--out": "{T}/imp",
+                               "--odometry-topic": "/pipescan/odometry/navigation"},
         ("bench", "scan"): {"--repeats": "1"},
         ("bench", "mission"): {"--repeats": "1"},
         ("bench", "pipeline"): {"--scans": "1"},
@@ -160,7 +162,8 @@ def main():
         for words in (["views", "--level", "0", "--quiet", "--out", f"{fx}/db"],
                       ["mission", f"{src}/scenes/test-structure.yaml", "--trajectory",
                        f"{src}/scenes/test-mission.yaml", "--scans", "1", "--quiet", "--out",
-                       f"{fx}/m"]):
+                       f"{fx}/m"],
+                      ["export", "rosbag", f"{fx}/m", "--quiet", "--out", f"{fx}/m.bag"]):
             subprocess.run([exe] + words, check=True)
         os.makedirs(f"{fx}/cell")
         bases = base_lines(src, fx)

@@ -114,9 +114,14 @@ def test_a_mission_bag_holds_every_scan_pose_and_frame(tmp_path):
             elif topic != "/tf_static":
                 assert t == msg.header.stamp, topic
     assert counts["/pipescan/scan"] == 3
-    assert counts["/pipescan/odometry/true"] == nav_rows
-    assert counts["/pipescan/odometry/navigation"] == nav_rows
-    assert counts["/tf"] == nav_rows + 3  # every sample and every scan's start
+    # Every navigation sample and every scan's start (a start on a sample's time counts once).
+    nav_times = [float(line.split(",")[0]) for line in open(tmp_path / "m" / "navigation.csv")
+                 if line[0].isdigit()]
+    starts = [meta["t_start_s"] for _, meta in scans]
+    samples = nav_rows + sum(all(abs(s - t) >= 1e-9 for t in nav_times) for s in starts)
+    assert counts["/pipescan/odometry/true"] == samples
+    assert counts["/pipescan/odometry/navigation"] == samples
+    assert counts["/tf"] == samples
     assert counts["/tf_static"] == 1
     # One cloud equal to its PCD, field by field; stamped with its scan's start (+1 s offset).
     cloud, meta = scans[1]

@@ -26,7 +26,10 @@ struct ObjectInView {
 
 /// A scan's JSON sidecar (`pipescan scan` and `pipescan mission` write it beside the PCD).
 struct ScanSidecar {
-  Eigen::Isometry3d T_world_scanner_true = Eigen::Isometry3d::Identity();
+  /// false for a real scan (an imported mission): no true pose, no objects in view.
+  bool ground_truth = true;
+  Eigen::Isometry3d T_world_scanner_true = Eigen::Isometry3d::Identity();  ///< identity without
+                                                                           ///< ground truth
   Eigen::Isometry3d T_world_scanner_assumed = Eigen::Isometry3d::Identity();
   double t_start_s = 0.0;
   std::vector<ObjectInView> objects_in_view;  ///< missions only; empty for a single scan

@@ -34,7 +34,11 @@ struct EstimationSetup {
 /// Bayesian and semantic estimation, scored against the sidecars' ground truth.
 struct ClosedLoopJob {
   std::vector<core::MissionScan> scans;  ///< the mission's scans (sidecars carry the truth)
-  std::filesystem::path recognize_dir;   ///< runRecognize's folder for those scans
+  /// false for a mission without ground truth (imported from a recording): everything is
+  /// estimated and written (classes per track, the map, the trajectory, the twin), nothing
+  /// scored.
+  bool ground_truth = true;
+  std::filesystem::path recognize_dir;  ///< runRecognize's folder for those scans
   /// The mission's navigation.csv, for the DVL's losses of bottom lock between scans (the
   /// SLAM's odometry widens over them); empty: the DVL counted locked throughout.
   std::filesystem::path navigation;
@@ -76,6 +80,8 @@ struct MethodScores {
 };
 
 struct ClosedLoopResult {
+  bool scored = true;  ///< false without ground truth: no scores, tracking_scores empty
+  /// With truth: observations of true objects; without: every detection.
   int scans = 0, observations = 0, false_detections = 0;
   std::vector<std::string> setups;  ///< the set-ups' names, in the job's order
   /// Per association: IJCBB, ICNN, truth, SLAM (kAssociations' order).
@@ -92,6 +98,9 @@ struct ClosedLoopResult {
   /// holding most of its observations at the mission's end (0 when never observed).
   std::vector<std::pair<int, int>> objects;   ///< (instance, true class)
   std::vector<std::vector<int>> final_class;  ///< [descriptor][object]
+  /// [descriptor][track of the headline association]: the semantic class of its last
+  /// observation (with or without ground truth).
+  std::vector<std::vector<int>> track_class;
   /// The true objects in view (min_points_in_view or more) in at least one scan: the objects
   /// a mission's end is scored over (one never detected is wrong).
   std::vector<std::pair<int, int>> objects_in_view;  ///< (instance, true class)

@@ -53,8 +53,13 @@ struct ClosedLoopExperiment {
   std::filesystem::path scene;       ///< scene YAML; empty: the test structure and mission
   std::filesystem::path trajectory;  ///< mission YAML; empty: the default (see sceneFiles())
   std::filesystem::path out;         ///< output folder (a killed run resumes into it)
-  std::filesystem::path db;          ///< a view database to use; empty: built into out
-  std::filesystem::path confusion;   ///< a folder of SYN observation-<d>.json; empty: computed
+  /// An existing mission folder (`pipescan mission`'s, or `pipescan import rosbag`'s without
+  /// ground truth) run instead of simulating one. `scene` then only gives the true structure
+  /// the twin is scored against, and `trajectory` the navigation noise the SLAM assumes; a
+  /// simulated folder's own scene and trajectory are used when they still exist unchanged.
+  std::filesystem::path mission;
+  std::filesystem::path db;         ///< a view database to use; empty: built into out
+  std::filesystem::path confusion;  ///< a folder of SYN observation-<d>.json; empty: computed
   std::filesystem::path models = core::dataDir() / "models";  ///< model catalog folder
   std::filesystem::path twin;  ///< also copy the first descriptor's rebuilt scene here
   /// A water file (`water:` with the scene format's keys) replacing the scene's water and the

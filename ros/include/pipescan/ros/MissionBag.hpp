@@ -30,7 +30,7 @@ struct MissionBagSummary {
 /// and their sidecars) as a ROS 1 bag, atomically: sensor_msgs/PointCloud2 per scan (fields x
 /// y z intensity label instance line t, scanner frame, stamped with the scan's start),
 /// nav_msgs/Odometry for the true pose and for the navigation estimate at every navigation
-/// sample, tf world -> body (true pose) at every sample and at every scan start, and
+/// sample and every scan start, tf world -> body (true pose) at the same times, and
 /// tf_static body -> scanner (latched). Throws core::InputError naming the file for a mission
 /// folder it cannot read.
 MissionBagSummary writeMissionBag(const std::filesystem::path& mission_dir,
