@@ -8,6 +8,7 @@ pipescan_add_library(experiment
     src/ClosedLoopFigures.cpp
     src/ClosedLoopReport.cpp
     src/ClosedLoopUnscored.cpp
+    src/CommandClassifier.cpp
     src/ScanInputs.cpp
     src/SweepMerge.cpp
     src/SweepReport.cpp

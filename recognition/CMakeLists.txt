@@ -17,6 +17,7 @@ pipescan_add_library(recognition
     src/pose/ModelCloud.cpp
     src/pose/ObjectPose.cpp
     src/pose/TrackPose.cpp
+    src/scan/CropClassifier.cpp
     src/scan/PipeEnds.cpp
     src/scan/PipeFittingCuts.cpp
     src/scan/PipeGaps.cpp

@@ -9,6 +9,7 @@ add_executable(pipescan_tests
   cli/CliTest.cpp
   cli/ClosedLoopCommandTest.cpp
   cli/MissionImportTest.cpp
+  cli/ClassifierCommandTest.cpp
   cli/HardeningTest.cpp
   cli/RecognizeCommandTest.cpp
   core/AtomicFileTest.cpp

@@ -47,6 +47,13 @@ void registerBenchmarkCommand(CLI::App& app) {
   cmd->add_option("--calibration-scans", o->calibration_scans, "Per track: scans of each")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  cmd->add_option("--classifier-cmd", o->classifier_commands,
+                  "NAME=COMMAND: a classifier of crops beside the descriptors in every cell, as "
+                  "closed-loop's (docs/your-data.md); repeatable");
+  cmd->add_option("--classifier-timeout", o->classifier_timeout_s,
+                  "Seconds a --classifier-cmd may take for one crop")
+      ->check(CLI::Range(0.001, 3600.0))
+      ->capture_default_str();
   addSeedOption(cmd, *common);
   addQuietOption(cmd, *common);
   cmd->callback([o, common] {

@@ -6,6 +6,7 @@
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/experiment/ClosedLoopExperiment.hpp"
+#include "pipescan/experiment/CommandClassifier.hpp"
 
 namespace pipescan::tools {
 namespace {
@@ -15,6 +16,8 @@ struct ClosedLoopArgs {
   ScannerOptions scanner;
   experiment::ClosedLoopExperiment experiment;
   std::filesystem::path times;  ///< a CSV of each stage's wall-clock seconds, apart from the data
+  std::vector<std::string> classifier_commands;  ///< NAME=CMD each
+  double classifier_timeout_s = 30;
 };
 
 experiment::ClosedLoopExperiment experimentOf(const ClosedLoopArgs& a) {
@@ -24,6 +27,7 @@ experiment::ClosedLoopExperiment experimentOf(const ClosedLoopArgs& a) {
   e.scanner.noise_scale = a.scanner.noise_scale;
   e.seed = a.common.seed;
   e.threads = a.common.threads;
+  e.classifiers = experiment::commandClassifiers(a.classifier_commands, a.classifier_timeout_s);
   return e;
 }
 
@@ -67,6 +71,14 @@ void addEnvironmentOptions(CLI::App* cmd, ClosedLoopArgs& a) {
       ->check(inputFile());
   addScannerOptions(cmd, a.scanner);
   addDeskewOption(cmd, a.experiment.scanner.deskew);
+  cmd->add_option("--classifier-cmd", a.classifier_commands,
+                  "NAME=COMMAND: also classify every crop with this program, calibrated and "
+                  "scored beside the descriptors (docs/your-data.md: it reads a PCD path per "
+                  "line, answers a JSON list of six scores per line); repeatable");
+  cmd->add_option("--classifier-timeout", a.classifier_timeout_s,
+                  "Seconds a --classifier-cmd may take for one crop before it is stopped")
+      ->check(CLI::Range(0.001, 3600.0))
+      ->capture_default_str();
 }
 
 void registerCalibrateCommand(CLI::App& app) {

@@ -12,6 +12,8 @@ PIPESCAN = config["pipescan"]
 TRACKS = config["tracks"]
 CELLS = config["cells"]
 SCANS = int(config.get("scans", 0))
+# --classifier-cmd options (quoted): calibrated per track and run in every cell.
+CLASSIFIERS = config.get("classifier_options", "")
 
 
 def environment(track):
@@ -56,13 +58,13 @@ rule calibration:
     shell:
         "{PIPESCAN:q} calibrate --out calibration/{wildcards.track} {params.env} "
         "--calibration-structures {params.structures} --calibration-scans {params.scans} "
-        "--seed {params.seed} --threads {threads} --quiet > {log:q} 2>&1"
+        "--seed {params.seed} --threads {threads} {CLASSIFIERS} --quiet > {log:q} 2>&1"
 
 
 rule cell:
     input:
         calibration="calibration/{track}/calibration.json",
-        scene=lambda w: CELLS[f"{w.track}/{w.structure}"]["scene"],
+        cell=lambda w: CELLS[f"{w.track}/{w.structure}"]["input"],
     output:
         "cells/{track}/{structure}/metrics.json",
     log:
@@ -78,9 +80,9 @@ rule cell:
         cell=lambda w: CELLS[f"{w.track}/{w.structure}"],
         scans=f"--scans {SCANS}" if SCANS > 0 else "",
     shell:
-        "{PIPESCAN:q} closed-loop {input.scene:q} --trajectory {params.cell[trajectory]:q} "
+        "{PIPESCAN:q} closed-loop {params.cell[mission_args]} "
         "--db calibration/{wildcards.track}/views-scanner-crops "
         "--calibration calibration/{wildcards.track} {params.env} --seed {params.cell[seed]} "
         "{params.scans} --threads {threads} --out cells/{wildcards.track}/{wildcards.structure} "
         "--times logs/times/stages-{wildcards.track}-{wildcards.structure}.csv "
-        "--quiet > {log:q} 2>&1"
+        "{CLASSIFIERS} --quiet > {log:q} 2>&1"

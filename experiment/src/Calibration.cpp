@@ -19,12 +19,24 @@ namespace fs = std::filesystem;
 using recognition::DescriptorType;
 
 std::vector<recognition::ObservationModel> loadObservationModels(
-    const fs::path& dir, const std::vector<DescriptorType>& types, const std::string& prefix) {
+    const fs::path& dir, const std::vector<std::string>& names, const std::string& prefix) {
   std::vector<recognition::ObservationModel> out;
-  for (DescriptorType t : types)
-    out.push_back(recognition::loadObservationModel(
-        dir / core::str(prefix, recognition::descriptorName(t), ".json")));
+  for (const std::string& name : names)
+    out.push_back(recognition::loadObservationModel(dir / core::str(prefix, name, ".json")));
   return out;
+}
+
+std::vector<recognition::ObservationModel> loadObservationModels(
+    const fs::path& dir, const std::vector<DescriptorType>& types, const std::string& prefix) {
+  return loadObservationModels(dir, pipelineSlots(types, {}), prefix);
+}
+
+std::vector<std::string> pipelineSlots(const std::vector<DescriptorType>& types,
+                                       const std::vector<std::string>& classifiers) {
+  std::vector<std::string> names;
+  for (DescriptorType t : types) names.push_back(recognition::descriptorName(t));
+  names.insert(names.end(), classifiers.begin(), classifiers.end());
+  return names;
 }
 
 sim::MissionConfig missionConfig(const ClosedLoopExperiment& e, std::uint64_t seed) {
@@ -114,7 +126,9 @@ std::vector<std::vector<recognition::Observation>> calibrationCrops(
   recognition::runRecognize(db, job, progress);
   std::vector<std::vector<recognition::Observation>> crops;
   for (const auto& scan : job.scans)
-    crops.push_back(readObservations(job.out / (scan.stem + ".json"), base.pipeline.descriptors));
+    crops.push_back(readObservations(
+        job.out / (scan.stem + ".json"),
+        pipelineSlots(base.pipeline.descriptors, recognition::classifierNames(base.pipeline))));
   return crops;
 }
 
@@ -141,8 +155,10 @@ CropModels cropModels(const recognition::ViewDatabase& db, const ClosedLoopExper
   const std::string source =
       core::str("crops of ", e.improved.calibration_scans, "-scan orbits around ", sources);
   CropModels out;
-  for (std::size_t d = 0; d < base.pipeline.descriptors.size(); ++d) {
-    const std::string name = recognition::descriptorName(base.pipeline.descriptors[d]);
+  const std::vector<std::string> slots =
+      pipelineSlots(base.pipeline.descriptors, recognition::classifierNames(base.pipeline));
+  for (std::size_t d = 0; d < slots.size(); ++d) {
+    const std::string& name = slots[d];
     out.every_view.push_back(recognition::measureObservationModel(crops, d, {}, {}, source));
     recognition::writeObservationModel(out.every_view.back(), name,
                                        dir / core::str("observation-crops-", name, ".json"));
@@ -170,8 +186,7 @@ void refuseCalibrationOfScored(const ClosedLoopExperiment& e, const std::string&
 }
 
 CropModels loadCalibration(const fs::path& dir, const recognition::ViewDatabase& db,
-                           const std::vector<DescriptorType>& types,
-                           const std::string& scored_hash) {
+                           const std::vector<std::string>& slots, const std::string& scored_hash) {
   const fs::path file = dir / "calibration.json";
   const nlohmann::json j = core::readJsonFile(file);
   try {
@@ -186,8 +201,8 @@ CropModels loadCalibration(const fs::path& dir, const recognition::ViewDatabase&
     throw core::InputError(core::str("key missing or of the wrong type: ", e.what()),
                            file.string());
   }
-  return {loadObservationModels(dir, types, "observation-crops-"),
-          loadObservationModels(dir, types, "observation-crops-bands-")};
+  return {loadObservationModels(dir, slots, "observation-crops-"),
+          loadObservationModels(dir, slots, "observation-crops-bands-")};
 }
 
 }  // namespace pipescan::experiment

@@ -30,6 +30,13 @@ using nlohmann::json;
 
 std::vector<Observation> readObservations(const fs::path& file,
                                           const std::vector<DescriptorType>& descriptors) {
+  std::vector<std::string> names;
+  for (DescriptorType d : descriptors) names.push_back(descriptorName(d));
+  return readObservations(file, names);
+}
+
+std::vector<Observation> readObservations(const fs::path& file,
+                                          const std::vector<std::string>& descriptors) {
   const std::string name = file.string();
   const json j = core::readJsonFile(file);
   std::vector<Observation> out;
@@ -56,17 +63,17 @@ std::vector<Observation> readObservations(const fs::path& file,
         obs.poses.push_back(pose);
       }
       const json& recognition = o.at("recognition");
-      for (DescriptorType d : descriptors) {
-        const auto it = recognition.find(descriptorName(d));
+      for (const std::string& d : descriptors) {
+        const auto it = recognition.find(d);
         if (it == recognition.end()) {
           if (o.contains("not_described")) {
             obs.described.push_back(0);
             obs.margin.push_back(1.0);
             continue;
           }
-          throw core::InputError(core::str("objects: no ", descriptorName(d),
+          throw core::InputError(core::str("objects: no ", d,
                                            " result (recognised with other "
-                                           "descriptors?)"),
+                                           "descriptors or classifiers?)"),
                                  name);
         }
         obs.described.push_back(it->at("class_id").get<int>());
@@ -205,11 +212,11 @@ std::string endToEndReport(const ClosedLoopJob& job, const ClosedLoopResult& r) 
       " false detections per scan.\n\n| descriptor | method | end to end, mean over classes (%) | "
       "end to end, all sightings (%) | average recognition, detected only (%) |\n"
       "|---|---|---|---|---|\n");
-  for (std::size_t d = 0; d < job.descriptors.size(); ++d)
+  for (std::size_t d = 0; d < slotCount(job); ++d)
     for (int k = 0; k < 3; ++k) {
       const EndToEndScores& e = r.scores[h][d].end_to_end[k];
       md +=
-          core::str("| ", descriptorTitle(job.descriptors[d]), " | ", kMethodNames[k], " | ",
+          core::str("| ", slotTitle(job, d), " | ", kMethodNames[k], " | ",
                     fixed(100 * e.mean_class_recognition, 1), " | ", fixed(100 * e.recognition, 1),
                     " | ", fixed(method(r.scores[h][d], k).mean_recall_percent, 1), " |\n");
     }
@@ -282,12 +289,12 @@ std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
       "## Average recognition (Table 5)\n\n| descriptor | set-up | method | ours (%) | "
       "paper (%) |\n|---|---|---|---|---|\n";
   for (std::size_t s = 0; s < job.setups.size(); ++s)
-    for (std::size_t d = 0; d < job.descriptors.size(); ++d)
+    for (std::size_t d = 0; d < slotCount(job); ++d)
       for (int k = 0; k < 3; ++k) {
-        const PaperRow paper = paperRow(job.descriptors[d], k);
-        md += core::str("| ", descriptorTitle(job.descriptors[d]), " | ", job.setups[s].name, " | ",
-                        kMethodNames[k], " | ",
-                        fixed(method(r.scores[s][d], k).mean_recall_percent, 1), " | ",
+        const PaperRow paper =
+            (d < job.descriptors.size() ? paperRow(job.descriptors[d], k) : PaperRow{});
+        md += core::str("| ", slotTitle(job, d), " | ", job.setups[s].name, " | ", kMethodNames[k],
+                        " | ", fixed(method(r.scores[s][d], k).mean_recall_percent, 1), " | ",
                         paper.average_percent > 0 ? fixed(paper.average_percent, 1) : "-", " |\n");
       }
   md += endToEndReport(job, r);
@@ -298,13 +305,14 @@ std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
   md += core::str("\n## Per class (Table 6), set-up '", job.setups[h].name,
                   "'\n\nAccuracy, recall and precision per class, one-vs-rest over every "
                   "observation (false detections included); the paper's in brackets.\n\n");
-  for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
+  for (std::size_t d = 0; d < slotCount(job); ++d) {
     md += core::str(
-        "### ", descriptorTitle(job.descriptors[d]),
+        "### ", slotTitle(job, d),
         "\n\n| method | class | accuracy | recall | precision |\n|---|---|---|---|---|\n");
     for (int k = 0; k < 3; ++k) {
       const ClassScores& s = method(r.scores[h][d], k);
-      const PaperRow paper = paperRow(job.descriptors[d], k);
+      const PaperRow paper =
+          (d < job.descriptors.size() ? paperRow(job.descriptors[d], k) : PaperRow{});
       for (int c = 0; c < 6; ++c) {
         if (!s.present[c]) continue;
         const auto& p = paper.per_class[c];
@@ -321,14 +329,14 @@ std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
                       " (", fixed(paper.average[1], 2), ") | ", fixed(s.mean_precision, 2), " (",
                       fixed(paper.average[2], 2), ") |\n");
     }
-    const std::string slug = descriptorName(job.descriptors[d]);
+    const std::string slug = slotName(job, d);
     md += core::str("\n![", slug, " per class](bars-", slug, ".png)\n\n");
   }
 
   md += core::str("## Confusion matrices (Table 3, Figure 13), set-up '", job.setups[h].name,
                   "'\n\nRows true class, columns recognised class, percent of the row.\n\n");
-  for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
-    const std::string slug = descriptorName(job.descriptors[d]);
+  for (std::size_t d = 0; d < slotCount(job); ++d) {
+    const std::string slug = slotName(job, d);
     md += core::str("![P(Z|X) ", slug, "](heatmap-", slug, "-model.png) ");
     for (int k = 0; k < 3; ++k)
       md += core::str("![", kMethodRows[k], " ", slug, "](heatmap-", slug, "-", kMethodNames[k],
@@ -340,13 +348,13 @@ std::string report(const ClosedLoopJob& job, const ClosedLoopResult& r) {
       "## Objects at the end of the mission\n\nEach true object's class as the semantic "
       "estimate of the track holding most of its observations gives it after the last scan.\n\n"
       "| object | true class |";
-  for (DescriptorType d : job.descriptors) md += core::str(" ", descriptorTitle(d), " |");
+  for (std::size_t d = 0; d < slotCount(job); ++d) md += core::str(" ", slotTitle(job, d), " |");
   md += "\n|---|---|";
-  for (std::size_t d = 0; d < job.descriptors.size(); ++d) md += "---|";
+  for (std::size_t d = 0; d < slotCount(job); ++d) md += "---|";
   md += "\n";
   for (std::size_t o = 0; o < r.objects.size(); ++o) {
     md += core::str("| ", r.objects[o].first, " | ", className(job, r.objects[o].second), " |");
-    for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
+    for (std::size_t d = 0; d < slotCount(job); ++d) {
       const int c = r.final_class[d][o];
       md += core::str(" ", c == 0 ? std::string("-") : className(job, c),
                       c == r.objects[o].second ? "" : " (wrong)", " |");
@@ -369,7 +377,7 @@ void rebuildStructures(const ClosedLoopJob& job, const std::vector<std::vector<O
                        const std::vector<EstimatedClasses>& estimates,
                        const std::vector<std::map<int, Eigen::Isometry3d>>& true_in_scan,
                        const Eigen::Isometry3d& T_world_map_guess, ClosedLoopResult& r) {
-  for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
+  for (std::size_t d = 0; d < slotCount(job); ++d) {
     // Per observation, with its true class.
     std::array<std::vector<double>, 6> position_errors, angle_errors;
     for (std::size_t k = 0; k < scans.size(); ++k)
@@ -420,8 +428,8 @@ void rebuildStructures(const ClosedLoopJob& job, const std::vector<std::vector<O
     }
     StructureTwin twin = buildTwin(tracks, sightings, job.classes, job.models, job.twin);
     TwinEnvironment env = job.environment;
-    env.name = core::str(env.name, "-", descriptorName(job.descriptors[d]));
-    const fs::path yaml = job.out / core::str("twin-", descriptorName(job.descriptors[d]), ".yaml");
+    env.name = core::str(env.name, "-", slotName(job, d));
+    const fs::path yaml = job.out / core::str("twin-", slotName(job, d), ".yaml");
     fs::create_directories(job.out);
     core::writeFileAtomic(yaml, twinSceneYaml(twin, job.classes, env));
     r.twin_check.push_back(job.check_scene ? job.check_scene(yaml) : std::string("not checked"));
@@ -444,7 +452,7 @@ json structureJson(const ClosedLoopJob& job, const ClosedLoopResult& r) {
             {"observations", static_cast<int>(r.observation_pose_errors[d][c][0])},
             {"median_position_error_m", r.observation_pose_errors[d][c][1]},
             {"median_angle_error_deg", r.observation_pose_errors[d][c][2] * 180 / M_PI}};
-    json j = {{"scene", core::str("twin-", descriptorName(job.descriptors[d]), ".yaml")},
+    json j = {{"scene", core::str("twin-", slotName(job, d), ".yaml")},
               {"check", r.twin_check[d].empty() ? json("valid") : json(r.twin_check[d])},
               {"objects", t.objects.size()},
               {"pipes", t.pipes.size()},
@@ -494,7 +502,7 @@ json structureJson(const ClosedLoopJob& job, const ClosedLoopResult& r) {
                     {"T_world_map", core::poseJson(s.T_world_map)},
                     {"objects", objects}};
     }
-    out[descriptorName(job.descriptors[d])] = j;
+    out[slotName(job, d)] = j;
   }
   return out;
 }
@@ -513,23 +521,22 @@ std::string structureReport(const ClosedLoopJob& job, const ClosedLoopResult& r)
       "| pipe connections right / written / true | connection F1 |\n"
       "|---|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t d = 0; d < r.twins.size(); ++d) {
-    const std::string slug = descriptorName(job.descriptors[d]);
+    const std::string slug = slotName(job, d);
     const std::string check = r.twin_check[d].empty() ? "valid" : r.twin_check[d];
     if (!r.twin_scores[d]) {
-      md += core::str("| ", descriptorTitle(job.descriptors[d]), " | twin-", slug, ".yaml (", check,
-                      ") | ", r.twins[d].objects.size(), " | - | - | - | - | - | - | - |\n");
+      md += core::str("| ", slotTitle(job, d), " | twin-", slug, ".yaml (", check, ") | ",
+                      r.twins[d].objects.size(), " | - | - | - | - | - | - | - |\n");
       continue;
     }
     const TwinScores& s = *r.twin_scores[d];
-    md += core::str("| ", descriptorTitle(job.descriptors[d]), " | twin-", slug, ".yaml (", check,
-                    ") | ", s.twin_objects, " (", s.true_objects, ") | ", fixed(s.f1, 3), " | ",
-                    fixed(1000 * s.all.median_position_m, 1), " mm | ",
-                    fixed(s.all.median_angle_rad * 180 / M_PI, 2), " deg | ",
-                    fixed(1000 * s.median_fused_position_m, 1), " mm / ",
-                    fixed(s.median_fused_angle_rad * 180 / M_PI, 2), " deg | ",
-                    fixed(1000 * s.median_unaligned_position_m, 1), " mm | ", s.connections_right,
-                    " / ", s.twin_connections, " / ", s.true_connections, " | ",
-                    fixed(s.connection_f1, 3), " |\n");
+    md += core::str(
+        "| ", slotTitle(job, d), " | twin-", slug, ".yaml (", check, ") | ", s.twin_objects, " (",
+        s.true_objects, ") | ", fixed(s.f1, 3), " | ", fixed(1000 * s.all.median_position_m, 1),
+        " mm | ", fixed(s.all.median_angle_rad * 180 / M_PI, 2), " deg | ",
+        fixed(1000 * s.median_fused_position_m, 1), " mm / ",
+        fixed(s.median_fused_angle_rad * 180 / M_PI, 2), " deg | ",
+        fixed(1000 * s.median_unaligned_position_m, 1), " mm | ", s.connections_right, " / ",
+        s.twin_connections, " / ", s.true_connections, " | ", fixed(s.connection_f1, 3), " |\n");
   }
   md +=
       core::str("\nPose errors over the objects seen at least ", job.twin_scoring.min_observations,
@@ -550,7 +557,7 @@ std::string structureReport(const ClosedLoopJob& job, const ClosedLoopResult& r)
       "as assembled, so a moving vehicle's distortion is in it).\n\n";
   for (std::size_t d = 0; d < r.twins.size(); ++d)
     if (r.twin_scores[d]) {
-      const std::string slug = descriptorName(job.descriptors[d]);
+      const std::string slug = slotName(job, d);
       md += core::str("![rebuilt structure, ", slug, "](twin-", slug, ".png)\n\n");
     }
   return md;
@@ -563,9 +570,9 @@ std::string observationsCsv(const ClosedLoopJob& job,
                             const TrackingResult& tracking,
                             const std::vector<EstimatedClasses>& estimates) {
   std::string csv = "scan,candidate,track,instance,class_id,group,range_m,prepared_points";
-  for (DescriptorType d : job.descriptors)
+  for (const std::string& d : slotNames(job))
     for (const char* column : {"descriptor", "margin", "used", "bayesian", "semantic"})
-      csv += core::str(",", descriptorName(d), "_", column);
+      csv += core::str(",", d, "_", column);
   csv += "\n";
   for (std::size_t k = 0; k < observations.size(); ++k)
     for (std::size_t i = 0; i < observations[k].size(); ++i) {
@@ -638,7 +645,7 @@ MissionRead readMission(const ClosedLoopJob& job) {
   if (!job.navigation.empty()) navigation = core::readNavigationLog(job.navigation);
   for (const auto& s : job.scans) {
     m.observations.push_back(
-        readObservations(job.recognize_dir / (s.stem + ".json"), job.descriptors));
+        readObservations(job.recognize_dir / (s.stem + ".json"), slotNames(job)));
     const core::ScanSidecar sidecar = core::readScanSidecar(s.sidecar);
     ScanObjects o;
     o.T_world_scanner_nav = sidecar.T_world_scanner_assumed;
@@ -680,7 +687,7 @@ std::vector<std::vector<EstimatedClasses>> estimateAndScore(const ClosedLoopJob&
   std::vector<std::vector<EstimatedClasses>> estimates(job.setups.size());
   for (std::size_t s = 0; s < job.setups.size(); ++s) {
     if (job.ground_truth) r.scores.emplace_back();
-    for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
+    for (std::size_t d = 0; d < slotCount(job); ++d) {
       estimates[s].push_back(estimateClasses(observations, tracking, d, job.setups[s].models[d],
                                              job.setups[s].estimation));
       const EstimatedClasses& e = estimates[s].back();
@@ -721,14 +728,14 @@ void finalClasses(const ClosedLoopJob& job, const MissionRead& m, const Tracking
       if (v.points >= static_cast<std::size_t>(job.min_points_in_view))
         seen.emplace(v.instance, v.class_id);
   r.objects_in_view.assign(seen.begin(), seen.end());
-  r.final_class.resize(job.descriptors.size());
+  r.final_class.resize(slotCount(job));
   for (const auto& [instance, c] : class_of) {
     r.objects.emplace_back(instance, c);
     int track = -1, most = 0;
     for (const auto& [t, n] : tracks_of[instance])
       if (n > most) most = n, track = t;
     const auto& [k, i] = tracking.tracks[track].observations.back();
-    for (std::size_t d = 0; d < job.descriptors.size(); ++d)
+    for (std::size_t d = 0; d < slotCount(job); ++d)
       r.final_class[d].push_back(headline[d].semantic[k][i]);
   }
 }
@@ -738,7 +745,7 @@ json metricsJson(const ClosedLoopJob& job, const ClosedLoopResult& r) {
   json setups = json::array();
   for (std::size_t s = 0; s < job.setups.size(); ++s) {
     json per_descriptor = json::object();
-    for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
+    for (std::size_t d = 0; d < slotCount(job); ++d) {
       json methods = json::object();
       for (int k = 0; k < 3; ++k) {
         methods[kMethodNames[k]] = classScoresJson(method(r.scores[s][d], k));
@@ -748,7 +755,7 @@ json metricsJson(const ClosedLoopJob& job, const ClosedLoopResult& r) {
       const ObservationModel& model = job.setups[s].models[d];
       methods["observation_model"] = observationModelJson(model);
       methods["observation_model"]["source"] = model.source;
-      per_descriptor[descriptorName(job.descriptors[d])] = methods;
+      per_descriptor[slotName(job, d)] = methods;
     }
     const EstimationConfig& e = job.setups[s].estimation;
     setups.push_back({{"name", job.setups[s].name},
@@ -764,13 +771,13 @@ json metricsJson(const ClosedLoopJob& job, const ClosedLoopResult& r) {
   for (std::size_t a = 0; a < r.tracking_scores.size(); ++a)
     tracking_json[associationName(kAssociations[a])] = trackingJson(r.tracking_scores[a]);
   json end_of_mission = json::object();
-  for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
+  for (std::size_t d = 0; d < slotCount(job); ++d) {
     int right = 0;
     for (const auto& [instance, c] : r.objects_in_view)
       for (std::size_t o = 0; o < r.objects.size(); ++o)
         right += r.objects[o].first == instance && r.final_class[d][o] == c;
     const int n = static_cast<int>(r.objects_in_view.size());
-    end_of_mission[descriptorName(job.descriptors[d])] = {
+    end_of_mission[slotName(job, d)] = {
         {"objects_in_view", n}, {"right", right}, {"share_right", n > 0 ? double(right) / n : 0.0}};
   }
   const EndToEndScores& seen = r.scores.back().front().end_to_end[0];
@@ -784,8 +791,7 @@ json metricsJson(const ClosedLoopJob& job, const ClosedLoopResult& r) {
   json final_objects = json::array();
   for (std::size_t o = 0; o < r.objects.size(); ++o) {
     json given = json::object();
-    for (std::size_t d = 0; d < job.descriptors.size(); ++d)
-      given[descriptorName(job.descriptors[d])] = r.final_class[d][o];
+    for (std::size_t d = 0; d < slotCount(job); ++d) given[slotName(job, d)] = r.final_class[d][o];
     final_objects.push_back(
         {{"instance", r.objects[o].first}, {"class_id", r.objects[o].second}, {"semantic", given}});
   }
@@ -831,9 +837,9 @@ void writeFigures(const ClosedLoopJob& job, const MissionRead& m, const ClosedLo
   const auto& objects = m.objects;
   const auto& T_true = m.T_true;
   const std::size_t h = job.setups.size() - 1;
-  for (std::size_t d = 0; d < job.descriptors.size(); ++d) {
-    const std::string slug = descriptorName(job.descriptors[d]);
-    const std::string title = descriptorTitle(job.descriptors[d]);
+  for (std::size_t d = 0; d < slotCount(job); ++d) {
+    const std::string slug = slotName(job, d);
+    const std::string title = slotTitle(job, d);
     std::vector<std::vector<double>> model(6, std::vector<double>(6));
     for (int i = 0; i < 6; ++i)
       for (int j = 0; j < 6; ++j) model[i][j] = 100.0 * job.setups[h].models[d].P[i][j];
@@ -877,14 +883,14 @@ void writeFigures(const ClosedLoopJob& job, const MissionRead& m, const ClosedLo
   for (std::size_t d = 0; d < r.twins.size(); ++d)
     if (r.twin_scores[d])
       core::writePng(renderTwin(r.twins[d], *job.truth, r.twin_scores[d]->T_world_map, job.classes),
-                     job.out / core::str("twin-", descriptorName(job.descriptors[d]), ".png"));
+                     job.out / core::str("twin-", slotName(job, d), ".png"));
 }
 
 }  // namespace
 
 ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
   PIPESCAN_CHECK(!job.setups.empty());
-  for (const auto& s : job.setups) PIPESCAN_CHECK_EQ(s.models.size(), job.descriptors.size());
+  for (const auto& s : job.setups) PIPESCAN_CHECK_EQ(s.models.size(), slotCount(job));
   ClosedLoopResult r;
   r.scored = job.ground_truth;
   r.scans = static_cast<int>(job.scans.size());
@@ -949,6 +955,26 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
                         (job.ground_truth ? report(job, r) : unscoredReport(job, r)) + "\n" +
                             structureReport(job, r));
   return r;
+}
+
+std::size_t slotCount(const ClosedLoopJob& job) {
+  return job.descriptors.size() + job.classifiers.size();
+}
+
+std::string slotName(const ClosedLoopJob& job, std::size_t slot) {
+  return slot < job.descriptors.size() ? descriptorName(job.descriptors[slot])
+                                       : job.classifiers.at(slot - job.descriptors.size());
+}
+
+std::string slotTitle(const ClosedLoopJob& job, std::size_t slot) {
+  return slot < job.descriptors.size() ? descriptorTitle(job.descriptors[slot])
+                                       : job.classifiers.at(slot - job.descriptors.size());
+}
+
+std::vector<std::string> slotNames(const ClosedLoopJob& job) {
+  std::vector<std::string> names;
+  for (std::size_t d = 0; d < slotCount(job); ++d) names.push_back(slotName(job, d));
+  return names;
 }
 
 PaperRow paperRow(DescriptorType descriptor, int k) {

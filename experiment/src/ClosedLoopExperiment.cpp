@@ -1,5 +1,6 @@
 #include "pipescan/experiment/ClosedLoopExperiment.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -22,7 +23,19 @@ namespace pipescan::experiment {
 namespace fs = std::filesystem;
 using recognition::DescriptorType;
 
+std::vector<std::string> classifierNames(const ClosedLoopExperiment& e) {
+  std::vector<std::string> names;
+  for (const auto& c : e.classifiers) names.push_back(c.name);
+  return names;
+}
+
 namespace {
+
+// The classifiers in an output folder's key: known by their names (none: the key as before).
+std::string classifiersKey(const ClosedLoopExperiment& e) {
+  return e.classifiers.empty() ? std::string()
+                               : " classifiers " + nlohmann::json(classifierNames(e)).dump();
+}
 
 // Seconds per stage (never written into data files).
 class StageClock {
@@ -119,8 +132,8 @@ std::string experimentKey(const ClosedLoopExperiment& e, const Inputs& in) {
       e.improved.calibration_structures, "x", e.improved.calibration_scans, " scans ", e.max_scans,
       " noise ", e.scanner.noise_scale, " deskew ", e.scanner.deskew, " reconstruction ",
       e.scanner.reconstruction, " calibration seed ", e.improved.calibration_seed,
-      " calibration folder ", e.calibration.string(), "\nprofile ", profile_text, "\nwater ",
-      e.water.empty() ? std::string() : core::readFile(e.water))));
+      " calibration folder ", e.calibration.string(), classifiersKey(e), "\nprofile ", profile_text,
+      "\nwater ", e.water.empty() ? std::string() : core::readFile(e.water))));
 }
 
 // The database: given, or the paper's ideal views, or scanner views cut like crops.
@@ -166,7 +179,7 @@ std::vector<EstimationSetup> improvedSetups(const ClosedLoopExperiment& e, const
   const CropModels crops =
       e.calibration.empty()
           ? cropModels(db, e, job, reject, in.profile, e.out / "calibration", scored, progress)
-          : loadCalibration(e.calibration, db, in.types, scored);
+          : loadCalibration(e.calibration, db, pipelineSlots(in.types, classifierNames(e)), scored);
   setups.push_back({"crop model",
                     "P(Z|X) measured on crops of other structures, every "
                     "described view",
@@ -238,6 +251,18 @@ void validateExperiment(const ClosedLoopExperiment& e) {
   need(e.threads >= 0, core::str("threads must be 0 or more (got ", e.threads, ")"));
   need(e.calibration.empty() || e.setup == "improved",
        "calibration: only the improved set-up uses a calibration folder");
+  std::vector<std::string> names;
+  for (const auto& c : e.classifiers) {
+    const std::string problem = recognition::classifierNameProblem(c.name);
+    need(problem.empty(), "classifiers: " + problem);
+    need(std::find(names.begin(), names.end(), c.name) == names.end(),
+         core::str("classifiers: two are named '", c.name, "'"));
+    need(static_cast<bool>(c.classify), core::str("classifiers: '", c.name, "' has no function"));
+    names.push_back(c.name);
+  }
+  need(e.classifiers.empty() || (e.setup == "improved" && e.confusion.empty()),
+       "classifiers: only the improved set-up without --confusion calibrates them (the paper's "
+       "SYN matrices are the descriptors' own)");
 }
 
 recognition::EstimationConfig keptViews(const ImprovedSetup& improved) {
@@ -260,16 +285,18 @@ void runCalibration(const ClosedLoopExperiment& e, core::Progress& progress) {
       e.scanner.profile.empty() ? "" : core::readFile(e.scanner.profile);
   core::claimOutputFolder(
       e.out,
-      core::hex64(core::fnv1a(core::str(
-          "calibrate seed ", e.seed, " ", e.improved.calibration_seed, " descriptor ", e.descriptor,
-          " db ", e.db.string(), " ", e.improved.calibration_structures, "x",
-          e.improved.calibration_scans, " noise ", e.scanner.noise_scale, " deskew ",
-          e.scanner.deskew, " reconstruction ", e.scanner.reconstruction, "\nprofile ",
-          profile_text, "\nwater ", e.water.empty() ? std::string() : core::readFile(e.water)))),
+      core::hex64(core::fnv1a(
+          core::str("calibrate seed ", e.seed, " ", e.improved.calibration_seed, " descriptor ",
+                    e.descriptor, " db ", e.db.string(), " ", e.improved.calibration_structures,
+                    "x", e.improved.calibration_scans, " noise ", e.scanner.noise_scale, " deskew ",
+                    e.scanner.deskew, " reconstruction ", e.scanner.reconstruction,
+                    classifiersKey(e), "\nprofile ", profile_text, "\nwater ",
+                    e.water.empty() ? std::string() : core::readFile(e.water)))),
       "calibrate.key", {});
   const recognition::ViewDatabase db = viewDatabase(e, in, progress);
   recognition::RecognizeJob base;
   base.pipeline.descriptors = in.types;
+  base.pipeline.classifiers = e.classifiers;
   (void)cropModels(db, e, base, keptViews(e.improved), in.profile, e.out, "", progress);
   progress.finish();
 }
@@ -309,6 +336,7 @@ ClosedLoopResult runClosedLoopExperiment(const ClosedLoopExperiment& e, core::Pr
   job.out = e.out / "recognize";
   job.png = e.png;
   job.pipeline.descriptors = in.types;
+  job.pipeline.classifiers = e.classifiers;
   recognition::runRecognize(db, job, progress);
   clock.lap("scan pipeline");
   const bool paper = e.setup == "paper";

@@ -67,6 +67,7 @@ ClosedLoopJob closedLoopJob(const ClosedLoopExperiment& e, const sim::Scene& sce
   loop.scans = core::readMissionScans(mission);
   loop.navigation = mission / "navigation.csv";
   loop.descriptors = pipelineDescriptors(e.descriptor);
+  loop.classifiers = classifierNames(e);
   loop.classes = db.config.classes;
   loop.association = *recognition::parseAssociation(e.association);
   loop.out = e.out;
@@ -97,7 +98,10 @@ ClosedLoopJob closedLoopJob(const ClosedLoopExperiment& e, const sim::Scene& sce
 }
 
 std::string closedLoopSummary(const ClosedLoopExperiment& e, const ClosedLoopResult& r) {
-  const auto types = pipelineDescriptors(e.descriptor);
+  std::vector<std::string> titles;  // per slot: the descriptors', then the classifiers'
+  for (auto t : pipelineDescriptors(e.descriptor))
+    titles.push_back(recognition::descriptorTitle(t));
+  for (const auto& name : classifierNames(e)) titles.push_back(name);
   char line[512];
   if (!r.scored) {
     const auto& tracks =
@@ -105,12 +109,11 @@ std::string closedLoopSummary(const ClosedLoopExperiment& e, const ClosedLoopRes
     std::string out = core::str("wrote ", e.out.string(), ": ", r.scans, " scans, ", r.observations,
                                 " detections, ", tracks.tracks.size(),
                                 " tracks; no ground truth, nothing scored\n");
-    for (std::size_t d = 0; d < types.size(); ++d) {
+    for (std::size_t d = 0; d < titles.size(); ++d) {
       std::map<int, int> per_class;
       for (std::size_t t = 0; t < tracks.tracks.size(); ++t)
         if (tracks.tracks[t].observations.size() >= 2) ++per_class[r.track_class[d][t]];
-      out += core::str("  ", recognition::descriptorTitle(types[d]),
-                       " classes of the tracks seen twice or more:");
+      out += core::str("  ", titles[d], " classes of the tracks seen twice or more:");
       for (const auto& [c, n] : per_class) out += core::str(" class ", c, " x", n);
       out += "\n";
     }
@@ -141,7 +144,7 @@ std::string closedLoopSummary(const ClosedLoopExperiment& e, const ClosedLoopRes
                   "  rebuilt %-8s objects %d (true %d), F1 %.3f, median error %.1f mm / %.2f deg "
                   "(%d objects seen >= 5 times), pipe connections F1 %.3f (%d right of %d, %d "
                   "true), scene %s\n",
-                  recognition::descriptorTitle(types[d]), t.twin_objects, t.true_objects, t.f1,
+                  titles[d].c_str(), t.twin_objects, t.true_objects, t.f1,
                   1000 * t.all.median_position_m, t.all.median_angle_rad * 180 / M_PI,
                   t.all.objects, t.connection_f1, t.connections_right, t.twin_connections,
                   t.true_connections, r.twin_check[d].empty() ? "valid" : "invalid");
@@ -149,14 +152,13 @@ std::string closedLoopSummary(const ClosedLoopExperiment& e, const ClosedLoopRes
     if (!r.twin_check[d].empty()) out += "    " + r.twin_check[d] + "\n";
   }
   for (std::size_t s = 0; s < r.scores.size(); ++s)
-    for (std::size_t d = 0; d < types.size(); ++d) {
+    for (std::size_t d = 0; d < titles.size(); ++d) {
       const auto& m = r.scores[s][d];
       std::snprintf(line, sizeof line,
                     "  %-28s %-8s average recognition: descriptor %5.1f %%, Bayesian %5.1f %%, "
                     "semantic %5.1f %%\n",
-                    r.setups[s].c_str(), recognition::descriptorTitle(types[d]),
-                    m.descriptor.mean_recall_percent, m.bayesian.mean_recall_percent,
-                    m.semantic.mean_recall_percent);
+                    r.setups[s].c_str(), titles[d].c_str(), m.descriptor.mean_recall_percent,
+                    m.bayesian.mean_recall_percent, m.semantic.mean_recall_percent);
       out += line;
     }
   return out;

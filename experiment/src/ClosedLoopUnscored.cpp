@@ -53,8 +53,8 @@ json unscoredMetricsJson(const ClosedLoopJob& job, const ClosedLoopResult& r,
   const auto& tracks = headlineTracking(job, r).tracks;
   for (std::size_t t = 0; t < tracks.size(); ++t) {
     json semantic = json::object();
-    for (std::size_t d = 0; d < job.descriptors.size(); ++d)
-      semantic[recognition::descriptorName(job.descriptors[d])] = r.track_class[d][t];
+    for (std::size_t d = 0; d < slotCount(job); ++d)
+      semantic[slotName(job, d)] = r.track_class[d][t];
     const Eigen::Vector3d& p = tracks[t].position_map;
     objects.push_back({{"track", t},
                        {"observations", tracks[t].observations.size()},
@@ -66,8 +66,8 @@ json unscoredMetricsJson(const ClosedLoopJob& job, const ClosedLoopResult& r,
   json setups = json::array();
   for (const auto& s : job.setups) {
     json models = json::object();
-    for (std::size_t d = 0; d < job.descriptors.size(); ++d)
-      models[recognition::descriptorName(job.descriptors[d])] = {{"source", s.models[d].source}};
+    for (std::size_t d = 0; d < slotCount(job); ++d)
+      models[slotName(job, d)] = {{"source", s.models[d].source}};
     setups.push_back({{"name", s.name}, {"description", s.description}, {"descriptors", models}});
   }
   const auto [rms, max] = slamCorrection(r);
@@ -105,9 +105,9 @@ std::string unscoredReport(const ClosedLoopJob& job, const ClosedLoopResult& r) 
                   core::fixed(rms, 3), " m RMS (", core::fixed(max, 3), " m at most); ",
                   r.slam_pairings_undone, " pairings undone by its residual test.\n\n");
   md += "## Objects (tracks seen at least twice)\n\n| track | observations | scans | x | y | z |";
-  for (auto d : job.descriptors) md += core::str(" ", recognition::descriptorTitle(d), " |");
+  for (std::size_t d = 0; d < slotCount(job); ++d) md += core::str(" ", slotTitle(job, d), " |");
   md += "\n|---|---|---|---|---|---|";
-  for (std::size_t d = 0; d < job.descriptors.size(); ++d) md += "---|";
+  for (std::size_t d = 0; d < slotCount(job); ++d) md += "---|";
   md += "\n";
   const auto& tracks = headlineTracking(job, r).tracks;
   for (std::size_t t = 0; t < tracks.size(); ++t) {
@@ -117,7 +117,7 @@ std::string unscoredReport(const ClosedLoopJob& job, const ClosedLoopResult& r) 
                     tracks[t].observations.front().first, " to ",
                     tracks[t].observations.back().first, " | ", core::fixed(p.x(), 3), " | ",
                     core::fixed(p.y(), 3), " | ", core::fixed(p.z(), 3), " |");
-    for (std::size_t d = 0; d < job.descriptors.size(); ++d)
+    for (std::size_t d = 0; d < slotCount(job); ++d)
       md += " " + classNameOf(job, r.track_class[d][t]) + " |";
     md += "\n";
   }

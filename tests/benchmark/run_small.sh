@@ -5,7 +5,9 @@
 #   2. bad input exits 2 with one line naming the option or the file and line, nothing written;
 #   3. a split whose second structure is one of the calibration's structures: that cell fails
 #      (the calibration refuses the structure it scores), is listed in the report with its
-#      log's last lines, and the other cell finishes.
+#      log's last lines, and the other cell finishes;
+#   4. mission folders as structures (a simulated one, scored; one imported from its bag,
+#      listed unscored) with a --classifier-cmd, whose figures join the report and summary.
 # Usage: run_small.sh PIPESCAN
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -68,4 +70,34 @@ grep -q "is the structure being scored" "$work/copy/report.md" ||
   fail "report.md does not show the failed cell's log: $(cat "$work/copy/report.md")"
 grep -q '^clear,a,ok,' "$work/copy/results.csv" || fail "the other cell did not finish"
 grep -q '^clear,copy,failed' "$work/copy/results.csv" || fail "results.csv does not list the failed cell"
-echo "run_small: the small run, its resumption, 4 refusals and a failed cell as expected"
+
+# 4. Mission folders as structures, one simulated and one imported from its bag (no ground
+#    truth), with a classifier of crops as a command beside the descriptors.
+"$pipescan" mission "$here/../../scenes/test-structure.yaml" \
+  --trajectory "$here/../../scenes/test-mission.yaml" --scans 3 --out "$work/m" --quiet
+"$pipescan" export rosbag "$work/m" --out "$work/m.bag" --quiet
+"$pipescan" import rosbag "$work/m.bag" --odometry-topic /pipescan/odometry/navigation \
+  --out "$work/rec" --quiet
+cat > "$work/size.py" <<'PY'
+import json, sys
+for line in sys.stdin:
+    head = open(line.strip(), "rb").read(2000).split(b"\n")
+    n = int([h for h in head if h.startswith(b"POINTS")][0].split()[1])
+    scores = [0.2] * 6
+    scores[1 if n > 2000 else 2] = 1.0
+    print(json.dumps(scores), flush=True)
+PY
+printf 'split: folders\nstructures:\n  - {name: sim, seed: 21, mission: m}\n  - {name: rec, seed: 22, mission: rec}\n' \
+  > "$work/folders.yaml"
+"$pipescan" benchmark --split "$work/folders.yaml" --track clear --calibration-structures 1 \
+  --calibration-scans 3 --classifier-cmd "size=/usr/bin/python3 $work/size.py" \
+  --out "$work/folders" --quiet
+grep -q '^clear,sim,ok,' "$work/folders/results.csv" || fail "the simulated folder was not scored"
+grep -q '^clear,rec,unscored,' "$work/folders/results.csv" ||
+  fail "the recording is not listed unscored: $(cat "$work/folders/results.csv")"
+grep -q '^clear,size_semantic_end_to_end_mean_class,1,' "$work/folders/summary.csv" ||
+  fail "summary.csv lacks the classifier's figures (pooled over the one scored cell)"
+grep -q 'Missions without ground truth' "$work/folders/report.md" ||
+  fail "report.md does not list the recording"
+grep -q '| size end to end |' "$work/folders/report.md" || fail "report.md lacks the classifier"
+echo "run_small: the small run, its resumption, 4 refusals, a failed cell, mission folders and a classifier as expected"

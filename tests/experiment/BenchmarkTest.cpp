@@ -91,6 +91,14 @@ TEST(Benchmark, SplitFilesAreRefusedWithFileAndLine) {
   refused("  - {name: a, seed: 1}\n", "exactly one of random, scene", 4);
   refused("  - {name: a, seed: 1, random: {}, colour: red}\n", "unknown key 'colour'", 4);
   refused("  - {name: A, seed: 1, random: {}}\n", "lower-case letters", 4);
+  refused("  - {name: a, seed: 1, mission: nowhere}\n", "mission: no mission folder", 4);
+  refused("  - {name: a, seed: 1, random: {}, mission: nowhere}\n", "exactly one of", 4);
+  // A mission folder stands for a structure and its missions.
+  core::writeFileAtomic(dir.path() / "dive" / "manifest.json", "{}");
+  core::writeFileAtomic(dir.path() / "s.yaml", head + "  - {name: d, seed: 3, mission: dive}\n");
+  const auto split = experiment::loadBenchmarkSplit(dir.path() / "s.yaml");
+  ASSERT_EQ(split.structures.size(), 1u);
+  EXPECT_EQ(split.structures[0].mission, dir.path() / "dive");
   // The shipped splits load, with the structures the README says.
   const auto dev = experiment::loadBenchmarkSplit(core::dataDir() / "benchmark/dev.yaml");
   const auto test = experiment::loadBenchmarkSplit(core::dataDir() / "benchmark/test.yaml");

@@ -103,6 +103,29 @@ std::shared_ptr<recognition::ViewDatabase> loadDb(const fs::path& dir) {
   return std::make_shared<recognition::ViewDatabase>(recognition::loadDatabase(dir));
 }
 
+// A Python function as a crop classifier: called from the pipeline's worker threads, each call
+// under the GIL; what it raises or returns wrongly becomes a ClassifierError naming the crop.
+recognition::CropClassifier pythonClassifier(const std::string& name, py::function fn) {
+  auto function = std::make_shared<py::function>(std::move(fn));  // released with the GIL held
+  return {name, [function, name](const recognition::Points& crop, const std::string& crop_id) {
+            py::gil_scoped_acquire gil;
+            try {
+              py::array_t<float> points({crop.size(), std::size_t{3}});
+              auto p = points.mutable_unchecked<2>();
+              for (std::size_t i = 0; i < crop.size(); ++i)
+                for (int k = 0; k < 3; ++k) p(i, k) = crop[i][k];
+              return (*function)(points).cast<std::vector<double>>();
+            } catch (py::error_already_set& e) {
+              throw recognition::ClassifierError(core::str(
+                  "classifier '", name, "' raised on ", crop_id, ": ", core::printable(e.what())));
+            } catch (const py::cast_error&) {
+              throw recognition::ClassifierError(
+                  core::str("classifier '", name, "' on ", crop_id,
+                            ": returned something that is not a sequence of numbers"));
+            }
+          }};
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_pipescan, m) {
@@ -413,9 +436,21 @@ PYBIND11_MODULE(_pipescan, m) {
          const std::string& setup, const std::string& descriptor, const std::string& association,
          std::uint64_t seed, int scans, int calibration_structures, int calibration_scans,
          std::optional<fs::path> db, std::optional<fs::path> confusion, double noise_scale,
-         std::optional<fs::path> profile, std::optional<fs::path> models, int threads) {
+         std::optional<fs::path> profile, std::optional<fs::path> models, int threads,
+         std::optional<fs::path> mission, std::optional<fs::path> calibration,
+         std::optional<py::dict> classifiers) {
         experiment::ClosedLoopExperiment e;
         e.out = out;
+        e.mission = mission.value_or(fs::path());
+        e.calibration = calibration.value_or(fs::path());
+        if (classifiers)
+          for (const auto& [name, fn] : *classifiers) {
+            if (!py::isinstance<py::function>(fn))
+              throw py::type_error("classifiers: '" + py::str(name).cast<std::string>() +
+                                   "' is not a function");
+            e.classifiers.push_back(
+                pythonClassifier(py::str(name).cast<std::string>(), fn.cast<py::function>()));
+          }
         e.scene = scene.value_or(fs::path());
         e.trajectory = trajectory.value_or(fs::path());
         e.setup = setup;
@@ -444,6 +479,10 @@ PYBIND11_MODULE(_pipescan, m) {
       py::arg("calibration_scans") = 30, py::arg("db") = py::none(),
       py::arg("confusion") = py::none(), py::arg("noise_scale") = 1.0,
       py::arg("profile") = py::none(), py::arg("models") = py::none(), py::arg("threads") = 0,
-      "`pipescan closed-loop`: simulate a mission, recognise, track, estimate and score it "
-      "into `out` (resumable); returns the path of its metrics.json");
+      py::arg("mission") = py::none(), py::arg("calibration") = py::none(),
+      py::arg("classifiers") = py::none(),
+      "`pipescan closed-loop`: simulate (or take, `mission`) a mission, recognise, track, "
+      "estimate and score it into `out` (resumable); returns the path of its metrics.json. "
+      "`classifiers`: {name: fn}, fn(points N x 3 float32, scanner frame) -> six scores for "
+      "class ids 1..6, run on every crop beside the descriptors and calibrated like them");
 }

@@ -21,7 +21,17 @@ using nlohmann::json;
 
 namespace {
 
-constexpr const char* kDescriptors[] = {"cvfh", "ourcvfh"};
+constexpr const char* kDescriptors[] = {"cvfh", "ourcvfh"};  // first, in this order
+
+// The headline's descriptors and classifiers: CVFH and OUR-CVFH first, then the others.
+std::vector<std::string> slotsOf(const json& headline) {
+  std::vector<std::string> out;
+  for (const char* d : kDescriptors)
+    if (headline.at("descriptors").contains(d)) out.push_back(d);
+  for (const auto& [name, methods] : headline.at("descriptors").items())
+    if (std::find(out.begin(), out.end(), name) == out.end()) out.push_back(name);
+  return out;
+}
 constexpr const char* kMethods[] = {"descriptor", "bayesian", "semantic"};
 constexpr int kResamples = 2000;  // bootstrap resamples: the 2.5 % tail holds 50 of them
 
@@ -29,9 +39,8 @@ double at(const json& j, const char* key) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
 }
 
-void readDescriptor(const json& m, const json& headline, const char* d, BenchmarkCell& c) {
-  if (!headline.at("descriptors").contains(d)) return;
-  const json& methods = headline["descriptors"][d];
+void readDescriptor(const json& m, const json& headline, const std::string& d, BenchmarkCell& c) {
+  const json& methods = headline.at("descriptors").at(d);
   for (const char* k : kMethods) {
     const json& e = methods.at(k).at("end_to_end");
     const std::string key = core::str(d, "_", k);
@@ -66,6 +75,25 @@ void readDescriptor(const json& m, const json& headline, const char* d, Benchmar
   c.values.push_back({core::str(d, "_angle_error_deg"), at(score, "median_angle_error_deg")});
 }
 
+// A mission without ground truth: what the closed loop estimated, nothing scored.
+BenchmarkCell unscoredCell(const json& m, BenchmarkCell c) {
+  c.scored = false;
+  c.values = {
+      {"scans", m.at("scans").get<double>()},
+      {"detections", m.at("detections").get<double>()},
+      {"slam_tracks", m.at("tracking").at("slam").at("tracks").get<double>()},
+      {"slam_correction_rms_m", m.at("slam").at("correction_of_navigation_rms_m").get<double>()}};
+  c.slots = slotsOf(m.at("setups").back());
+  for (const std::string& d : c.slots) {
+    double classified = 0;  // tracks seen twice or more given a class
+    for (const json& o : m.at("objects"))
+      classified += o.at("observations").get<int>() >= 2 && o.at("semantic").at(d).get<int>() > 0;
+    c.values.push_back({d + "_tracks_classified", classified});
+  }
+  c.ok = true;
+  return c;
+}
+
 }  // namespace
 
 BenchmarkCell readBenchmarkCell(const fs::path& file, std::string track, std::string structure) {
@@ -74,6 +102,7 @@ BenchmarkCell readBenchmarkCell(const fs::path& file, std::string track, std::st
   c.structure = std::move(structure);
   const json m = core::readJsonFile(file);
   try {
+    if (!m.value("ground_truth", true)) return unscoredCell(m, std::move(c));
     const json& det = m.at("detection");
     const double scans = m.at("scans").get<double>();
     c.values = {{"scans", scans},
@@ -102,7 +131,8 @@ BenchmarkCell readBenchmarkCell(const fs::path& file, std::string track, std::st
       c.values.push_back({core::str("ate_rmse_m_", placement),
                           m.at("trajectory").at(placement).at("ate_rmse_m").get<double>()});
     const json& headline = m.at("setups").back();
-    for (const char* d : kDescriptors) readDescriptor(m, headline, d, c);
+    c.slots = slotsOf(headline);
+    for (const std::string& d : c.slots) readDescriptor(m, headline, d, c);
   } catch (const json::exception& e) {
     throw core::InputError(core::str("key missing or of the wrong type: ", e.what()),
                            file.string());
@@ -161,7 +191,7 @@ struct Figure {
   Statistic statistic;
 };
 
-std::vector<Figure> figures() {
+std::vector<Figure> figures(const std::vector<std::string>& slots) {
   std::vector<Figure> f = {
       {"detection_recall", "true objects in view (200 points or more) detected",
        pooledRatio("detection_recall")},
@@ -178,7 +208,7 @@ std::vector<Figure> figures() {
         {core::str("ate_rmse_m_", placement),
          core::str("scan positions placed by ", placement, ": ATE RMSE with no alignment, m, mean"),
          meanValue(core::str("ate_rmse_m_", placement))});
-  for (const char* d : kDescriptors) {
+  for (const std::string& d : slots) {
     for (const char* m : kMethods) {
       const std::string k = core::str(d, "_", m);
       f.push_back({k + "_end_to_end_mean_class",
@@ -244,7 +274,10 @@ std::string resultsCsv(const BenchmarkResult& r) {
   for (const auto& k : columns) csv += "," + k;
   csv += "\n";
   for (const auto& c : r.cells) {
-    csv += core::str(c.track, ",", c.structure, ",", c.ok ? "ok" : "failed");
+    csv += core::str(c.track, ",", c.structure, ",",
+                     !c.ok      ? "failed"
+                     : c.scored ? "ok"
+                                : "unscored");
     for (const auto& k : columns) {
       std::string cell;
       for (const auto& [key, v] : c.values)
@@ -256,17 +289,46 @@ std::string resultsCsv(const BenchmarkResult& r) {
   return csv;
 }
 
+// The cells of missions without ground truth: listed with what they estimated, in no figure.
+std::string unscoredReport(const BenchmarkResult& r) {
+  std::string md;
+  for (const auto& c : r.cells) {
+    if (!c.ok || c.scored) continue;
+    if (md.empty())
+      md = "\n## Missions without ground truth (not scored, in no figure above)\n\n| track | "
+           "mission | scans | detections | SLAM tracks | SLAM's correction of navigation, RMS "
+           "| tracks seen twice with a class, per descriptor |\n|---|---|---|---|---|---|---|\n";
+    auto value = [&](const std::string& key) {
+      for (const auto& [k, v] : c.values)
+        if (k == key) return v;
+      return std::nan("");
+    };
+    std::string classified;
+    for (const auto& d : c.slots)
+      classified += core::str(classified.empty() ? "" : ", ", d, " ",
+                              number(value(d + "_tracks_classified"), 0));
+    md += core::str("| ", c.track, " | ", c.structure, " | ", number(value("scans"), 0), " | ",
+                    number(value("detections"), 0), " | ", number(value("slam_tracks"), 0), " | ",
+                    number(value("slam_correction_rms_m"), 3), " m | ", classified, " |\n");
+  }
+  return md;
+}
+
 }  // namespace
 
 void writeBenchmarkReport(const BenchmarkOptions& o, const BenchmarkSplit& split,
                           const std::vector<BenchmarkTrack>& tracks, const BenchmarkResult& r) {
-  const std::vector<Figure> all = figures();
+  std::vector<std::string> slots;  // every cell's descriptors and classifiers, first seen first
+  for (const auto& c : r.cells)
+    for (const auto& d : c.slots)
+      if (std::find(slots.begin(), slots.end(), d) == slots.end()) slots.push_back(d);
+  const std::vector<Figure> all = figures(slots);
   std::map<std::string, std::map<std::string, Interval>> by_track;  // track -> figure
   std::string summary = "track,figure,structures,pooled,ci95_low,ci95_high,meaning\n";
   for (std::size_t t = 0; t < tracks.size(); ++t) {
     std::vector<const BenchmarkCell*> cells;
     for (const auto& c : r.cells)
-      if (c.ok && c.track == tracks[t].name) cells.push_back(&c);
+      if (c.ok && c.scored && c.track == tracks[t].name) cells.push_back(&c);
     for (std::size_t f = 0; f < all.size(); ++f) {
       const Interval i = bootstrap(cells, all[f].statistic, o.seed, 1000 * t + f);
       by_track[tracks[t].name][all[f].name] = i;
@@ -318,8 +380,23 @@ void writeBenchmarkReport(const BenchmarkOptions& o, const BenchmarkSplit& split
                     number(f["ate_rmse_m_slam"].value, 3), " |\n");
   }
   md +=
+      "\nPer descriptor (and classifier, `--classifier-cmd`), the semantic estimate end to end "
+      "(mean over classes) and the objects right at the end:\n\n| track |";
+  for (const auto& d : slots) md += core::str(" ", d, " end to end | ", d, " objects right |");
+  md += "\n|---|";
+  for (std::size_t d = 0; d < slots.size(); ++d) md += "---|---|";
+  md += "\n";
+  for (const auto& t : tracks) {
+    md += "| " + t.name + " |";
+    for (const auto& d : slots)
+      md += core::str(" ", percent(by_track[t.name][d + "_semantic_end_to_end_mean_class"]), " | ",
+                      percent(by_track[t.name][d + "_objects_right"]), " |");
+    md += "\n";
+  }
+  md +=
       "\nEvery figure per track, method and descriptor: summary.csv; per cell: results.csv; "
       "run times: times.csv (wall clock, the one file that differs between runs).\n";
+  md += unscoredReport(r);
   if (r.failed > 0) {
     md += "\n## Failed cells\n\n";
     for (const auto& c : r.cells)

@@ -19,7 +19,9 @@
 #include "pipescan/core/Format.hpp"
 #include "pipescan/core/OutputFolder.hpp"
 #include "pipescan/core/Paths.hpp"
+#include "pipescan/core/ScanSidecar.hpp"
 #include "pipescan/experiment/Benchmark.hpp"
+#include "pipescan/experiment/CommandClassifier.hpp"
 #include "pipescan/sim/mission/Mission.hpp"
 #include "pipescan/sim/scene/Scene.hpp"
 
@@ -56,6 +58,7 @@ void validateOptions(const BenchmarkOptions& o) {
     if (!ok) throw core::InputError(what);
   };
   need(!o.out.empty(), "out: an output folder is needed");
+  for (const std::string& c : o.classifier_commands) (void)splitClassifierCommand(c);
   need(o.executor == "local" || o.executor == "slurm",
        core::str("executor: '", core::printable(o.executor), "' is not local or slurm"));
   need(o.structures >= 0 && o.structures <= 10000, "structures must be 0 (all) to 10000");
@@ -73,6 +76,17 @@ std::vector<std::string> sceneTexts(const BenchmarkSplit& split, const fs::path&
   sim::ModelLibrary library(models);
   for (const BenchmarkStructure& s : split.structures) {
     std::string text;
+    if (!s.mission.empty()) {  // no scene: the folder's scans are the input
+      try {
+        if (core::readMissionScans(s.mission).empty())
+          throw core::InputError("the mission lists no scans");
+      } catch (const core::InputError& e) {
+        throw core::InputError(core::str("structure ", s.name, ": ", e.what()),
+                               split.file.string());
+      }
+      out.push_back("");
+      continue;
+    }
     try {
       text = s.random ? sim::randomSceneYaml(s.seed, *s.random, models) : core::readFile(s.scene);
       (void)sim::parseScene(text, s.random ? fs::path(s.name + ".yaml") : s.scene, library);
@@ -88,6 +102,13 @@ std::vector<std::string> sceneTexts(const BenchmarkSplit& split, const fs::path&
   return out;
 }
 
+// `value` as one word of a POSIX shell command line.
+std::string shellQuoted(const std::string& value) {
+  std::string out = "'";
+  for (char c : value) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
 // The workflow's config: every cell with its inputs, every track's environment.
 json workflowConfig(const BenchmarkOptions& o, const BenchmarkSplit& split,
                     const std::vector<BenchmarkTrack>& tracks) {
@@ -97,14 +118,29 @@ json workflowConfig(const BenchmarkOptions& o, const BenchmarkSplit& split,
                      {"water", track.water.empty() ? "" : fs::absolute(track.water).string()}};
     for (const BenchmarkStructure& s : split.structures) {
       const fs::path mission = track.mission == "survey" ? s.survey : s.orbit;
+      const fs::path scene = fs::absolute(o.out) / "structures" / (s.name + ".yaml");
+      // What the cell's closed loop runs: the structure's scene with the track's mission, or
+      // a mission folder as it is.
       cells[track.name + "/" + s.name] = {
           {"track", track.name},
-          {"scene", (fs::absolute(o.out) / "structures" / (s.name + ".yaml")).string()},
-          {"trajectory", fs::absolute(mission).string()},
+          {"input", s.mission.empty() ? scene.string()
+                                      : (fs::absolute(s.mission) / "manifest.json").string()},
+          {"mission_args",
+           s.mission.empty()
+               ? core::str(shellQuoted(scene.string()), " --trajectory ",
+                           shellQuoted(fs::absolute(mission).string()))
+               : core::str("--mission ", shellQuoted(fs::absolute(s.mission).string()))},
           {"seed", s.seed}};
     }
   }
+  // The classifiers as the rules pass them on: each option and value quoted for the shell.
+  std::string classifiers;
+  for (const std::string& c : o.classifier_commands)
+    classifiers += " --classifier-cmd " + shellQuoted(c);
+  if (!o.classifier_commands.empty())
+    classifiers += core::str(" --classifier-timeout ", o.classifier_timeout_s);
   return {{"pipescan", fs::absolute(o.pipescan).string()},
+          {"classifier_options", classifiers},
           {"out", fs::absolute(o.out).string()},
           {"scans", o.scans},
           {"seed", o.seed},
@@ -224,12 +260,15 @@ BenchmarkResult runBenchmark(const BenchmarkOptions& o, core::Progress& progress
                       {"scans", o.scans},
                       {"seed", o.seed},
                       {"calibration", {o.calibration_structures, o.calibration_scans}}};
-  core::claimOutputFolder(o.out, core::hex64(core::fnv1a(keyed.dump())), "benchmark.key",
+  json key = keyed;
+  if (!o.classifier_commands.empty()) key["classifiers"] = o.classifier_commands;
+  core::claimOutputFolder(o.out, core::hex64(core::fnv1a(key.dump())), "benchmark.key",
                           {"structures"});
   fs::create_directories(o.out / "structures");
   // A structure file is a cell's input: rewritten only when it changed, so that a rerun
   // redoes the cells whose structure changed and no other.
   for (std::size_t i = 0; i < scenes.size(); ++i) {
+    if (!split.structures[i].mission.empty()) continue;
     const fs::path file = o.out / "structures" / (split.structures[i].name + ".yaml");
     if (!fs::exists(file) || core::readFile(file) != scenes[i])
       core::writeFileAtomic(file, scenes[i]);

@@ -115,7 +115,8 @@ BenchmarkSplit loadBenchmarkSplit(const fs::path& file) {
   std::map<std::string, int> names;
   std::map<std::uint64_t, int> seeds;
   for (const YAML::Node& n : list) {
-    r.allowKeys(n, {"name", "seed", "random", "scene", "orbit", "survey"}, "a structure");
+    r.allowKeys(n, {"name", "seed", "random", "scene", "mission", "orbit", "survey"},
+                "a structure");
     BenchmarkStructure s;
     if (!n["name"] || !n["seed"]) r.fail(n, "a structure needs a name and a seed");
     s.name = r.get<std::string>(n["name"], "name");
@@ -130,9 +131,18 @@ BenchmarkSplit loadBenchmarkSplit(const fs::path& file) {
     if (!seeds.emplace(s.seed, line).second)
       r.fail(n["seed"],
              core::str("seed ", s.seed, " is listed twice (first on line ", seeds[s.seed], ")"));
-    if (!!n["random"] == !!n["scene"]) r.fail(n, "a structure needs exactly one of random, scene");
+    if (!!n["random"] + !!n["scene"] + !!n["mission"] != 1)
+      r.fail(n, "a structure needs exactly one of random, scene, mission");
     if (n["random"]) s.random = randomConfig(r, n["random"]);
     if (n["scene"]) s.scene = r.file(n["scene"], "scene");
+    if (n["mission"]) {  // a mission folder, simulated or recorded: run as it is
+      s.mission = file.parent_path() / r.get<std::string>(n["mission"], "mission");
+      if (!fs::is_regular_file(s.mission / "manifest.json"))
+        r.fail(n["mission"],
+               core::str("mission: no mission folder (manifest.json) at ", s.mission.string()));
+      split.structures.push_back(std::move(s));
+      continue;
+    }
     s.orbit = n["orbit"] ? r.file(n["orbit"], "orbit") : orbit;
     s.survey = n["survey"] ? r.file(n["survey"], "survey") : survey;
     if (s.orbit.empty() || s.survey.empty())

@@ -116,18 +116,21 @@ json jobKey(const ViewDatabase& db, const RecognizeJob& job) {
   for (const ScanInput& s : job.scans) scans.push_back({s.stem, fs::absolute(s.cloud).string()});
   json descriptors = json::array();
   for (DescriptorType t : job.pipeline.descriptors) descriptors.push_back(descriptorName(t));
-  return {{"database", fs::absolute(db.dir).string()},
-          {"database_key", core::readFile(db.dir / "database.key")},
-          {"scans", scans},
-          {"png", job.png},
-          {"planes", job.pipeline.planes},
-          {"pipes", job.pipeline.pipes},
-          {"segmentation", job.pipeline.segmentation},
-          {"descriptors", descriptors},
-          {"k", job.pipeline.classify.k},
-          {"poses", job.poses ? json(job.pipeline.pose) : json(false)},
-          {"evaluation", job.evaluation},
-          {"version", core::version()}};
+  json key = {{"database", fs::absolute(db.dir).string()},
+              {"database_key", core::readFile(db.dir / "database.key")},
+              {"scans", scans},
+              {"png", job.png},
+              {"planes", job.pipeline.planes},
+              {"pipes", job.pipeline.pipes},
+              {"segmentation", job.pipeline.segmentation},
+              {"descriptors", descriptors},
+              {"k", job.pipeline.classify.k},
+              {"poses", job.poses ? json(job.pipeline.pose) : json(false)},
+              {"evaluation", job.evaluation},
+              {"version", core::version()}};
+  // A classifier is known by its name: a changed one needs a new name (or a new folder).
+  if (!job.pipeline.classifiers.empty()) key["classifiers"] = classifierNames(job.pipeline);
+  return key;
 }
 
 // A finished scan from a killed run: its JSON parses and carries this job's key.
@@ -157,8 +160,15 @@ std::string markdown(const EvaluationSummary& s, const RecognizeJob& job) {
 
 }  // namespace
 
+std::vector<std::string> classifierNames(const PipelineConfig& pipeline) {
+  std::vector<std::string> names;
+  for (const CropClassifier& c : pipeline.classifiers) names.push_back(c.name);
+  return names;
+}
+
 json recognitionJson(const ScanRecognition& r, const ViewDatabase& db,
-                     const std::vector<DescriptorType>& descriptors) {
+                     const std::vector<DescriptorType>& descriptors,
+                     const std::vector<std::string>& classifiers) {
   json planes = json::array();
   for (const Plane& p : r.planes.planes)
     planes.push_back(
@@ -184,6 +194,14 @@ json recognitionJson(const ScanRecognition& r, const ViewDatabase& db,
                            {"class", db.objectClass(s.class_id).name},
                            {"distance", s.distance},
                            {"votes", s.votes}});
+      if (d >= descriptors.size()) {  // a classifier's: its distance is 1 / share of its scores
+        recognition[classifiers.at(d - descriptors.size())] = {
+            {"class_id", k.class_id},
+            {"class", db.objectClass(k.class_id).name},
+            {"distance", k.distance},
+            {"ranking", ranking}};
+        continue;
+      }
       recognition[descriptorName(descriptors[d])] = {{"class_id", k.class_id},
                                                      {"class", db.objectClass(k.class_id).name},
                                                      {"distance", k.distance},
@@ -347,7 +365,7 @@ RecognizeResult runClaimed(const ViewDatabase& db, const RecognizeJob& job, cons
       const ScanRecognition r = recognizeScan(points, db, job.pipeline, s.cloud.string(), models);
       out.evaluations[i] = evaluateScan(cloud, truth.objects_in_view, r, job.evaluation);
       if (job.png) core::writePng(renderRecognition(points, r), png_path);
-      json j = recognitionJson(r, db, job.pipeline.descriptors);
+      json j = recognitionJson(r, db, job.pipeline.descriptors, classifierNames(job.pipeline));
       j["scan"] = s.cloud.filename().string();
       j["job"] = key;
       j["evaluation"] = evaluationJson(out.evaluations[i]);

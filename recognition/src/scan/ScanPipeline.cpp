@@ -73,6 +73,9 @@ ScanRecognition recognizeScan(const Points& points, const ViewDatabase& db,
       for (DescriptorType t : config.descriptors)
         r.classes.push_back(
             classify(describe(prepared, t, db.config.descriptors), db, t, config.classify));
+      const std::string crop_id = core::str(source, " crop ", k);
+      for (const CropClassifier& c : config.classifiers)
+        r.classes.push_back(classificationFromScores(c.classify(crop, crop_id), c.name, crop_id));
     } catch (const core::InputError& e) {
       // A crop too small to describe is an answer about this candidate, not a failed scan.
       r.classes.clear();
@@ -103,7 +106,10 @@ ScanRecognition recognizeScan(const Points& points, const ViewDatabase& db,
                                       [&](const ModelCloud& m) { return m.class_id == class_id; });
       if (model != models.end()) tasks.push_back({k, &*model, guess});
     };
-    for (const auto& c : r.classes) want(c->class_id, db.views[c->view].T_sensor_object);
+    for (const auto& c : r.classes)
+      want(c->class_id, c->from_view
+                            ? std::optional<Eigen::Isometry3d>(db.views[c->view].T_sensor_object)
+                            : std::nullopt);
     for (const ClassScore& c : r.classes.front()->ranking) want(c.class_id, std::nullopt);
   }
   std::vector<ObjectPose> poses(tasks.size());

@@ -22,8 +22,12 @@ struct BenchmarkStructure {
   std::uint64_t seed = 1;                        ///< the generator's and the mission's seed
   std::optional<sim::RandomSceneConfig> random;  ///< set: generated; else `scene`
   std::filesystem::path scene;                   ///< a hand-written scene YAML
-  std::filesystem::path orbit;                   ///< the orbit mission (tracks clear, realistic)
-  std::filesystem::path survey;                  ///< the lawnmower mission (track survey)
+  /// A mission folder (`pipescan mission`'s, or a recording `pipescan import rosbag` made) run
+  /// as it is in every track: the track's profile and water shape only the view database and
+  /// the calibration. Without ground truth its cells are listed, not scored.
+  std::filesystem::path mission;
+  std::filesystem::path orbit;   ///< the orbit mission (tracks clear, realistic)
+  std::filesystem::path survey;  ///< the lawnmower mission (track survey)
 };
 
 struct BenchmarkSplit {
@@ -58,6 +62,10 @@ struct BenchmarkOptions {
   int calibration_structures = 5;  ///< per track, as `pipescan calibrate`
   int calibration_scans = 30;
   std::filesystem::path pipescan;  ///< the command the workflow's rules call
+  /// NAME=COMMAND each: classifiers of every crop beside the descriptors, as closed-loop's
+  /// --classifier-cmd (calibrated per track, scored in every cell).
+  std::vector<std::string> classifier_commands;
+  double classifier_timeout_s = 30;  ///< seconds per crop
   bool quiet = false;
 };
 
@@ -67,6 +75,8 @@ struct BenchmarkCell {
   bool ok = false;
   std::string failure;                                 ///< the log's last lines when !ok
   std::vector<std::pair<std::string, double>> values;  ///< named figures, results.csv's columns
+  std::vector<std::string> slots;  ///< its descriptors and classifiers (cvfh, ourcvfh, ...)
+  bool scored = true;  ///< false: a mission without ground truth (values: what it estimated)
   /// Counts the pooled figures and their intervals are made of, by name.
   std::vector<std::pair<std::string, std::pair<double, double>>> counts;  ///< (numerator, denom)
 };

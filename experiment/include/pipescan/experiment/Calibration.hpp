@@ -20,6 +20,13 @@ namespace pipescan::experiment {
 std::vector<recognition::ObservationModel> loadObservationModels(
     const std::filesystem::path& dir, const std::vector<recognition::DescriptorType>& types,
     const std::string& prefix);
+/// The same by name (descriptors' and classifiers' alike).
+std::vector<recognition::ObservationModel> loadObservationModels(
+    const std::filesystem::path& dir, const std::vector<std::string>& names,
+    const std::string& prefix);
+/// The names of a pipeline's answers per crop: its descriptors', then its classifiers'.
+std::vector<std::string> pipelineSlots(const std::vector<recognition::DescriptorType>& types,
+                                       const std::vector<std::string>& classifiers);
 
 /// The isolated-view SYN matrices of `db` (the paper's P(Z|X)), computed once into `dir`.
 std::vector<recognition::ObservationModel> syntheticModels(
@@ -51,8 +58,7 @@ void refuseCalibrationOfScored(const ClosedLoopExperiment& experiment,
 /// The crop models a `pipescan calibrate` folder holds; throws core::InputError naming the file
 /// when they were measured with another database or on the structure being scored.
 CropModels loadCalibration(const std::filesystem::path& dir, const recognition::ViewDatabase& db,
-                           const std::vector<recognition::DescriptorType>& types,
-                           const std::string& scored_hash);
+                           const std::vector<std::string>& slots, const std::string& scored_hash);
 
 /// The views the improved set-up's banded model counts (§5.4.4's rejection, Table 4 groups).
 recognition::EstimationConfig keptViews(const ImprovedSetup& improved);

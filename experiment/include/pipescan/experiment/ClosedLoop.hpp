@@ -43,6 +43,9 @@ struct ClosedLoopJob {
   /// SLAM's odometry widens over them); empty: the DVL counted locked throughout.
   std::filesystem::path navigation;
   std::vector<recognition::DescriptorType> descriptors;
+  /// Classifiers from outside (recognition::CropClassifier's names), after the descriptors in
+  /// every per-descriptor list ("slots"): their answers are in the recognize JSON by name.
+  std::vector<std::string> classifiers;
   std::vector<recognition::ObjectClass> classes;  ///< names for the report, ids 1..6
   recognition::Association association =
       recognition::Association::kIjcbb;  ///< feeds the estimation
@@ -119,6 +122,16 @@ struct ClosedLoopResult {
 std::vector<recognition::Observation> readObservations(
     const std::filesystem::path& recognition_json,
     const std::vector<recognition::DescriptorType>& descriptors);
+/// The same by name: descriptors' ("cvfh") and classifiers' alike, in the order given.
+std::vector<recognition::Observation> readObservations(
+    const std::filesystem::path& recognition_json, const std::vector<std::string>& names);
+
+/// The job's descriptors then classifiers ("slots"): their count, and each one's key ("cvfh",
+/// "mine") and title ("CVFH", "mine").
+std::size_t slotCount(const ClosedLoopJob& job);
+std::string slotName(const ClosedLoopJob& job, std::size_t slot);
+std::string slotTitle(const ClosedLoopJob& job, std::size_t slot);
+std::vector<std::string> slotNames(const ClosedLoopJob& job);
 
 /// Runs the job and writes DIR/metrics.json, DIR/report.md and the figures (Figures 12 to 14)
 /// atomically; the same bytes for the same inputs.

@@ -14,6 +14,7 @@
 #include "pipescan/core/Paths.hpp"
 #include "pipescan/core/Progress.hpp"
 #include "pipescan/experiment/ClosedLoop.hpp"
+#include "pipescan/recognition/scan/CropClassifier.hpp"
 
 namespace pipescan::experiment {
 
@@ -69,7 +70,10 @@ struct ClosedLoopExperiment {
   /// the output folder.
   std::filesystem::path calibration;
   ScannerSettings scanner;
-  std::string descriptor = "all";    ///< cvfh, ourcvfh or all (both)
+  std::string descriptor = "all";  ///< cvfh, ourcvfh or all (both)
+  /// Classifiers of crops from outside (Python functions, a command), run beside the
+  /// descriptors on every crop and calibrated like them (improved set-up only).
+  std::vector<recognition::CropClassifier> classifiers;
   std::string association = "slam";  ///< what feeds the estimation: ijcbb, icnn, truth or slam
   std::string setup = "improved";    ///< paper or improved
   PaperSetup paper;
@@ -79,6 +83,9 @@ struct ClosedLoopExperiment {
   std::uint64_t seed = 1;  ///< every random draw derives from it
   int threads = 0;         ///< worker threads, 0: all cores
 };
+
+/// The names of the experiment's classifiers, in order.
+std::vector<std::string> classifierNames(const ClosedLoopExperiment& experiment);
 
 /// Throws core::InputError naming the setting and its allowed values when one is out of range.
 void validateExperiment(const ClosedLoopExperiment& experiment);

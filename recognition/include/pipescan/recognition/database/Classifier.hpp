@@ -22,6 +22,7 @@ struct Classification {
   double distance = 0.0;            ///< to the nearest view
   std::size_t view = 0;             ///< index of the nearest view in the database
   std::vector<ClassScore> ranking;  ///< every class, best first
+  bool from_view = true;  ///< false: a CropClassifier's answer, no database view behind it
 };
 
 /// Matches a view's descriptors against every database view many-to-many with the chi-square

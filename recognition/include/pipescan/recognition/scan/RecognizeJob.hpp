@@ -43,9 +43,13 @@ struct RecognizeResult {
 RecognizeResult runRecognize(const ViewDatabase& db, const RecognizeJob& job,
                              core::Progress& progress = core::Progress::silent());
 
-/// One scan's result as written to DIR/<stem>.json (without the evaluation).
+/// One scan's result as written to DIR/<stem>.json (without the evaluation): each crop's class
+/// per descriptor, then per classifier of `classifiers` (the pipeline's, by name).
 nlohmann::json recognitionJson(const ScanRecognition& result, const ViewDatabase& db,
-                               const std::vector<DescriptorType>& descriptors);
+                               const std::vector<DescriptorType>& descriptors,
+                               const std::vector<std::string>& classifiers = {});
+/// The names of the pipeline's classifiers, in order.
+std::vector<std::string> classifierNames(const PipelineConfig& pipeline);
 nlohmann::json evaluationJson(const ScanEvaluation& evaluation);
 ScanEvaluation evaluationFromJson(const nlohmann::json& j);
 nlohmann::json summaryJson(const EvaluationSummary& summary);

@@ -7,6 +7,7 @@
 #include "pipescan/recognition/database/Classifier.hpp"
 #include "pipescan/recognition/database/ViewDatabase.hpp"
 #include "pipescan/recognition/pose/ObjectPose.hpp"
+#include "pipescan/recognition/scan/CropClassifier.hpp"
 #include "pipescan/recognition/scan/Pipes.hpp"
 #include "pipescan/recognition/scan/Planes.hpp"
 #include "pipescan/recognition/scan/Segmentation.hpp"
@@ -22,13 +23,17 @@ struct PipelineConfig {
   std::vector<DescriptorType> descriptors = {DescriptorType::kCvfh, DescriptorType::kOurCvfh};
   ClassifyConfig classify;
   PoseConfig pose;  ///< used when recognizeScan is given the models
+  /// Classifiers from outside, each asked for every crop the descriptors describe; their
+  /// answers follow the descriptors' in RecognisedObject::classes.
+  std::vector<CropClassifier> classifiers;
 };
 
 /// One candidate and what recognition made of it.
 struct RecognisedObject {
   ObjectCandidate candidate;
   std::size_t prepared_points = 0;  ///< after the database's preprocessing
-  /// Per descriptor of the config, in its order; empty when the crop could not be described.
+  /// Per descriptor of the config, in its order, then per classifier; empty when the crop
+  /// could not be described.
   std::vector<std::optional<Classification>> classes;
   std::string not_described;  ///< why, when it was not
   /// The crop's pose for each class the descriptors gave it (first given first).
