@@ -126,9 +126,10 @@ std::vector<std::vector<recognition::Observation>> calibrationCrops(
   recognition::runRecognize(db, job, progress);
   std::vector<std::vector<recognition::Observation>> crops;
   for (const auto& scan : job.scans)
-    crops.push_back(readObservations(
-        job.out / (scan.stem + ".json"),
-        pipelineSlots(base.pipeline.descriptors, recognition::classifierNames(base.pipeline))));
+    crops.push_back(
+        readObservations(job.out / (scan.stem + ".json"),
+                         pipelineSlots(base.pipeline.descriptors,
+                                       recognition::classifierNames(base.pipeline.classifiers))));
   return crops;
 }
 
@@ -155,8 +156,8 @@ CropModels cropModels(const recognition::ViewDatabase& db, const ClosedLoopExper
   const std::string source =
       core::str("crops of ", e.improved.calibration_scans, "-scan orbits around ", sources);
   CropModels out;
-  const std::vector<std::string> slots =
-      pipelineSlots(base.pipeline.descriptors, recognition::classifierNames(base.pipeline));
+  const std::vector<std::string> slots = pipelineSlots(
+      base.pipeline.descriptors, recognition::classifierNames(base.pipeline.classifiers));
   for (std::size_t d = 0; d < slots.size(); ++d) {
     const std::string& name = slots[d];
     out.every_view.push_back(recognition::measureObservationModel(crops, d, {}, {}, source));

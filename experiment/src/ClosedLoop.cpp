@@ -17,6 +17,7 @@
 #include "pipescan/core/PoseJson.hpp"
 #include "pipescan/core/Rpy.hpp"
 #include "pipescan/core/Version.hpp"
+#include "pipescan/experiment/Calibration.hpp"
 #include "pipescan/experiment/ClosedLoopFigures.hpp"
 #include "pipescan/recognition/PaperTables.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
@@ -30,9 +31,7 @@ using nlohmann::json;
 
 std::vector<Observation> readObservations(const fs::path& file,
                                           const std::vector<DescriptorType>& descriptors) {
-  std::vector<std::string> names;
-  for (DescriptorType d : descriptors) names.push_back(descriptorName(d));
-  return readObservations(file, names);
+  return readObservations(file, pipelineSlots(descriptors, {}));
 }
 
 std::vector<Observation> readObservations(const fs::path& file,
@@ -190,12 +189,6 @@ const char* kMethodRows[] = {"DESC", "BAYS", "SEM"};
 
 const ClassScores& method(const MethodScores& m, int k) {
   return k == 0 ? m.descriptor : k == 1 ? m.bayesian : m.semantic;
-}
-
-std::string className(const ClosedLoopJob& job, int id) {
-  for (const auto& c : job.classes)
-    if (c.id == id) return c.name;
-  return core::str("class ", id);
 }
 
 // Every true object in view counted, beside the paper's measure over detected ones.
@@ -957,6 +950,12 @@ ClosedLoopResult runClosedLoop(const ClosedLoopJob& job) {
   return r;
 }
 
+std::string className(const ClosedLoopJob& job, int id) {
+  for (const auto& c : job.classes)
+    if (c.id == id) return c.name;
+  return core::str("class ", id);
+}
+
 std::size_t slotCount(const ClosedLoopJob& job) {
   return job.descriptors.size() + job.classifiers.size();
 }
@@ -972,9 +971,7 @@ std::string slotTitle(const ClosedLoopJob& job, std::size_t slot) {
 }
 
 std::vector<std::string> slotNames(const ClosedLoopJob& job) {
-  std::vector<std::string> names;
-  for (std::size_t d = 0; d < slotCount(job); ++d) names.push_back(slotName(job, d));
-  return names;
+  return pipelineSlots(job.descriptors, job.classifiers);
 }
 
 PaperRow paperRow(DescriptorType descriptor, int k) {

@@ -23,18 +23,13 @@ namespace pipescan::experiment {
 namespace fs = std::filesystem;
 using recognition::DescriptorType;
 
-std::vector<std::string> classifierNames(const ClosedLoopExperiment& e) {
-  std::vector<std::string> names;
-  for (const auto& c : e.classifiers) names.push_back(c.name);
-  return names;
-}
-
 namespace {
 
 // The classifiers in an output folder's key: known by their names (none: the key as before).
 std::string classifiersKey(const ClosedLoopExperiment& e) {
-  return e.classifiers.empty() ? std::string()
-                               : " classifiers " + nlohmann::json(classifierNames(e)).dump();
+  return e.classifiers.empty()
+             ? std::string()
+             : " classifiers " + nlohmann::json(recognition::classifierNames(e.classifiers)).dump();
 }
 
 // Seconds per stage (never written into data files).
@@ -85,8 +80,7 @@ fs::path unchangedInput(const nlohmann::json& inputs, const char* key, const cha
 // --mission: the folder's scans, and what is known of how it was made.
 void readGivenMission(const ClosedLoopExperiment& e, Inputs& in) {
   in.mission_dir = e.mission;
-  if (core::readMissionScans(e.mission).empty())
-    throw core::InputError("the mission lists no scans", (e.mission / "manifest.json").string());
+  (void)scanInputs(e.mission);  // a folder that is no mission, or lists no scans: refused here
   const nlohmann::json manifest = core::readJsonFile(e.mission / "manifest.json");
   in.ground_truth = manifest.value("ground_truth", true);
   const nlohmann::json inputs = manifest.value("inputs", nlohmann::json::object());
@@ -179,7 +173,9 @@ std::vector<EstimationSetup> improvedSetups(const ClosedLoopExperiment& e, const
   const CropModels crops =
       e.calibration.empty()
           ? cropModels(db, e, job, reject, in.profile, e.out / "calibration", scored, progress)
-          : loadCalibration(e.calibration, db, pipelineSlots(in.types, classifierNames(e)), scored);
+          : loadCalibration(e.calibration, db,
+                            pipelineSlots(in.types, recognition::classifierNames(e.classifiers)),
+                            scored);
   setups.push_back({"crop model",
                     "P(Z|X) measured on crops of other structures, every "
                     "described view",

@@ -67,7 +67,7 @@ ClosedLoopJob closedLoopJob(const ClosedLoopExperiment& e, const sim::Scene& sce
   loop.scans = core::readMissionScans(mission);
   loop.navigation = mission / "navigation.csv";
   loop.descriptors = pipelineDescriptors(e.descriptor);
-  loop.classifiers = classifierNames(e);
+  loop.classifiers = recognition::classifierNames(e.classifiers);
   loop.classes = db.config.classes;
   loop.association = *recognition::parseAssociation(e.association);
   loop.out = e.out;
@@ -101,7 +101,7 @@ std::string closedLoopSummary(const ClosedLoopExperiment& e, const ClosedLoopRes
   std::vector<std::string> titles;  // per slot: the descriptors', then the classifiers'
   for (auto t : pipelineDescriptors(e.descriptor))
     titles.push_back(recognition::descriptorTitle(t));
-  for (const auto& name : classifierNames(e)) titles.push_back(name);
+  for (const auto& name : recognition::classifierNames(e.classifiers)) titles.push_back(name);
   char line[512];
   if (!r.scored) {
     const auto& tracks =

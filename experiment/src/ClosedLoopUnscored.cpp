@@ -19,12 +19,6 @@ const recognition::TrackingResult& headlineTracking(const ClosedLoopJob& job,
   return r.tracking[static_cast<int>(job.association)];
 }
 
-std::string classNameOf(const ClosedLoopJob& job, int id) {
-  for (const auto& c : job.classes)
-    if (c.id == id) return c.name;
-  return id == 0 ? "none" : core::str("class ", id);
-}
-
 // How far the SLAM moved each scan from where navigation alone put it: RMS and largest, m.
 std::pair<double, double> slamCorrection(const ClosedLoopResult& r) {
   const auto& dr = r.tracking[static_cast<int>(Association::kIcnn)].T_map_scanner;
@@ -118,7 +112,7 @@ std::string unscoredReport(const ClosedLoopJob& job, const ClosedLoopResult& r) 
                     tracks[t].observations.back().first, " | ", core::fixed(p.x(), 3), " | ",
                     core::fixed(p.y(), 3), " | ", core::fixed(p.z(), 3), " |");
     for (std::size_t d = 0; d < slotCount(job); ++d)
-      md += " " + classNameOf(job, r.track_class[d][t]) + " |";
+      md += " " + (r.track_class[d][t] == 0 ? "none" : className(job, r.track_class[d][t])) + " |";
     md += "\n";
   }
   md +=

@@ -10,6 +10,9 @@
 
 namespace pipescan::experiment {
 
+/// The database's name of class `id` ("class 7" for one it has not).
+std::string className(const ClosedLoopJob& job, int id);
+
 /// metrics.json: the run, its tracks with their classes per descriptor, the SLAM's correction
 /// of the navigation, the observation models and the rebuilt structure (`structure`).
 nlohmann::json unscoredMetricsJson(const ClosedLoopJob& job, const ClosedLoopResult& r,

@@ -19,9 +19,9 @@
 #include "pipescan/core/Format.hpp"
 #include "pipescan/core/OutputFolder.hpp"
 #include "pipescan/core/Paths.hpp"
-#include "pipescan/core/ScanSidecar.hpp"
 #include "pipescan/experiment/Benchmark.hpp"
 #include "pipescan/experiment/CommandClassifier.hpp"
+#include "pipescan/experiment/ScanInputs.hpp"
 #include "pipescan/sim/mission/Mission.hpp"
 #include "pipescan/sim/scene/Scene.hpp"
 
@@ -78,8 +78,7 @@ std::vector<std::string> sceneTexts(const BenchmarkSplit& split, const fs::path&
     std::string text;
     if (!s.mission.empty()) {  // no scene: the folder's scans are the input
       try {
-        if (core::readMissionScans(s.mission).empty())
-          throw core::InputError("the mission lists no scans");
+        (void)scanInputs(s.mission);  // no mission, or one without scans
       } catch (const core::InputError& e) {
         throw core::InputError(core::str("structure ", s.name, ": ", e.what()),
                                split.file.string());

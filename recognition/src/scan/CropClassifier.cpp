@@ -8,6 +8,12 @@
 
 namespace pipescan::recognition {
 
+std::vector<std::string> classifierNames(const std::vector<CropClassifier>& classifiers) {
+  std::vector<std::string> names;
+  for (const CropClassifier& c : classifiers) names.push_back(c.name);
+  return names;
+}
+
 std::string classifierNameProblem(const std::string& name) {
   if (name.empty() || name.size() > 32) return "a classifier's name has 1 to 32 characters";
   for (char c : name)

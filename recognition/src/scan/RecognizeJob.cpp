@@ -129,7 +129,8 @@ json jobKey(const ViewDatabase& db, const RecognizeJob& job) {
               {"evaluation", job.evaluation},
               {"version", core::version()}};
   // A classifier is known by its name: a changed one needs a new name (or a new folder).
-  if (!job.pipeline.classifiers.empty()) key["classifiers"] = classifierNames(job.pipeline);
+  if (!job.pipeline.classifiers.empty())
+    key["classifiers"] = classifierNames(job.pipeline.classifiers);
   return key;
 }
 
@@ -159,12 +160,6 @@ std::string markdown(const EvaluationSummary& s, const RecognizeJob& job) {
 }
 
 }  // namespace
-
-std::vector<std::string> classifierNames(const PipelineConfig& pipeline) {
-  std::vector<std::string> names;
-  for (const CropClassifier& c : pipeline.classifiers) names.push_back(c.name);
-  return names;
-}
 
 json recognitionJson(const ScanRecognition& r, const ViewDatabase& db,
                      const std::vector<DescriptorType>& descriptors,
@@ -365,7 +360,8 @@ RecognizeResult runClaimed(const ViewDatabase& db, const RecognizeJob& job, cons
       const ScanRecognition r = recognizeScan(points, db, job.pipeline, s.cloud.string(), models);
       out.evaluations[i] = evaluateScan(cloud, truth.objects_in_view, r, job.evaluation);
       if (job.png) core::writePng(renderRecognition(points, r), png_path);
-      json j = recognitionJson(r, db, job.pipeline.descriptors, classifierNames(job.pipeline));
+      json j = recognitionJson(r, db, job.pipeline.descriptors,
+                               classifierNames(job.pipeline.classifiers));
       j["scan"] = s.cloud.filename().string();
       j["job"] = key;
       j["evaluation"] = evaluationJson(out.evaluations[i]);

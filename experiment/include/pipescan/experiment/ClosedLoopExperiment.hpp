@@ -84,9 +84,6 @@ struct ClosedLoopExperiment {
   int threads = 0;         ///< worker threads, 0: all cores
 };
 
-/// The names of the experiment's classifiers, in order.
-std::vector<std::string> classifierNames(const ClosedLoopExperiment& experiment);
-
 /// Throws core::InputError naming the setting and its allowed values when one is out of range.
 void validateExperiment(const ClosedLoopExperiment& experiment);
 

@@ -29,6 +29,9 @@ class ClassifierError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The classifiers' names, in order.
+std::vector<std::string> classifierNames(const std::vector<CropClassifier>& classifiers);
+
 /// Why `name` cannot name a classifier, or "".
 std::string classifierNameProblem(const std::string& name);
 

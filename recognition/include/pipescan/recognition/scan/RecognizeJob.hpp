@@ -48,8 +48,6 @@ RecognizeResult runRecognize(const ViewDatabase& db, const RecognizeJob& job,
 nlohmann::json recognitionJson(const ScanRecognition& result, const ViewDatabase& db,
                                const std::vector<DescriptorType>& descriptors,
                                const std::vector<std::string>& classifiers = {});
-/// The names of the pipeline's classifiers, in order.
-std::vector<std::string> classifierNames(const PipelineConfig& pipeline);
 nlohmann::json evaluationJson(const ScanEvaluation& evaluation);
 ScanEvaluation evaluationFromJson(const nlohmann::json& j);
 nlohmann::json summaryJson(const EvaluationSummary& summary);
