@@ -11,6 +11,7 @@ pipescan_add_library(core
     src/NavigationLog.cpp
     src/Labels.cpp
     src/Parallel.cpp
+    src/PeakMemory.cpp
     src/OutputFolder.cpp
     src/Paths.cpp
     src/PoseJson.cpp

@@ -18,6 +18,7 @@ add_executable(pipescan_tests
   core/NavigationLogTest.cpp
   core/PoseJsonTest.cpp
   core/ParallelTest.cpp
+  core/PeakMemoryTest.cpp
   core/RandomTest.cpp
   core/RpyTest.cpp
   experiment/BenchmarkTest.cpp

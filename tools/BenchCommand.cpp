@@ -10,8 +10,10 @@
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/LabelledCloud.hpp"
 #include "pipescan/core/Median.hpp"
+#include "pipescan/core/NavigationLog.hpp"
 #include "pipescan/core/Parallel.hpp"
 #include "pipescan/core/Paths.hpp"
+#include "pipescan/core/PeakMemory.hpp"
 #include "pipescan/core/ScanSidecar.hpp"
 #include "pipescan/experiment/SimViewRenderer.hpp"
 #include "pipescan/recognition/confusion/Confusion.hpp"
@@ -79,34 +81,39 @@ void runBenchRecognition(const BenchArgs& a) {
   std::printf("  %-34s %10.1f %%\n", "OUR-CVFH mean recall", m[1].meanDiagonal());
 }
 
-// The scan pipeline's speed targets: one scan of the default mission through planes, pipes,
-// segmentation and both descriptors, stage by stage, and the scans in parallel.
-void runBenchPipeline(const BenchArgs& a) {
-  core::ThreadLimit limit(a.common.threads);
+struct PipelineTiming {
+  std::size_t scans = 0, points_per_scan = 0;
+  double scan_s = 0, planes_s = 0, pipes_s = 0, segmentation_s = 0, crops_s = 0, poses_s = 0;
+  double parallel_s_per_scan = 0;
+  double peak_mb = 0;
+};
+
+// The first scans of the default mission with this scanner, as the pipeline reads them.
+std::vector<recognition::Points> missionScans(const BenchArgs& a,
+                                              const sim::ScannerProfile& profile,
+                                              const std::filesystem::path& dir) {
   const sim::Scene scene = sim::loadScene(a.scene, a.models);
-  sim::MissionSpec mission = sim::loadMission(a.trajectory);
-  const auto dir =
-      std::filesystem::temp_directory_path() / core::str("pipescan-bench-pipeline-", ::getpid());
-  std::filesystem::remove_all(dir);
+  const sim::MissionSpec mission = sim::loadMission(a.trajectory);
   sim::MissionConfig options;
   options.max_scans = a.repeats;
-  sim::runMission(scene, mission, sim::ScannerProfile{}, dir / "mission", options);
-  const sim::ObjectViewRenderer sim(a.models, sim::ViewMode::kIdeal);
-  const experiment::SimViewRenderer renderer(sim);
-  recognition::DatabaseConfig config;
-  config.classes = experiment::catalogClasses(sim);
-  const auto db = recognition::buildDatabase(renderer, config, dir / "views");
-  const auto models = recognition::buildModelClouds(db);  // each crop posed too
+  sim::runMission(scene, mission, profile, dir, options);
   std::vector<recognition::Points> scans;
-  std::size_t points = 0;
-  for (const auto& m : core::readMissionScans(dir / "mission")) {
+  for (const auto& m : core::readMissionScans(dir))
     scans.push_back(recognition::cloudPoints(core::readPcd(m.cloud)));
-    points += scans.back().size();
-  }
-  std::filesystem::remove_all(dir);
-  // One scan at a time (the latency of one scan), then all at once (the throughput).
+  return scans;
+}
+
+// One scan at a time (the latency of one scan, stage by stage), then all at once (the
+// throughput).
+PipelineTiming timePipeline(const std::vector<recognition::Points>& scans,
+                            const recognition::ViewDatabase& db,
+                            const std::vector<recognition::ModelCloud>& models) {
+  core::resetPeakMemory();
   std::vector<double> total, planes, pipes, segmentation, describe, pose;
+  PipelineTiming t;
+  t.scans = scans.size();
   for (const auto& p : scans) {
+    t.points_per_scan += p.size();
     const auto start = std::chrono::steady_clock::now();
     const auto r = recognition::recognizeScan(p, db, {}, "scan", models);
     total.push_back(secondsSince(start));
@@ -116,44 +123,95 @@ void runBenchPipeline(const BenchArgs& a) {
     describe.push_back(r.times.crops_s);
     pose.push_back(r.times.poses_s);
   }
+  t.points_per_scan /= std::max<std::size_t>(scans.size(), 1);
   const auto start = std::chrono::steady_clock::now();
   core::parallelFor(scans.size(), [&](std::size_t i) {
     (void)recognition::recognizeScan(scans[i], db, {}, "scan", models);
   });
-  const double parallel_s = secondsSince(start);
+  t.parallel_s_per_scan = secondsSince(start) / static_cast<double>(scans.size());
   using core::median;
+  t.scan_s = median(total);
+  t.planes_s = median(planes);
+  t.pipes_s = median(pipes);
+  t.segmentation_s = median(segmentation);
+  t.crops_s = median(describe);
+  t.poses_s = median(pose);
+  t.peak_mb = core::peakMemoryMb();
+  return t;
+}
+
+nlohmann::json pipelineJson(const PipelineTiming& t) {
+  return {{"scans", t.scans},
+          {"points_per_scan", t.points_per_scan},
+          {"scan_s", t.scan_s},
+          {"stages_s",
+           {{"planes", t.planes_s},
+            {"pipes", t.pipes_s},
+            {"segmentation", t.segmentation_s},
+            {"describe_and_classify", t.crops_s},
+            {"poses", t.poses_s}}},
+          {"parallel_s_per_scan", t.parallel_s_per_scan},
+          {"mission_100_s", 100 * t.parallel_s_per_scan},
+          {"peak_rss_mb", t.peak_mb}};
+}
+
+void printPipeline(const PipelineTiming& t, const std::string& scanner) {
+  std::printf("%s: %zu points a scan\n", scanner.c_str(), t.points_per_scan);
+  std::printf("  %-40s %8.3f s\n", "one scan, median", t.scan_s);
+  std::printf("  %-40s %8.3f s   (target < 0.5 s)\n", "  without the poses", t.scan_s - t.poses_s);
+  std::printf("  %-40s %8.3f s\n", "  planes (§2.2)", t.planes_s);
+  std::printf("  %-40s %8.3f s\n", "  pipes (§2.3, Algorithm 1)", t.pipes_s);
+  std::printf("  %-40s %8.3f s\n", "  segmentation (§2.4, Algorithm 2)", t.segmentation_s);
+  std::printf("  %-40s %8.3f s\n", "  crops: preprocess, CVFH, OUR-CVFH, match", t.crops_s);
+  std::printf("  %-40s %8.3f s\n", "  poses: ICP per crop and class", t.poses_s);
+  std::printf("  %-40s %8.3f s\n", "a scan, scans in parallel", t.parallel_s_per_scan);
+  std::printf("  %-40s %8.1f s   (target < 60 s)\n", "100 scans at that rate",
+              100 * t.parallel_s_per_scan);
+  std::printf("  %-40s %8.0f MB\n", "peak resident memory", t.peak_mb);
+}
+
+// The scan pipeline's speed targets: scans of the default mission through planes, pipes,
+// segmentation, both descriptors and the poses; with --profile also the same stations seen by
+// that scanner, and the ratio of the two.
+void runBenchPipeline(const BenchArgs& a) {
+  core::ThreadLimit limit(a.common.threads);
+  const auto dir =
+      std::filesystem::temp_directory_path() / core::str("pipescan-bench-pipeline-", ::getpid());
+  std::filesystem::remove_all(dir);
+  const auto clean_scans = missionScans(a, sim::ScannerProfile{}, dir / "mission");
+  std::vector<recognition::Points> profile_scans;
+  if (!a.scanner.profile.empty())
+    profile_scans = missionScans(a, scannerProfile(a.scanner), dir / "mission-profile");
+  const sim::ObjectViewRenderer sim(a.models, sim::ViewMode::kIdeal);
+  const experiment::SimViewRenderer renderer(sim);
+  recognition::DatabaseConfig config;
+  config.classes = experiment::catalogClasses(sim);
+  const auto db = recognition::buildDatabase(renderer, config, dir / "views");
+  const auto models = recognition::buildModelClouds(db);  // each crop posed too
+  std::filesystem::remove_all(dir);
+  const PipelineTiming clean = timePipeline(clean_scans, db, models);
+  PipelineTiming other;
+  if (!profile_scans.empty()) other = timePipeline(profile_scans, db, models);
   const int threads = a.common.threads == 0 ? core::hardwareThreads() : a.common.threads;
-  const double per_scan_parallel = parallel_s / static_cast<double>(scans.size());
+  const std::string name = a.scanner.profile.string();
   if (a.json) {
-    std::printf("%s\n", nlohmann::json{{"scans", scans.size()},
-                                       {"points_per_scan", points / scans.size()},
-                                       {"scan_s", median(total)},
-                                       {"stages_s",
-                                        {{"planes", median(planes)},
-                                         {"pipes", median(pipes)},
-                                         {"segmentation", median(segmentation)},
-                                         {"describe_and_classify", median(describe)},
-                                         {"poses", median(pose)}}},
-                                       {"parallel_s_per_scan", per_scan_parallel},
-                                       {"mission_100_s", 100 * per_scan_parallel},
-                                       {"threads", threads}}
-                            .dump()
-                            .c_str());
+    nlohmann::json j = pipelineJson(clean);
+    j["threads"] = threads;
+    if (!profile_scans.empty()) {
+      j["profile"] = pipelineJson(other);
+      j["profile"]["name"] = name;
+      j["profile_ratio"] = other.parallel_s_per_scan / clean.parallel_s_per_scan;
+    }
+    std::printf("%s\n", j.dump().c_str());
     return;
   }
-  std::printf("scan pipeline on the first %zu scans of %s (%zu points a scan), %d threads\n",
-              scans.size(), a.trajectory.string().c_str(), points / scans.size(), threads);
-  std::printf("  %-40s %8.3f s\n", "one scan, median", median(total));
-  std::printf("  %-40s %8.3f s   (target < 0.5 s)\n", "  without the poses",
-              median(total) - median(pose));
-  std::printf("  %-40s %8.3f s\n", "  planes (§2.2)", median(planes));
-  std::printf("  %-40s %8.3f s\n", "  pipes (§2.3, Algorithm 1)", median(pipes));
-  std::printf("  %-40s %8.3f s\n", "  segmentation (§2.4, Algorithm 2)", median(segmentation));
-  std::printf("  %-40s %8.3f s\n", "  crops: preprocess, CVFH, OUR-CVFH, match", median(describe));
-  std::printf("  %-40s %8.3f s\n", "  poses: ICP per crop and class", median(pose));
-  std::printf("  %-40s %8.3f s\n", "a scan, scans in parallel", per_scan_parallel);
-  std::printf("  %-40s %8.1f s   (target < 60 s)\n", "100 scans at that rate",
-              100 * per_scan_parallel);
+  std::printf("scan pipeline on the first %zu scans of %s, %d threads\n", clean.scans,
+              a.trajectory.string().c_str(), threads);
+  printPipeline(clean, "the paper's scanner");
+  if (profile_scans.empty()) return;
+  printPipeline(other, "profile " + name);
+  std::printf("  %-40s %8.2f   (target <= 1.5)\n", "profile / paper's scanner, in parallel",
+              other.parallel_s_per_scan / clean.parallel_s_per_scan);
 }
 
 void runBenchMission(const BenchArgs& a) {
@@ -163,6 +221,7 @@ void runBenchMission(const BenchArgs& a) {
   const sim::ScannerProfile profile;
   std::vector<double> seconds;
   sim::MissionSummary s;
+  core::resetPeakMemory();
   for (int r = 0; r < a.repeats; ++r) {
     // A fresh folder each time: a reused one would resume instead of simulating.
     const auto dir = std::filesystem::temp_directory_path() /
@@ -174,6 +233,7 @@ void runBenchMission(const BenchArgs& a) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     std::filesystem::remove_all(dir);
   }
+  const double peak_mb = core::peakMemoryMb();
   std::sort(seconds.begin(), seconds.end());
   const double median = seconds[seconds.size() / 2];
   const int threads = a.common.threads == 0 ? core::hardwareThreads() : a.common.threads;
@@ -184,6 +244,7 @@ void runBenchMission(const BenchArgs& a) {
                                        {"points_per_scan", s.points / s.scans},
                                        {"mb_per_scan", s.cloud_bytes / 1e6 / s.scans},
                                        {"jumps", s.jumps},
+                                       {"peak_rss_mb", peak_mb},
                                        {"threads", threads},
                                        {"repeats", a.repeats}}
                             .dump()
@@ -198,10 +259,12 @@ void runBenchMission(const BenchArgs& a) {
   std::printf("  %-28s %12zu\n", "points per scan", s.points / s.scans);
   std::printf("  %-28s %12.2f MB\n", "PCD per scan", s.cloud_bytes / 1e6 / s.scans);
   std::printf("  %-28s %12zu\n", "navigation jumps", s.jumps);
+  std::printf("  %-28s %12.0f MB\n", "peak resident memory", peak_mb);
 }
 
 void runBenchScan(const BenchArgs& a) {
   core::ThreadLimit limit(a.common.threads);
+  core::resetPeakMemory();  // the scene, its Embree scene and the scans
   const sim::Scene scene = sim::loadScene(a.scene, a.models);
   const sim::RayScene rays(scene);
   const sim::ScannerProfile profile = scannerProfile(a.scanner);
@@ -210,6 +273,7 @@ void runBenchScan(const BenchArgs& a) {
   const Eigen::Vector3d target = scene.structureBounds().center();
   const Eigen::Vector3d eye = target + Eigen::Vector3d(0.8, -2.75, 1.0);
   const auto r = sim::benchmarkScan(rays, scanner, sim::lookAtScanner(eye, target), a.repeats);
+  const double peak_mb = core::peakMemoryMb();
   if (a.json) {
     nlohmann::json stages;
     for (int i = 0; i < sim::ScanStages::kCount; ++i)
@@ -221,6 +285,7 @@ void runBenchScan(const BenchArgs& a) {
                                        {"ratio", r.ratio},
                                        {"laser_rays", r.laser_rays},
                                        {"occlusion_rays", r.occlusion_rays},
+                                       {"peak_rss_mb", peak_mb},
                                        {"threads", a.common.threads == 0 ? core::hardwareThreads()
                                                                          : a.common.threads},
                                        {"repeats", a.repeats}}
@@ -238,37 +303,78 @@ void runBenchScan(const BenchArgs& a) {
   std::printf("  %-28s %12.2f ms\n", "bare Embree, same rays", r.bare_embree_ms);
   std::printf("  %-28s %12.2f\n", "ratio", r.ratio);
   std::printf("  %-28s %12.1f x\n", "faster than the device (2 s)", 2000.0 / r.scan_ms);
+  std::printf("  %-28s %12.0f MB\n", "peak resident memory", peak_mb);
   std::printf("stages of a scan (thread time, mean of %d; %.1f ms in all)\n", a.repeats,
               r.stages.total());
   for (int i = 0; i < sim::ScanStages::kCount; ++i)
     std::printf("  %-28s %12.2f ms\n", sim::ScanStages::kNames[i], r.stages.ms[i]);
 }
 
+struct TimedRun {
+  StageTimes stages;
+  double total_s = 0;
+  double peak_mb = 0;
+};
+
+TimedRun timedClosedLoop(const std::filesystem::path& out, int threads,
+                         const std::filesystem::path& db = {},
+                         const std::filesystem::path& calibration = {}) {
+  TimedRun run;
+  core::resetPeakMemory();
+  run.stages = timeDefaultClosedLoop(out, threads, db, calibration);
+  run.peak_mb = core::peakMemoryMb();
+  for (const auto& [stage, s] : run.stages) run.total_s += s;
+  return run;
+}
+
+nlohmann::json runJson(const TimedRun& run, double vehicle_s) {
+  nlohmann::json stages = nlohmann::json::object();
+  for (const auto& [stage, s] : run.stages) stages[stage] = s;
+  return {{"total_s", run.total_s},
+          {"stages_s", stages},
+          {"peak_rss_mb", run.peak_mb},
+          {"faster_than_vehicle", vehicle_s / run.total_s}};
+}
+
+void printRun(const char* title, const TimedRun& run, double target_s, double vehicle_s) {
+  std::printf("%s\n", title);
+  for (const auto& [stage, s] : run.stages) std::printf("  %-34s %8.1f s\n", stage.c_str(), s);
+  std::printf("  %-34s %8.1f s  (target <= %.0f s)\n", "whole run", run.total_s, target_s);
+  std::printf("  %-34s %8.1f x  (the mission's clock: %.0f s)\n", "faster than the vehicle",
+              vehicle_s / run.total_s, vehicle_s);
+  std::printf("  %-34s %8.0f MB\n", "peak resident memory", run.peak_mb);
+}
+
+// From nothing (a fresh folder), then warm: a second run reusing the first's view database and
+// calibration, as the runs of a sweep do. Both folders are removed after.
 void runBenchClosedLoop(const BenchArgs& a) {
-  // Nothing cached: a fresh folder, removed after.
   const auto dir =
       std::filesystem::temp_directory_path() / core::str("pipescan-bench-closed-loop-", ::getpid());
   std::filesystem::remove_all(dir);
-  const StageTimes times = timeDefaultClosedLoop(dir, a.common.threads);
+  const TimedRun cold = timedClosedLoop(dir / "cold", a.common.threads);
+  const TimedRun warm =
+      timedClosedLoop(dir / "warm", a.common.threads, dir / "cold" / "views-scanner-crops",
+                      dir / "cold" / "calibration");
+  const auto log = core::readNavigationLog(dir / "cold" / "mission" / "navigation.csv");
+  const double vehicle_s = log.empty() ? 0.0 : log.back().t_s - log.front().t_s;
   std::filesystem::remove_all(dir);
-  double total = 0;
-  for (const auto& [stage, s] : times) total += s;
   const int threads = a.common.threads == 0 ? core::hardwareThreads() : a.common.threads;
   if (a.json) {
-    nlohmann::json stages = nlohmann::json::object();
-    for (const auto& [stage, s] : times) stages[stage] = s;
-    std::printf("%s\n",
-                nlohmann::json{{"total_s", total}, {"stages_s", stages}, {"threads", threads}}
-                    .dump()
-                    .c_str());
+    std::printf("%s\n", nlohmann::json{{"total_s", cold.total_s},
+                                       {"cold", runJson(cold, vehicle_s)},
+                                       {"warm", runJson(warm, vehicle_s)},
+                                       {"vehicle_s", vehicle_s},
+                                       {"threads", threads}}
+                            .dump()
+                            .c_str());
     return;
   }
   std::printf(
-      "closed loop on the defaults (test structure, test mission, improved set-up), "
-      "nothing cached, %d threads\n",
+      "closed loop on the defaults (test structure, test mission, improved set-up), %d "
+      "threads\n",
       threads);
-  for (const auto& [stage, s] : times) std::printf("  %-34s %8.1f s\n", stage.c_str(), s);
-  std::printf("  %-34s %8.1f s  (target < 180 s)\n", "whole run", total);
+  printRun("from nothing cached", cold, 45, vehicle_s);
+  printRun("warm: the view database and calibration of the run above reused", warm, 15, vehicle_s);
 }
 
 }  // namespace
@@ -318,10 +424,13 @@ void registerBenchCommand(CLI::App& app) {
   pipeline->add_option("--scans", pl->repeats, "Scans of the default mission timed")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
-  pipeline->add_flag("--json", pl->json, "One JSON object: scan_s, stages_s, mission_100_s");
+  pipeline->add_flag("--json", pl->json,
+                     "One JSON object: scan_s, stages_s, mission_100_s, peak_rss_mb (and the "
+                     "profile's under profile)");
   pipeline->add_option("--models", pl->models, "Model catalog folder")
       ->check(inputFolder())
       ->capture_default_str();
+  addProfileOption(pipeline, pl->scanner);
   addThreadsOption(pipeline, pl->common);
   pipeline->callback([pl] { runBenchPipeline(*pl); });
 
@@ -339,8 +448,9 @@ void registerBenchCommand(CLI::App& app) {
   auto* closed = bench->add_subcommand(
       "closed-loop",
       "Time the whole default closed loop (database, mission, pipeline, calibration, "
-      "tracking, estimation) from nothing cached, stage by stage");
-  closed->add_flag("--json", cl->json, "One JSON object: total_s, stages_s");
+      "tracking, estimation) from nothing cached and warm, stage by stage");
+  closed->add_flag("--json", cl->json,
+                   "One JSON object: cold and warm runs (total_s, stages_s, peak_rss_mb)");
   addThreadsOption(closed, cl->common);
   closed->callback([cl] { runBenchClosedLoop(*cl); });
 }

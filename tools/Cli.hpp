@@ -78,8 +78,11 @@ void registerBenchmarkCommand(CLI::App& app);
 
 /// Seconds per stage of a run, in order.
 using StageTimes = std::vector<std::pair<std::string, double>>;
-/// `pipescan closed-loop --out OUT` with every default, timed stage by stage (the benchmark).
-StageTimes timeDefaultClosedLoop(const std::filesystem::path& out, int threads);
+/// `pipescan closed-loop --out OUT` with every default, timed stage by stage (the benchmark);
+/// with `db` and `calibration` (another run's folders) the warm run a sweep makes.
+StageTimes timeDefaultClosedLoop(const std::filesystem::path& out, int threads,
+                                 const std::filesystem::path& db = {},
+                                 const std::filesystem::path& calibration = {});
 void registerBenchCommand(CLI::App& app);
 
 }  // namespace pipescan::tools

@@ -108,10 +108,14 @@ void registerCalibrateCommand(CLI::App& app) {
 
 }  // namespace
 
-StageTimes timeDefaultClosedLoop(const std::filesystem::path& out, int threads) {
+StageTimes timeDefaultClosedLoop(const std::filesystem::path& out, int threads,
+                                 const std::filesystem::path& db,
+                                 const std::filesystem::path& calibration) {
   experiment::ClosedLoopExperiment e;
   e.out = out;
   e.threads = threads;
+  e.db = db;
+  e.calibration = calibration;
   StageTimes times;
   experiment::runClosedLoopExperiment(e, core::Progress::silent(), &times);
   return times;

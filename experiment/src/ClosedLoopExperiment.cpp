@@ -140,6 +140,7 @@ recognition::ViewDatabase viewDatabase(const ClosedLoopExperiment& e, const Inpu
   views.crops = !paper;
   views.distances_m = paper ? e.paper.view_distances_m : e.improved.view_distances_m;
   views.seed = e.seed;
+  views.types = in.types;  // only the descriptors matched (VFH and ESF are not)
   return buildViewDatabase(views, in.profile, e.out / (paper ? "views" : "views-scanner-crops"),
                            progress);
 }

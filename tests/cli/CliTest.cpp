@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "../TestUtil.hpp"
 #include "pipescan/core/Version.hpp"
@@ -117,4 +118,27 @@ TEST(Cli, SceneRandomIsReproducibleAndRenderWritesPng) {
 }
 
 }  // namespace
+// The benchmarks' JSON carries each job's peak memory, and the pipeline's a profile beside
+// the paper's scanner with their ratio: figures a reader can compare, within sane bounds.
+TEST(Cli, BenchReportsPeakMemoryAndTheProfileRatio) {
+  const auto scan = runPipescan("bench scan --repeats 1 --json");
+  ASSERT_EQ(scan.exit_code, 0) << scan.err;
+  const auto s = nlohmann::json::parse(scan.out);
+  EXPECT_GT(s.at("peak_rss_mb").get<double>(), 10.0);
+  EXPECT_LT(s.at("peak_rss_mb").get<double>(), 2000.0);
+  EXPECT_GT(s.at("ratio").get<double>(), 1.0);  // the scan casts the bare run's rays and more
+  const auto pipeline = runPipescan("bench pipeline --scans 1 --profile realistic --json");
+  ASSERT_EQ(pipeline.exit_code, 0) << pipeline.err;
+  const auto p = nlohmann::json::parse(pipeline.out);
+  EXPECT_GT(p.at("peak_rss_mb").get<double>(), 10.0);
+  EXPECT_LT(p.at("peak_rss_mb").get<double>(), 2000.0);
+  EXPECT_NE(p.at("profile").at("name").get<std::string>().find("realistic"), std::string::npos);
+  const double ratio = p.at("profile_ratio").get<double>();
+  EXPECT_NEAR(ratio,
+              p.at("profile").at("parallel_s_per_scan").get<double>() /
+                  p.at("parallel_s_per_scan").get<double>(),
+              1e-9);
+  EXPECT_GT(p.at("profile").at("points_per_scan").get<double>(), 1000.0);
+}
+
 }  // namespace pipescan::test

@@ -13,6 +13,7 @@
 #include "pipescan/recognition/confusion/Confusion.hpp"
 #include "pipescan/recognition/database/Classifier.hpp"
 #include "pipescan/recognition/database/ViewDatabase.hpp"
+#include "pipescan/recognition/scan/ScanPipeline.hpp"
 #include "pipescan/sim/mission/ObjectViews.hpp"
 
 namespace pipescan::test {
@@ -190,6 +191,60 @@ TEST(Recognition, DatabaseBuildResumesToTheSameBytes) {
   recognition::DatabaseConfig other = shapeConfig();
   other.distances_m = {3.0};
   EXPECT_THROW(recognition::buildDatabase(kIdentity, other, a), core::InputError);
+}
+
+// A database of two descriptors stores those two, equal to the full database's, reloads with
+// them, and refuses the others by name wherever they are asked for.
+TEST(Recognition, DatabaseOfSomeDescriptorsStoresOnlyThose) {
+  TempDir dir;
+  const auto full = recognition::buildDatabase(kIdentity, shapeConfig(), dir.path() / "full");
+  recognition::DatabaseConfig config = shapeConfig();
+  config.types = {DescriptorType::kOurCvfh, DescriptorType::kCvfh};  // any order
+  recognition::buildDatabase(kIdentity, config, dir.path() / "some");
+  const auto some = recognition::loadDatabase(dir.path() / "some");
+  EXPECT_EQ(some.config.types,
+            (std::vector<DescriptorType>{DescriptorType::kCvfh, DescriptorType::kOurCvfh}));
+  ASSERT_EQ(some.views.size(), full.views.size());
+  for (std::size_t i = 0; i < some.views.size(); ++i) {
+    EXPECT_EQ(some.views[i].of(DescriptorType::kCvfh), full.views[i].of(DescriptorType::kCvfh));
+    EXPECT_EQ(some.views[i].of(DescriptorType::kOurCvfh),
+              full.views[i].of(DescriptorType::kOurCvfh));
+    EXPECT_TRUE(some.views[i].of(DescriptorType::kEsf).empty());
+  }
+  const auto view =
+      nlohmann::json::parse(readText(dir.path() / "some" / "views" / "sphere-004.json"));
+  EXPECT_FALSE(view.at("descriptors").contains("esf"));
+  EXPECT_FALSE(view.at("descriptors").contains("vfh"));
+  // The full database's manifest does not name its types: its key and bytes stay as before.
+  EXPECT_FALSE(nlohmann::json::parse(readText(dir.path() / "full" / "manifest.json"))
+                   .at("inputs")
+                   .at("config")
+                   .contains("descriptor_types"));
+  recognition::ConfusionConfig cc = recognition::confusionDefaults(some, 0.007);
+  cc.views_per_class = 1;
+  try {
+    recognition::computeConfusion(some, kIdentity, {DescriptorType::kEsf}, cc);
+    FAIL() << "ESF asked of a database without it";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no ESF descriptors (only cvfh, ourcvfh)"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("some"), std::string::npos) << e.what();
+  }
+  recognition::PipelineConfig pipeline;
+  pipeline.descriptors = {DescriptorType::kVfh};
+  EXPECT_THROW(recognition::recognizeScan(shape(1), some, pipeline, "scan"), core::InputError);
+  // A manifest naming an unknown type is refused with the key.
+  auto manifest = nlohmann::json::parse(readText(dir.path() / "some" / "manifest.json"));
+  manifest["inputs"]["config"]["descriptor_types"] = {"cvfh", "sift"};
+  std::ofstream(dir.path() / "some" / "manifest.json") << manifest.dump();
+  try {
+    recognition::loadDatabase(dir.path() / "some");
+    FAIL() << "an unknown descriptor type was accepted";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("descriptor_types: 'sift'"), std::string::npos)
+        << e.what();
+  }
 }
 
 // The views of several distances: one ring each, numbered after the ones before, each

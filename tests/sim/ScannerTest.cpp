@@ -14,6 +14,7 @@
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Labels.hpp"
 #include "pipescan/core/Random.hpp"
+#include "pipescan/sim/mission/ObjectViews.hpp"
 #include "pipescan/sim/scanner/Refraction.hpp"
 #include "pipescan/sim/scanner/Scanner.hpp"
 
@@ -301,6 +302,36 @@ TEST(Scanner, TimingTheStagesChangesNoPoint) {
   EXPECT_EQ(plain.stages.total(), 0.0);
   for (int i = 0; i < sim::ScanStages::kCount; ++i)
     EXPECT_GT(timed.stages.ms[i], 0.0) << sim::ScanStages::kNames[i];
+}
+
+// A database view traces only the lines whose fan passes near the lone object: the cloud is
+// the one of every line, bit for bit, for every model, with and without pipe stubs, ideal and
+// with every effect of the realistic profile (second bounces and glints among them).
+TEST(ObjectViews, LeavingOutTheLinesFarFromTheObjectChangesNoPoint) {
+  const auto realistic =
+      sim::loadProfileOrBuiltin(sourceDir() / "sim" / "profiles" / "realistic.yaml");
+  const sim::ObjectViewRenderer ideal(sourceDir() / "models", sim::ViewMode::kIdeal);
+  const sim::ObjectViewRenderer crops(sourceDir() / "models", sim::ViewMode::kScanner, realistic, 7,
+                                      0.4);
+  std::size_t points = 0;
+  for (const sim::ObjectViewRenderer* r : {&ideal, &crops})
+    for (const auto& model : r->catalog())
+      for (const Eigen::Vector3d& direction :
+           {Eigen::Vector3d(0, -1, 0.3), Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(0, 0, 1)}) {
+        const double distance = 2.0 + 0.5 * (model.class_id % 3);
+        const auto fast = r->render(model.class_id, direction, distance, 40 + model.class_id);
+        const auto every =
+            r->renderEveryLine(model.class_id, direction, distance, 40 + model.class_id);
+        ASSERT_EQ(fast.cloud.size(), every.cloud.size()) << model.slug;
+        ASSERT_GT(fast.cloud.size(), 500u) << model.slug;
+        EXPECT_EQ(std::memcmp(fast.cloud.data(), every.cloud.data(),
+                              fast.cloud.size() * sizeof(core::LabelledPoint)),
+                  0)
+            << model.slug;
+        EXPECT_TRUE(fast.T_sensor_object.isApprox(every.T_sensor_object, 0.0));
+        points += fast.cloud.size();
+      }
+  EXPECT_GT(points, 36u * 500u);
 }
 
 TEST(ScanCli, SameSeedSameBytesWithOneAndTwoThreads) {

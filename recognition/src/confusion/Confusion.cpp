@@ -91,6 +91,7 @@ std::vector<ConfusionMatrix> computeConfusion(const ViewDatabase& db, const View
                                               const ConfusionConfig& config,
                                               core::Progress& progress) {
   PIPESCAN_CHECK(!types.empty());
+  for (DescriptorType t : types) requireDescriptor(db, t);
   PIPESCAN_CHECK(config.views_per_class >= 1);
   PIPESCAN_CHECK(config.min_distance_m > 0 && config.max_distance_m >= config.min_distance_m);
   const PreprocessConfig& preprocess = config.preprocess;

@@ -10,6 +10,36 @@
 
 namespace pipescan::recognition {
 
+namespace {
+
+// The views by distance from the query (ties by index); a view that can be neither among the
+// k nearest nor its class's nearest is at infinity.
+std::vector<std::pair<double, std::size_t>> rankViews(const Descriptors& query,
+                                                      const ViewDatabase& db, DescriptorType type,
+                                                      int k) {
+  std::map<int, double> class_best;
+  std::vector<double> nearest;  // the k smallest so far, ascending
+  std::vector<std::pair<double, std::size_t>> by_distance(db.views.size());
+  for (std::size_t i = 0; i < db.views.size(); ++i) {
+    const auto found = class_best.find(db.views[i].class_id);
+    const double of_class =
+        found == class_best.end() ? std::numeric_limits<double>::infinity() : found->second;
+    const double kth = static_cast<int>(nearest.size()) < k
+                           ? std::numeric_limits<double>::infinity()
+                           : nearest.back();
+    const double d = viewDistanceWithin(query, db.views[i].of(type), std::max(kth, of_class));
+    by_distance[i] = {d, i};
+    if (!std::isfinite(d)) continue;
+    if (d < of_class) class_best[db.views[i].class_id] = d;
+    nearest.insert(std::upper_bound(nearest.begin(), nearest.end(), d), d);
+    if (static_cast<int>(nearest.size()) > k) nearest.pop_back();
+  }
+  std::sort(by_distance.begin(), by_distance.end());
+  return by_distance;
+}
+
+}  // namespace
+
 Classification classify(const Descriptors& query, const ViewDatabase& db, DescriptorType type,
                         const ClassifyConfig& config) {
   PIPESCAN_CHECK(!db.views.empty());
@@ -35,12 +65,12 @@ Classification classify(const Descriptors& query, const ViewDatabase& db, Descri
       throw core::InputError(core::str("a query descriptor has ", h.size(), " bins but ",
                                        descriptorTitle(type), " has ", descriptorBins(type),
                                        " (descriptor type mismatch)"));
-  // Brute force: chi-square is no metric a tree could prune with (docs/recognition.md, "PCL 1.13
-  // traps").
-  std::vector<std::pair<double, std::size_t>> by_distance(db.views.size());
-  for (std::size_t i = 0; i < db.views.size(); ++i)
-    by_distance[i] = {viewDistance(query, db.views[i].of(type)), i};
-  std::sort(by_distance.begin(), by_distance.end());
+  // Every view: chi-square is no metric a tree could prune with (docs/recognition.md, "PCL 1.13
+  // traps"). What decides is only the k nearest views and each class's nearest, so a view's
+  // sum stops (infinity) once it passes both the k-th nearest so far and its class's nearest
+  // so far: the distances that decide are the full sums, the result that of every sum.
+  const std::vector<std::pair<double, std::size_t>> by_distance =
+      rankViews(query, db, type, config.k);
 
   std::map<int, ClassScore> scores;
   for (const auto& k : db.config.classes)

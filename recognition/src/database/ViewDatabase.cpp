@@ -44,9 +44,41 @@ json configJson(const DatabaseConfig& c) {
                        {"axis", {p.axis.x(), p.axis.y(), p.axis.z()}}});
     classes.push_back({{"id", k.id}, {"name", k.name}, {"slug", k.slug}, {"ports", ports}});
   }
-  return {{"classes", classes},           {"level", c.level},
-          {"distances_m", c.distances_m}, {"crop_views", c.crop_views},
-          {"preprocess", c.preprocess},   {"descriptors", c.descriptors}};
+  json out = {{"classes", classes},           {"level", c.level},
+              {"distances_m", c.distances_m}, {"crop_views", c.crop_views},
+              {"preprocess", c.preprocess},   {"descriptors", c.descriptors}};
+  // Only a database of fewer descriptors says which (the others keep their key and bytes).
+  if (c.types.size() != kAllDescriptors.size()) {
+    json names = json::array();
+    for (DescriptorType t : c.types) names.push_back(descriptorName(t));
+    out["descriptor_types"] = names;
+  }
+  return out;
+}
+
+// The stored descriptors' types in kAllDescriptors' order, each once; refused when none.
+std::vector<DescriptorType> orderedTypes(const std::vector<DescriptorType>& types,
+                                         const std::string& source) {
+  std::vector<DescriptorType> out;
+  for (DescriptorType t : kAllDescriptors)
+    if (std::find(types.begin(), types.end(), t) != types.end()) out.push_back(t);
+  if (out.empty()) throw core::InputError("descriptor_types: no descriptor to store", source);
+  return out;
+}
+
+std::vector<DescriptorType> typesFromJson(const json& config, const std::string& source) {
+  if (!config.contains("descriptor_types")) return {kAllDescriptors.begin(), kAllDescriptors.end()};
+  std::vector<DescriptorType> types;
+  for (const auto& name : config.at("descriptor_types")) {
+    const auto t = parseDescriptor(name.get<std::string>());
+    if (!t)
+      throw core::InputError(
+          core::str("descriptor_types: '", core::printable(name.get<std::string>()),
+                    "' is not cvfh, ourcvfh, vfh or esf"),
+          source);
+    types.push_back(*t);
+  }
+  return orderedTypes(types, source);
 }
 
 std::string viewStem(const ObjectClass& k, int index) {
@@ -72,9 +104,9 @@ std::optional<json> completeView(const fs::path& json_path, const fs::path& dir)
   }
 }
 
-json viewJson(const DatabaseView& v) {
+json viewJson(const DatabaseView& v, const std::vector<DescriptorType>& types) {
   json descriptors = json::object();
-  for (DescriptorType t : kAllDescriptors) descriptors[descriptorName(t)] = v.of(t);
+  for (DescriptorType t : types) descriptors[descriptorName(t)] = v.of(t);
   return {{"class_id", v.class_id},
           {"index", v.index},
           {"direction", {v.direction.x(), v.direction.y(), v.direction.z()}},
@@ -85,7 +117,8 @@ json viewJson(const DatabaseView& v) {
           {"descriptors", descriptors}};
 }
 
-DatabaseView viewFromJson(const json& j, const std::string& source) {
+DatabaseView viewFromJson(const json& j, const std::vector<DescriptorType>& types,
+                          const std::string& source) {
   DatabaseView v;
   try {
     v.class_id = j.at("class_id").get<int>();
@@ -97,7 +130,7 @@ DatabaseView viewFromJson(const json& j, const std::string& source) {
     v.T_sensor_object = core::poseFromJson(j.at("T_sensor_object"));
     v.cloud = j.at("cloud").get<std::string>();
     v.points = j.at("points").get<std::size_t>();
-    for (DescriptorType t : kAllDescriptors) {
+    for (DescriptorType t : types) {
       auto& out = v.descriptors[static_cast<std::size_t>(t)];
       out = j.at("descriptors").at(descriptorName(t)).get<Descriptors>();
       if (out.empty())
@@ -186,19 +219,32 @@ const ObjectClass& ViewDatabase::objectClass(int class_id) const {
   throw core::InputError(core::str("the database has no class ", class_id), dir.string());
 }
 
-std::array<Descriptors, kAllDescriptors.size()> describeAll(const PreparedCloud& cloud,
-                                                            const DescriptorConfig& config,
-                                                            const std::string& source) {
+std::array<Descriptors, kAllDescriptors.size()> describeAll(
+    const PreparedCloud& cloud, const DescriptorConfig& config,
+    const std::vector<DescriptorType>& types, const std::string& source) {
   std::array<Descriptors, kAllDescriptors.size()> out;
-  for (DescriptorType t : kAllDescriptors)
+  for (DescriptorType t : types)
     out[static_cast<std::size_t>(t)] = describe(cloud, t, config, source);
   return out;
+}
+
+void requireDescriptor(const ViewDatabase& db, DescriptorType type) {
+  if (db.config.holds(type)) return;
+  std::string held;
+  for (DescriptorType t : db.config.types)
+    held += core::str(held.empty() ? "" : ", ", descriptorName(t));
+  throw core::InputError(
+      core::str("the database stores no ", descriptorTitle(type), " descriptors (only ", held,
+                "); build one with 'pipescan views'"),
+      db.dir.string());
 }
 
 ViewDatabase buildDatabase(const ViewRenderer& renderer, const DatabaseConfig& config,
                            const fs::path& dir, core::Progress& progress) {
   PIPESCAN_CHECK(!config.classes.empty());
   PIPESCAN_CHECK(validDistances(config.distances_m));
+  PIPESCAN_CHECK(!config.types.empty());
+  const std::vector<DescriptorType> types = orderedTypes(config.types, dir.string());
   const json inputs = {{"pipescan", core::version()},
                        {"config", configJson(config)},
                        {"renderer", renderer.description()}};
@@ -225,7 +271,7 @@ ViewDatabase buildDatabase(const ViewRenderer& renderer, const DatabaseConfig& c
       if (j->contains("skipped"))
         skipped[n] = j->at("skipped").get<std::string>();
       else
-        views[n] = viewFromJson(*j, json_path.string());
+        views[n] = viewFromJson(*j, types, json_path.string());
       progress.advance();
       return;
     }
@@ -247,7 +293,7 @@ ViewDatabase buildDatabase(const ViewRenderer& renderer, const DatabaseConfig& c
         throw core::InputError("the scan pipeline found no object in the view", stem);
       const PreparedCloud prepared = preprocess(points, config.preprocess, stem);
       v.points = prepared.points.size();
-      v.descriptors = describeAll(prepared, config.descriptors, stem);
+      v.descriptors = describeAll(prepared, config.descriptors, types, stem);
     } catch (const core::InputError& e) {
       // A view with nothing describable (an object seen edge-on, say) is left out, on record.
       skipped[n] = e.what();
@@ -269,7 +315,7 @@ ViewDatabase buildDatabase(const ViewRenderer& renderer, const DatabaseConfig& c
       cloud.push_back(q);
     }
     core::writePcd(cloud, dir / v.cloud);
-    json record = viewJson(v);
+    json record = viewJson(v, types);
     const core::FileFingerprint written = core::fingerprint(dir / v.cloud);
     record["cloud_bytes"] = written.bytes;
     record["cloud_fnv1a"] = written.fnv1a;
@@ -280,6 +326,7 @@ ViewDatabase buildDatabase(const ViewRenderer& renderer, const DatabaseConfig& c
   ViewDatabase db;
   db.dir = dir;
   db.config = config;
+  db.config.types = types;
   db.renderer = renderer.description();
   json list = json::array(), skipped_list = json::array();
   for (std::size_t n = 0; n < tasks.size(); ++n) {
@@ -350,6 +397,7 @@ ViewDatabase loadDatabase(const fs::path& dir) {
     validatePreprocess(db.config.preprocess, manifest_path.string());
     db.config.descriptors = config.at("descriptors").get<DescriptorConfig>();
     validateDescriptors(db.config.descriptors, manifest_path.string());
+    db.config.types = typesFromJson(config, manifest_path.string());
     if (!(db.config.level >= 0 && db.config.level <= 3) || !validDistances(db.config.distances_m))
       throw core::InputError("level must be 0 to 3 and distances_m 1 to 8 values in (0, 100] m",
                              manifest_path.string());
@@ -359,7 +407,7 @@ ViewDatabase loadDatabase(const fs::path& dir) {
       std::error_code ec;  // (a name too long throws from the plain exists(): a CI fuzz finding)
       if (!fs::exists(path, ec))
         throw core::InputError("view listed in the manifest is missing", path.string());
-      db.views.push_back(viewFromJson(readJson(path), path.string()));
+      db.views.push_back(viewFromJson(readJson(path), db.config.types, path.string()));
     }
   } catch (const json::exception& e) {
     throw core::InputError(core::str("not a view database manifest: ", e.what()),
@@ -404,7 +452,7 @@ ViewDatabase redescribe(const ViewDatabase& db, const PreprocessConfig& preproce
     }
     const PreparedCloud prepared = recognition::preprocess(points, preprocess, path.string());
     v.points = prepared.points.size();
-    v.descriptors = describeAll(prepared, descriptors, path.string());
+    v.descriptors = describeAll(prepared, descriptors, out.config.types, path.string());
   });
   return out;
 }

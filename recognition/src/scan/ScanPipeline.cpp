@@ -47,6 +47,7 @@ ScanRecognition recognizeScan(const Points& points, const ViewDatabase& db,
                               const PipelineConfig& config, const std::string& source,
                               const std::vector<ModelCloud>& models) {
   checkPoints(points, source);
+  for (DescriptorType t : config.descriptors) requireDescriptor(db, t);
   ScanRecognition out;
   Stopwatch clock;
   out.planes = segmentPlanes(points, config.planes);  // §2.2

@@ -12,6 +12,8 @@ namespace {
 // The lone object floats this high in a tank this big: no floor or wall within any view.
 constexpr double kObjectHeightM = 50.0;
 const Eigen::Vector3d kTankSizeM(120.0, 120.0, 100.0);
+// Beyond the object's bounding sphere: the facets' tolerance and float rounding (m).
+constexpr double kNearMarginM = 0.05;
 
 ScannerProfile idealProfile(ScannerProfile p) {
   for (FlatPort* port : {&p.camera_port, &p.laser_port}) {
@@ -46,6 +48,7 @@ struct ObjectViewRenderer::Impl {
     std::unique_ptr<Scene> scene;
     std::unique_ptr<RayScene> rays;
     Eigen::Vector3d centre_world;
+    double radius_m = 0;  ///< the object and its stubs lie within this of centre_world
   };
   ViewMode mode;
   double pipe_stub_m = 0.0;
@@ -95,6 +98,7 @@ ObjectViewRenderer::ObjectViewRenderer(const std::filesystem::path& models_dir, 
     o.T_world_object.translation() = Eigen::Vector3d(0, 0, kObjectHeightM);
     const models::Bounds b = models::bounds(o.model->mesh);
     lone.centre_world = o.T_world_object * (0.5 * (b.min + b.max));
+    lone.radius_m = 0.5 * (b.max - b.min).norm();
     s.objects.push_back(o);
     if (pipe_stub_m > 0)
       for (std::size_t k = 0; k < o.model->ports.size(); ++k) {
@@ -104,6 +108,8 @@ ObjectViewRenderer::ObjectViewRenderer(const std::filesystem::path& models_dir, 
         pipe.start_m = o.portPosition(k);
         pipe.end_m = pipe.start_m + pipe_stub_m * o.portAxis(k);
         pipe.from = {0, static_cast<int>(k)};
+        lone.radius_m = std::max(lone.radius_m, (pipe.end_m - lone.centre_world).norm() +
+                                                    o.model->ports[k].pipe_diameter_m);
         s.pipes.push_back(pipe);
       }
     lone.rays = std::make_unique<RayScene>(s);
@@ -116,6 +122,17 @@ ObjectViewRenderer::~ObjectViewRenderer() = default;
 
 ObjectView ObjectViewRenderer::render(int class_id, const Eigen::Vector3d& direction,
                                       double distance_m, std::uint64_t stream) const {
+  return renderLines(class_id, direction, distance_m, stream, false);
+}
+
+ObjectView ObjectViewRenderer::renderEveryLine(int class_id, const Eigen::Vector3d& direction,
+                                               double distance_m, std::uint64_t stream) const {
+  return renderLines(class_id, direction, distance_m, stream, true);
+}
+
+ObjectView ObjectViewRenderer::renderLines(int class_id, const Eigen::Vector3d& direction,
+                                           double distance_m, std::uint64_t stream,
+                                           bool every_line) const {
   // The distance comes from options and database manifests: bad values are input errors.
   if (!(std::isfinite(distance_m) && distance_m > 0 && distance_m <= 100))
     throw core::InputError(
@@ -130,6 +147,10 @@ ObjectView ObjectViewRenderer::render(int class_id, const Eigen::Vector3d& direc
   config.noise_scale = m.mode == ViewMode::kIdeal ? 0.0 : 1.0;
   config.seed = m.seed;
   config.scan_index = stream;
+  // Only lines whose fan passes near the object are traced: the others could return only water
+  // or the tank's floor 50 m away, whose points the view drops (the same cloud, bit for bit).
+  config.only_near_world = lone.centre_world;
+  config.only_near_radius_m = every_line ? 0.0 : lone.radius_m + kNearMarginM;
   const Scan scan = m.scanner->scan(*lone.rays, still, Eigen::Isometry3d::Identity(), 0.0, config);
   ObjectView view;
   for (const auto& q : scan.points)

@@ -274,7 +274,10 @@ Scan Scanner::scan(const RayScene& scene, const PoseSource& truth,
     line.theta = p.mirrorAngle(k) + (jitter_sigma != 0.0 ? jitter_sigma * line.rng.normal() : 0.0);
     LineBuffers& buf = threadBuffers();
     buf.reset(fan, ctx.rows);
-    castFan(ctx, line, buf);         // 1. the fan into the water (§4.2-3)
+    if (!castFan(ctx, line, buf)) {  // 1. the fan into the water (§4.2-3)
+      if (config.time_stages) line_stages[k] = line.stages;
+      return;  // a view's line that meets nothing it keeps
+    }
     litSpots(ctx, line, buf);        // 2. return strengths (§4.5)
     seenSpots(ctx, line, buf);       //    and where the camera sees them (§4.4)
     stripeProfiles(ctx, line, buf);  // 3. peak detection (§4.6)

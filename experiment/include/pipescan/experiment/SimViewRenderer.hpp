@@ -59,6 +59,10 @@ struct ViewDatabaseOptions {
   double resolution_m = 0.007;
   bool crops = false;
   std::uint64_t seed = 1;
+  /// The descriptors stored per view (default: all four; a closed loop stores those it
+  /// matches).
+  std::vector<recognition::DescriptorType> types = {recognition::kAllDescriptors.begin(),
+                                                    recognition::kAllDescriptors.end()};
 };
 
 /// Throws core::InputError naming the setting when one is out of range: mode ideal or scanner,
@@ -82,6 +86,7 @@ inline recognition::ViewDatabase buildViewDatabase(const ViewDatabaseOptions& o,
   config.crop_views = o.crops;
   config.preprocess = recognition::atResolution(config.preprocess, o.resolution_m);
   config.descriptors = recognition::atResolution(config.descriptors, 0.007, o.resolution_m);
+  config.types = o.types;
   return recognition::buildDatabase(renderer, config, out, progress);
 }
 

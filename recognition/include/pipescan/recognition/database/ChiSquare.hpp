@@ -16,4 +16,14 @@ double chiSquare(const std::vector<float>& a, const std::vector<float>& b);
 double viewDistance(const std::vector<std::vector<float>>& a,
                     const std::vector<std::vector<float>>& b);
 
+/// chiSquare when it is at most `bound`, else infinity: the sum's terms are non-negative, so
+/// once a partial sum exceeds the bound the whole does too and the rest is not added. Equal
+/// to chiSquare bit for bit wherever it returns a finite value (the same terms in the same
+/// order).
+double chiSquareWithin(const float* a, const float* b, std::size_t bins, double bound);
+
+/// viewDistance when it is at most `bound`, else infinity (chiSquareWithin per pair).
+double viewDistanceWithin(const std::vector<std::vector<float>>& a,
+                          const std::vector<std::vector<float>>& b, double bound);
+
 }  // namespace pipescan::recognition

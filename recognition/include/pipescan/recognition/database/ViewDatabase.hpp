@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -63,6 +64,12 @@ struct DatabaseConfig {
   bool crop_views = false;
   PreprocessConfig preprocess;  ///< how stored descriptors were computed
   DescriptorConfig descriptors;
+  /// The descriptors computed and stored for each view (a run that matches only CVFH and
+  /// OUR-CVFH need not pay for the others); in kAllDescriptors' order.
+  std::vector<DescriptorType> types = {kAllDescriptors.begin(), kAllDescriptors.end()};
+  bool holds(DescriptorType type) const {
+    return std::find(types.begin(), types.end(), type) != types.end();
+  }
 };
 
 /// One partial view of one object, in the sensor frame.
@@ -115,9 +122,12 @@ ViewDatabase redescribe(const ViewDatabase& db, const PreprocessConfig& preproce
 PreprocessConfig atResolution(PreprocessConfig config, double voxel_m);
 DescriptorConfig atResolution(DescriptorConfig config, double from_voxel_m, double to_voxel_m);
 
-/// Preprocesses and describes a view with every descriptor type.
-std::array<Descriptors, kAllDescriptors.size()> describeAll(const PreparedCloud& cloud,
-                                                            const DescriptorConfig& config,
-                                                            const std::string& source);
+/// Describes a preprocessed view with each of `types` (the others are left empty).
+std::array<Descriptors, kAllDescriptors.size()> describeAll(
+    const PreparedCloud& cloud, const DescriptorConfig& config,
+    const std::vector<DescriptorType>& types, const std::string& source);
+
+/// Throws core::InputError naming the database when it stores no `type` descriptors.
+void requireDescriptor(const ViewDatabase& db, DescriptorType type);
 
 }  // namespace pipescan::recognition

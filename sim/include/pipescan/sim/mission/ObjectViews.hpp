@@ -45,6 +45,10 @@ class ObjectViewRenderer {
   /// toward the scanner) at `distance_m`; `stream` picks the scanner's noise streams.
   ObjectView render(int class_id, const Eigen::Vector3d& direction, double distance_m,
                     std::uint64_t stream) const;
+  /// The same view with every line of the scan traced: the reference render() agrees with bit
+  /// for bit (render() leaves out the lines whose fan passes nowhere near the object).
+  ObjectView renderEveryLine(int class_id, const Eigen::Vector3d& direction, double distance_m,
+                             std::uint64_t stream) const;
 
   const std::vector<models::CatalogEntry>& catalog() const;
   ViewMode mode() const;
@@ -53,6 +57,8 @@ class ObjectViewRenderer {
   const ScannerProfile& profile() const;
 
  private:
+  ObjectView renderLines(int class_id, const Eigen::Vector3d& direction, double distance_m,
+                         std::uint64_t stream, bool every_line) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

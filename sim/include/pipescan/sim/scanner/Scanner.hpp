@@ -58,6 +58,11 @@ struct ScanConfig {
   std::uint64_t seed = 1;        ///< with the scan's index, seeds every line's random stream
   std::uint64_t scan_index = 0;  ///< distinguishes the scans of one mission
   bool time_stages = false;      ///< fill Scan::stages (a clock read per stage and line)
+  /// A lone object's view: a line none of whose laser rays passes within only_near_radius_m
+  /// of only_near_world (world frame, m) is not traced (only the water could return its
+  /// points, and such a view keeps the object's alone). 0: every line is traced.
+  Eigen::Vector3d only_near_world = Eigen::Vector3d::Zero();
+  double only_near_radius_m = 0.0;
 };
 
 /// Where a scan's time went, stage by stage of a line: thread time summed over all lines
@@ -135,8 +140,9 @@ class Scanner {
   using Context = scanline::ScanContext;
   using Line = scanline::LineState;
   using Buffers = scanline::LineBuffers;
-  /// The fan through the laser port into the water, cast into the scene.
-  void castFan(const Context& ctx, Line& line, Buffers& buf) const;
+  /// The fan through the laser port into the water, cast into the scene; false (nothing cast)
+  /// when ScanConfig::only_near_radius_m leaves the line out.
+  bool castFan(const Context& ctx, Line& line, Buffers& buf) const;
   /// Each hit's return strength; the spots bright enough to detect.
   void litSpots(const Context& ctx, Line& line, Buffers& buf) const;
   /// Where the camera sees each lit spot through its port, and whether the spot sees it.
