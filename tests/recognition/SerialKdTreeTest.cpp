@@ -10,6 +10,7 @@
 #include <random>
 
 #include "../../recognition/src/SerialKdTree.hpp"
+#include "../../recognition/src/pose/ModelSearch.hpp"
 
 namespace pipescan::recognition {
 namespace {
@@ -59,6 +60,44 @@ TEST(SerialKdTree, FindsWhatPclsTreeFindsInItsOrder) {
     EXPECT_EQ(da, db) << "query " << q;
   }
   EXPECT_GT(found, 10000u);  // the queries did find neighbours
+}
+
+// The poses' nearest-point query (ModelSearch.hpp) skips PCL's wrapper, not its answer: the
+// same index and squared distance as PCL's own tree for points on, near and far from the cloud,
+// on a cloud whose NaN point shifts the tree's indices, with and without FLANN's epsilon.
+TEST(SerialKdTree, NearestOneIsPclsNearestNeighbour) {
+  const auto cloud = testCloud();
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> u(-0.7f, 0.7f);
+  for (const float epsilon : {0.0f, 0.5f}) {
+    pcl::search::KdTree<pcl::PointXYZ> pcl_tree;
+    pcl_tree.setEpsilon(epsilon);
+    pcl_tree.setInputCloud(cloud);
+    SerialSearchForIcp fast;
+    fast.setEpsilon(epsilon);
+    fast.setInputCloud(cloud);
+    for (int q = 0; q < 4000; ++q) {
+      const pcl::PointXYZ p =
+          q % 2 ? (*cloud)[static_cast<std::size_t>(q)] : pcl::PointXYZ(u(rng), u(rng), u(rng));
+      pcl::Indices a, b, c;
+      std::vector<float> da, db, dc;
+      ASSERT_EQ(pcl_tree.nearestKSearch(p, 1, a, da), 1);
+      ASSERT_EQ(fast.nearestKSearch(p, 1, b, db), 1);
+      ASSERT_EQ(fast.pclNearestKSearch(p, 1, c, dc), 1);
+      EXPECT_EQ(a, b) << "query " << q << " epsilon " << epsilon;
+      EXPECT_EQ(da, db) << "query " << q << " epsilon " << epsilon;
+      EXPECT_EQ(b, c) << "query " << q;
+      pcl::index_t i = -1;
+      float d2 = -1;
+      ASSERT_TRUE(fast.nearestOne(p, i, d2));
+      EXPECT_EQ(i, a[0]);
+      EXPECT_EQ(d2, da[0]);
+    }
+  }
+  SerialSearchForIcp empty;
+  pcl::index_t i = 0;
+  float d2 = 0;
+  EXPECT_FALSE(empty.nearestOne({0, 0, 0}, i, d2));
 }
 
 TEST(SerialKdTree, GivesPclsNormalsBitForBit) {
