@@ -29,6 +29,8 @@ find_package(TinyGLTF REQUIRED)
 find_package(embree 3 REQUIRED)
 # The object SLAM's pose graph (recognition/src/slam).
 find_package(Ceres 2.1 REQUIRED)
+# PyTorch 1.13 from Debian (libtorch-dev): the learned crop classifier's inference.
+find_package(Torch 1.13 REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io features filters search kdtree sample_consensus segmentation)
 # The Python module is built for Debian's python3 (its numpy, pytest and rosbag), not for
 # another python3 earlier on PATH.

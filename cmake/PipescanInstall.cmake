@@ -21,3 +21,6 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/benchmark/ DESTINATION ${CMAKE_INSTALL_D
   FILES_MATCHING PATTERN "*.yaml" PATTERN "*.md")
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/workflow/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pipescan/workflow
   FILES_MATCHING PATTERN "*.smk" PATTERN "Snakefile" PATTERN "*.yaml")
+# The learned crop classifier's shipped weights and the script that trains them.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/learning/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pipescan/learning
+  FILES_MATCHING PATTERN "*.pt" PATTERN "*.json" PATTERN "*.py" PATTERN "tests" EXCLUDE)

@@ -9,6 +9,9 @@ pipescan_add_library(experiment
     src/ClosedLoopReport.cpp
     src/ClosedLoopUnscored.cpp
     src/CommandClassifier.cpp
+    src/dataset/CropDataset.cpp
+    src/dataset/DataCard.cpp
+    src/dataset/DatasetConditions.cpp
     src/ScanInputs.cpp
     src/SweepMerge.cpp
     src/SweepReport.cpp

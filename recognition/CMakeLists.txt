@@ -14,6 +14,8 @@ pipescan_add_library(recognition
     src/estimation/ClassEstimation.cpp
     src/estimation/ObjectEstimation.cpp
     src/estimation/ObservationModel.cpp
+    src/network/CropNetwork.cpp
+    src/network/CropNetworkInput.cpp
     src/pose/ModelCloud.cpp
     src/pose/ObjectPose.cpp
     src/pose/TrackPose.cpp
@@ -44,5 +46,19 @@ pipescan_add_library(recognition
   PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json pipescan::sys_pcl_features
     pipescan::sys_pcl_filters pipescan::sys_pcl_search pipescan::sys_pcl_kdtree
     pipescan::sys_pcl_sample_consensus pipescan::sys_pcl_segmentation pipescan::sys_pcl_common
-    pipescan::sys_lz4 Ceres::ceres)
+    pipescan::sys_lz4 Ceres::ceres ${CMAKE_DL_LIBS})
 target_include_directories(pipescan_recognition SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+
+# libpipescan-network.so: the one piece that links PyTorch, loaded by CropNetwork the first
+# time a network is asked for (src/network/TorchModule.hpp says why).
+add_library(pipescan_network MODULE src/network/TorchModule.cpp)
+target_link_libraries(pipescan_network PRIVATE torch)
+set_target_properties(pipescan_network PROPERTIES OUTPUT_NAME pipescan-network
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_link_options(pipescan_network PRIVATE -Wl,-z,defs)
+pipescan_target_options(pipescan_network)
+install(TARGETS pipescan_network LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/pipescan)
+target_compile_definitions(pipescan_recognition PRIVATE
+  PIPESCAN_NETWORK_MODULE_BUILD="$<TARGET_FILE:pipescan_network>"
+  PIPESCAN_NETWORK_MODULE_INSTALL="${CMAKE_INSTALL_FULL_LIBDIR}/pipescan/libpipescan-network.so")
+add_dependencies(pipescan_recognition pipescan_network)

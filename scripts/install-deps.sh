@@ -30,6 +30,7 @@ packages=(
   libtf2-dev
   libtf2-msgs-dev
   libtinygltf-dev
+  libtorch-dev
   libyaml-cpp-dev
   munge
   ninja-build
@@ -44,6 +45,7 @@ packages=(
   python3-rosbag
   python3-sensor-msgs
   python3-tf2-msgs
+  python3-torch
   slurm-wlm
   snakemake
 )

@@ -26,6 +26,7 @@ add_executable(pipescan_tests
   models/ModelFileTest.cpp
   models/PrimitivesTest.cpp
   recognition/ChiSquareTest.cpp
+  recognition/CropNetworkTest.cpp
   recognition/EstimationTest.cpp
   recognition/IjcbbTest.cpp
   recognition/ObjectSlamTest.cpp
@@ -110,4 +111,9 @@ if(NOT PIPESCAN_SANITIZE)
     COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tools/python/tests)
   set_tests_properties(Python.Pytest PROPERTIES TIMEOUT 600
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PIPESCAN_EXE=$<TARGET_FILE:pipescan>")
+  # The learned classifier's dataset and a quick training (learning/, python3-torch).
+  add_test(NAME Learning.QuickTraining
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/learning/tests)
+  set_tests_properties(Learning.QuickTraining PROPERTIES TIMEOUT 900
+    ENVIRONMENT "PIPESCAN_EXE=$<TARGET_FILE:pipescan>")
 endif()

@@ -3,6 +3,7 @@
 
 #include "Cli.hpp"
 #include "Commands.hpp"
+#include "DescriptorOptions.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/experiment/Benchmark.hpp"
 
@@ -54,6 +55,7 @@ void registerBenchmarkCommand(CLI::App& app) {
                   "Seconds a --classifier-cmd may take for one crop")
       ->check(CLI::Range(0.001, 3600.0))
       ->capture_default_str();
+  addDescriptorOptions(cmd, o->descriptor, o->network, true);
   addSeedOption(cmd, *common);
   addQuietOption(cmd, *common);
   cmd->callback([o, common] {

@@ -4,7 +4,7 @@
 # executable never calls) out of the executable's list of libraries to load.
 add_library(pipescan_commands MODULE CommandsModule.cpp Cli.cpp BenchCommand.cpp
   ConfusionCommand.cpp MissionCommand.cpp RecognizeCommand.cpp ClosedLoopCommand.cpp
-  ExportCommand.cpp ImportCommand.cpp MergeCommand.cpp ViewsCommand.cpp ScanCommand.cpp BenchmarkCommand.cpp)
+  DatasetCommand.cpp DescriptorOptions.cpp ExportCommand.cpp ImportCommand.cpp MergeCommand.cpp ViewsCommand.cpp ScanCommand.cpp BenchmarkCommand.cpp)
 target_link_libraries(pipescan_commands PRIVATE pipescan::experiment pipescan::ros
   CLI11::CLI11)
 # Only the entry point is exported; the static libraries' copies inside stay its own.

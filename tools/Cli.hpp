@@ -66,6 +66,7 @@ void registerSceneCommand(CLI::App& app);
 void registerScanCommand(CLI::App& app);
 void registerMissionCommand(CLI::App& app);
 void registerViewsCommand(CLI::App& app);
+void registerDatasetCommand(CLI::App& app);
 void registerConfusionCommand(CLI::App& app);
 void registerRecognizeCommand(CLI::App& app);
 void registerMergeCommand(CLI::App& app);

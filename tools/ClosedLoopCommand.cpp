@@ -3,10 +3,12 @@
 
 #include "Cli.hpp"
 #include "Commands.hpp"
+#include "DescriptorOptions.hpp"
 #include "pipescan/core/AtomicFile.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/experiment/ClosedLoopExperiment.hpp"
 #include "pipescan/experiment/CommandClassifier.hpp"
+#include "pipescan/experiment/ScanInputs.hpp"
 
 namespace pipescan::tools {
 namespace {
@@ -18,6 +20,7 @@ struct ClosedLoopArgs {
   std::filesystem::path times;  ///< a CSV of each stage's wall-clock seconds, apart from the data
   std::vector<std::string> classifier_commands;  ///< NAME=CMD each
   double classifier_timeout_s = 30;
+  std::filesystem::path network;  ///< --network: pointnet's weights; empty: the shipped ones
 };
 
 experiment::ClosedLoopExperiment experimentOf(const ClosedLoopArgs& a) {
@@ -27,7 +30,9 @@ experiment::ClosedLoopExperiment experimentOf(const ClosedLoopArgs& a) {
   e.scanner.noise_scale = a.scanner.noise_scale;
   e.seed = a.common.seed;
   e.threads = a.common.threads;
-  e.classifiers = experiment::commandClassifiers(a.classifier_commands, a.classifier_timeout_s);
+  e.classifiers = experiment::descriptorClassifiers(e.descriptor, a.network);
+  for (auto& c : experiment::commandClassifiers(a.classifier_commands, a.classifier_timeout_s))
+    e.classifiers.push_back(std::move(c));
   return e;
 }
 
@@ -91,9 +96,7 @@ void registerCalibrateCommand(CLI::App& app) {
   cmd->add_option("--db", e.db,
                   "View database (default: the improved set-up's, built into the output folder)")
       ->check(inputFolder());
-  cmd->add_option("--descriptor", e.descriptor, "cvfh, ourcvfh or all")
-      ->check(CLI::IsMember({"cvfh", "ourcvfh", "all"}))
-      ->capture_default_str();
+  addDescriptorOptions(cmd, e.descriptor, a->network, true);
   addCalibrationOptions(cmd, e);
   addEnvironmentOptions(cmd, *a);
   addSeedOption(cmd, a->common);
@@ -146,9 +149,7 @@ void registerClosedLoopCommand(CLI::App& app) {
                   "Folder with `pipescan confusion`'s observation-<d>.json (the SYN P(Z|X)); "
                   "default with --setup paper: computed into the output folder")
       ->check(inputFolder());
-  cmd->add_option("--descriptor", e.descriptor, "cvfh, ourcvfh or all")
-      ->check(CLI::IsMember({"cvfh", "ourcvfh", "all"}))
-      ->capture_default_str();
+  addDescriptorOptions(cmd, e.descriptor, a->network, true);
   cmd->add_option("--association", e.association,
                   "What feeds the estimation: ijcbb, icnn (dead reckoning), truth (labels) or "
                   "slam (IJCBB against the pose graph's map)")

@@ -24,6 +24,10 @@ inline constexpr CommandInfo kCommands[] = {
      true},
     {"views", "Build a recognition database: partial views of every model and their descriptors",
      true},
+    {"dataset",
+     "Training crops for a learned classifier: the scan pipeline's crops of simulated missions "
+     "around random structures, each with its true class, and a data card (resumable)",
+     true},
     {"confusion", "Synthetic confusion matrices: random test views classified against a database",
      true},
     {"recognize",

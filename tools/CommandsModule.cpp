@@ -12,6 +12,7 @@ extern "C" __attribute__((visibility("default"))) void pipescan_register_module_
   registerScanCommand(*app);
   registerMissionCommand(*app);
   registerViewsCommand(*app);
+  registerDatasetCommand(*app);
   registerConfusionCommand(*app);
   registerRecognizeCommand(*app);
   registerCalibrationCommands(*app);

@@ -3,6 +3,7 @@
 
 #include "Cli.hpp"
 #include "Commands.hpp"
+#include "DescriptorOptions.hpp"
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/ScanSidecar.hpp"
 #include "pipescan/experiment/ScanInputs.hpp"
@@ -19,6 +20,7 @@ struct RecognizeArgs {
   fs::path db;
   fs::path out;
   std::string descriptor = "all";
+  fs::path network;
   bool png = false;
 };
 
@@ -29,6 +31,7 @@ void runRecognizeCommand(const RecognizeArgs& a) {
   job.out = a.out;
   job.png = a.png;
   job.pipeline.descriptors = experiment::pipelineDescriptors(a.descriptor);
+  job.pipeline.classifiers = experiment::descriptorClassifiers(a.descriptor, a.network);
   for (const auto& s : job.scans)
     if (fs::absolute(s.cloud).parent_path() == fs::absolute(a.out))
       throw core::InputError("--out must not be the folder of the scans it reads", a.out.string());
@@ -58,9 +61,7 @@ void registerRecognizeCommand(CLI::App& app) {
   cmd->add_option("--out", a->out, "Output folder (a killed run resumes into it)")
       ->required()
       ->check(outputFolder());
-  cmd->add_option("--descriptor", a->descriptor, "cvfh, ourcvfh or all")
-      ->check(CLI::IsMember({"cvfh", "ourcvfh", "all"}))
-      ->capture_default_str();
+  addDescriptorOptions(cmd, a->descriptor, a->network, false);
   cmd->add_flag("--png", a->png, "Also a picture per scan like the paper's Figure 6");
   addThreadsOption(cmd, a->common);
   addQuietOption(cmd, a->common);

@@ -25,11 +25,15 @@ using recognition::DescriptorType;
 
 namespace {
 
-// The classifiers in an output folder's key: known by their names (none: the key as before).
+// The classifiers in an output folder's key: known by their names and, when they have one,
+// their fingerprints (none: the key as before).
 std::string classifiersKey(const ClosedLoopExperiment& e) {
-  return e.classifiers.empty()
-             ? std::string()
-             : " classifiers " + nlohmann::json(recognition::classifierNames(e.classifiers)).dump();
+  if (e.classifiers.empty()) return {};
+  std::string key =
+      " classifiers " + nlohmann::json(recognition::classifierNames(e.classifiers)).dump();
+  if (const auto f = recognition::classifierFingerprints(e.classifiers); !f.empty())
+    key += " fingerprints " + nlohmann::json(f).dump();
+  return key;
 }
 
 // Seconds per stage (never written into data files).
@@ -227,10 +231,8 @@ void validateExperiment(const ClosedLoopExperiment& e) {
   need(!e.out.empty(), "out: an output folder is needed");
   need(e.setup == "paper" || e.setup == "improved",
        core::str("setup: '", core::printable(e.setup), "' is not paper or improved"));
-  need(e.descriptor == "all" ||
-           recognition::parseDescriptor(e.descriptor) == DescriptorType::kCvfh ||
-           recognition::parseDescriptor(e.descriptor) == DescriptorType::kOurCvfh,
-       core::str("descriptor: '", core::printable(e.descriptor), "' is not cvfh, ourcvfh or all"));
+  if (const std::string problem = descriptorListProblem(e.descriptor, true); !problem.empty())
+    need(false, "descriptor: " + problem);
   need(recognition::parseAssociation(e.association).has_value(),
        core::str("association: '", core::printable(e.association),
                  "' is not ijcbb, icnn, truth or slam"));

@@ -153,9 +153,11 @@ class CommandProcess {
 recognition::CropClassifier commandClassifier(const std::string& name, const std::string& command,
                                               double timeout_s) {
   auto process = std::make_shared<CommandProcess>(name, command, timeout_s);
-  return {name, [process](const recognition::Points& crop, const std::string& crop_id) {
+  return {name,
+          [process](const recognition::Points& crop, const std::string& crop_id) {
             return process->classify(crop, crop_id);
-          }};
+          },
+          {}};
 }
 
 std::pair<std::string, std::string> splitClassifierCommand(const std::string& value) {

@@ -1,5 +1,7 @@
 #include "pipescan/experiment/ScanInputs.hpp"
 
+#include <algorithm>
+
 #include "pipescan/core/Error.hpp"
 #include "pipescan/core/ScanSidecar.hpp"
 #include "pipescan/experiment/SimViewRenderer.hpp"
@@ -36,10 +38,65 @@ void validateViewDatabaseOptions(const ViewDatabaseOptions& o) {
        core::str("resolution must be 0.001 to 0.05 m (got ", o.resolution_m, ")"));
 }
 
-std::vector<recognition::DescriptorType> pipelineDescriptors(const std::string& name) {
-  if (name == "all")
-    return {recognition::DescriptorType::kCvfh, recognition::DescriptorType::kOurCvfh};
-  return {*recognition::parseDescriptor(name)};
+namespace {
+
+std::vector<std::string> listItems(const std::string& list) {
+  std::vector<std::string> items;
+  std::size_t from = 0;
+  for (std::size_t comma; (comma = list.find(',', from)) != std::string::npos; from = comma + 1)
+    items.push_back(list.substr(from, comma - from));
+  items.push_back(list.substr(from));
+  return items;
+}
+
+}  // namespace
+
+std::vector<recognition::DescriptorType> pipelineDescriptors(const std::string& list) {
+  std::vector<recognition::DescriptorType> out;
+  auto add = [&](recognition::DescriptorType t) {
+    if (std::find(out.begin(), out.end(), t) == out.end()) out.push_back(t);
+  };
+  for (const std::string& item : listItems(list)) {
+    if (item == "all") {
+      add(recognition::DescriptorType::kCvfh);
+      add(recognition::DescriptorType::kOurCvfh);
+    } else if (item != recognition::kCropNetworkName) {
+      if (const auto t = recognition::parseDescriptor(item)) add(*t);
+    }
+  }
+  return out;
+}
+
+std::string descriptorListProblem(const std::string& list, bool need_geometric) {
+  bool geometric = false;
+  std::vector<std::string> seen;
+  for (const std::string& item : listItems(list)) {
+    const auto t = recognition::parseDescriptor(item);
+    const bool matched = t == recognition::DescriptorType::kCvfh ||
+                         t == recognition::DescriptorType::kOurCvfh || item == "all";
+    if (!matched && item != recognition::kCropNetworkName)
+      return core::str("descriptor '", core::printable(item),
+                       "' is not cvfh, ourcvfh, pointnet or all");
+    if (std::find(seen.begin(), seen.end(), item) != seen.end())
+      return core::str("descriptor '", item, "' is listed twice");
+    seen.push_back(item);
+    geometric = geometric || matched;
+  }
+  if (need_geometric && !geometric)
+    return core::str("descriptor '", core::printable(list),
+                     "': a closed loop needs cvfh or ourcvfh beside pointnet (the database's "
+                     "views give the poses' first guess and the rebuilt structure)");
+  return {};
+}
+
+std::vector<recognition::CropClassifier> descriptorClassifiers(
+    const std::string& list, const std::filesystem::path& network_file) {
+  const auto items = listItems(list);
+  if (std::find(items.begin(), items.end(), recognition::kCropNetworkName) == items.end())
+    return {};
+  const auto network = recognition::CropNetwork::load(
+      network_file.empty() ? recognition::defaultCropNetworkFile() : network_file);
+  return {recognition::networkClassifier(network)};
 }
 
 }  // namespace pipescan::experiment

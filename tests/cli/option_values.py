@@ -51,6 +51,7 @@ def base_lines(src, fx):
         ("mission",): {"SCENE": scene, "--trajectory": mission, "--scans": "1",
                        "--out": "{T}/m"},
         ("views",): {"--level": "0", "--out": "{T}/db"},
+        ("dataset",): {"--structures": "1", "--scans": "1", "--out": "{T}/ds"},
         ("confusion",): {"--db": f"{fx}/db", "--views": "2", "--out": "{T}/c"},
         ("recognize",): {"input": f"{fx}/m/scans/scan-0000.pcd", "--db": f"{fx}/db",
                          "--out": "{T}/r"},

@@ -21,7 +21,7 @@ CITED = re.compile(r"(?<![\w/.-])((?:[\w.-]+/)*[\w.-]+\.md)\b")
 NOTES = "sha" + "red"
 TRACKER = re.compile(r"\b[Ii]ssues? #?\d+|" + NOTES + "/reference|\\.\\./" + NOTES + r"\b")
 # Files the commands write (a report beside the data), named in code and docs: not documents.
-WRITTEN = {"report.md", "evaluation.md"}
+WRITTEN = {"report.md", "evaluation.md", "card.md"}
 
 
 def tracked(root):

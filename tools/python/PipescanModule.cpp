@@ -107,7 +107,8 @@ std::shared_ptr<recognition::ViewDatabase> loadDb(const fs::path& dir) {
 // under the GIL; what it raises or returns wrongly becomes a ClassifierError naming the crop.
 recognition::CropClassifier pythonClassifier(const std::string& name, py::function fn) {
   auto function = std::make_shared<py::function>(std::move(fn));  // released with the GIL held
-  return {name, [function, name](const recognition::Points& crop, const std::string& crop_id) {
+  return {name,
+          [function, name](const recognition::Points& crop, const std::string& crop_id) {
             py::gil_scoped_acquire gil;
             try {
               py::array_t<float> points({crop.size(), std::size_t{3}});
@@ -123,7 +124,8 @@ recognition::CropClassifier pythonClassifier(const std::string& name, py::functi
                   core::str("classifier '", name, "' on ", crop_id,
                             ": returned something that is not a sequence of numbers"));
             }
-          }};
+          },
+          {}};
 }
 
 }  // namespace

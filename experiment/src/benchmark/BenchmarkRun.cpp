@@ -59,6 +59,9 @@ void validateOptions(const BenchmarkOptions& o) {
   };
   need(!o.out.empty(), "out: an output folder is needed");
   for (const std::string& c : o.classifier_commands) (void)splitClassifierCommand(c);
+  if (const std::string problem = descriptorListProblem(o.descriptor, true); !problem.empty())
+    need(false, "descriptor: " + problem);
+  (void)descriptorClassifiers(o.descriptor, o.network);  // a bad weights file, before any cell
   need(o.executor == "local" || o.executor == "slurm",
        core::str("executor: '", core::printable(o.executor), "' is not local or slurm"));
   need(o.structures >= 0 && o.structures <= 10000, "structures must be 0 (all) to 10000");
@@ -138,6 +141,9 @@ json workflowConfig(const BenchmarkOptions& o, const BenchmarkSplit& split,
     classifiers += " --classifier-cmd " + shellQuoted(c);
   if (!o.classifier_commands.empty())
     classifiers += core::str(" --classifier-timeout ", o.classifier_timeout_s);
+  if (o.descriptor != "all") classifiers += " --descriptor " + shellQuoted(o.descriptor);
+  if (!o.network.empty())
+    classifiers += " --network " + shellQuoted(fs::absolute(o.network).string());
   return {{"pipescan", fs::absolute(o.pipescan).string()},
           {"classifier_options", classifiers},
           {"out", fs::absolute(o.out).string()},
@@ -261,6 +267,9 @@ BenchmarkResult runBenchmark(const BenchmarkOptions& o, core::Progress& progress
                       {"calibration", {o.calibration_structures, o.calibration_scans}}};
   json key = keyed;
   if (!o.classifier_commands.empty()) key["classifiers"] = o.classifier_commands;
+  if (o.descriptor != "all") key["descriptor"] = o.descriptor;
+  for (const auto& c : descriptorClassifiers(o.descriptor, o.network))
+    key["network"] = c.fingerprint;
   core::claimOutputFolder(o.out, core::hex64(core::fnv1a(key.dump())), "benchmark.key",
                           {"structures"});
   fs::create_directories(o.out / "structures");

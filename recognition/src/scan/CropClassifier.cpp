@@ -14,6 +14,14 @@ std::vector<std::string> classifierNames(const std::vector<CropClassifier>& clas
   return names;
 }
 
+std::vector<std::pair<std::string, std::string>> classifierFingerprints(
+    const std::vector<CropClassifier>& classifiers) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const CropClassifier& c : classifiers)
+    if (!c.fingerprint.empty()) out.emplace_back(c.name, c.fingerprint);
+  return out;
+}
+
 std::string classifierNameProblem(const std::string& name) {
   if (name.empty() || name.size() > 32) return "a classifier's name has 1 to 32 characters";
   for (char c : name)

@@ -131,6 +131,8 @@ json jobKey(const ViewDatabase& db, const RecognizeJob& job) {
   // A classifier is known by its name: a changed one needs a new name (or a new folder).
   if (!job.pipeline.classifiers.empty())
     key["classifiers"] = classifierNames(job.pipeline.classifiers);
+  if (const auto f = classifierFingerprints(job.pipeline.classifiers); !f.empty())
+    key["classifier_fingerprints"] = f;
   return key;
 }
 

@@ -66,6 +66,10 @@ struct BenchmarkOptions {
   /// --classifier-cmd (calibrated per track, scored in every cell).
   std::vector<std::string> classifier_commands;
   double classifier_timeout_s = 30;  ///< seconds per crop
+  /// What classifies the crops in every cell, as closed-loop's --descriptor (all, or a list
+  /// with pointnet, the learned classifier).
+  std::string descriptor = "all";
+  std::filesystem::path network;  ///< pointnet's weights; empty: the shipped ones
   bool quiet = false;
 };
 

@@ -20,6 +20,9 @@ struct CropClassifier {
   /// preprocessing) and an id naming it in errors -> one score per class id 1..6: non-negative,
   /// finite, not all zero (probabilities or votes; the class is the highest).
   std::function<std::vector<double>(const Points& crop, const std::string& crop_id)> classify;
+  /// What else tells its answers apart (a weights file's hash), part of every output key;
+  /// empty: known by its name alone.
+  std::string fingerprint;
 };
 
 /// A classifier that failed (raised, died, hung, or answered something that is not six
@@ -31,6 +34,10 @@ class ClassifierError : public std::runtime_error {
 
 /// The classifiers' names, in order.
 std::vector<std::string> classifierNames(const std::vector<CropClassifier>& classifiers);
+
+/// The classifiers' fingerprints by name (only those that have one): for output keys.
+std::vector<std::pair<std::string, std::string>> classifierFingerprints(
+    const std::vector<CropClassifier>& classifiers);
 
 /// Why `name` cannot name a classifier, or "".
 std::string classifierNameProblem(const std::string& name);
