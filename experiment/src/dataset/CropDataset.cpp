@@ -1,6 +1,9 @@
 #include "pipescan/experiment/CropDataset.hpp"
 
+#include <charconv>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
 
 #include "DatasetConditions.hpp"
 #include "pipescan/core/AtomicFile.hpp"
@@ -90,6 +93,31 @@ std::string rowsCsv(const std::vector<CropRow>& rows, std::uint64_t seed) {
   return csv;
 }
 
+// The class column of a finished structure's crops.csv, or nothing when there is none or it
+// does not read as one (edited, or not ours): the structure is then made again.
+std::optional<std::vector<int>> finishedClasses(const fs::path& file) {
+  if (!fs::is_regular_file(file)) return std::nullopt;
+  std::istringstream in(core::readFile(file));
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("structure_seed,scan,crop,class_id,", 0) != 0)
+    return std::nullopt;
+  std::vector<int> classes;
+  while (std::getline(in, line)) {
+    std::size_t field = 0;
+    for (int comma = 0; comma < 3 && field != std::string::npos; ++comma) {
+      field = line.find(',', field);
+      if (field != std::string::npos) ++field;
+    }
+    int id = -1;
+    if (field == std::string::npos ||
+        std::from_chars(line.data() + field, line.data() + line.size(), id).ec != std::errc() ||
+        id < 0 || id > 6)
+      return std::nullopt;
+    classes.push_back(id);
+  }
+  return classes;
+}
+
 // One structure: the scene and mission of its conditions, every scan's crops, then the
 // structure's files (crops.csv last: it marks the structure done). Returns its rows' classes,
 // or a reason it was skipped.
@@ -103,16 +131,12 @@ StructureOutcome buildStructure(const CropDatasetConfig& config, const DatasetCo
                                 const fs::path& here) {
   StructureOutcome out;
   const fs::path done = here / "crops.csv";
-  if (fs::exists(done) && fs::exists(here / "conditions.json")) {
-    const std::string csv = core::readFile(done);
-    for (std::size_t at = csv.find('\n'); at != std::string::npos && at + 1 < csv.size();
-         at = csv.find('\n', at + 1)) {
-      std::size_t field = at + 1;
-      for (int comma = 0; comma < 3; ++comma) field = csv.find(',', field) + 1;
-      out.classes.push_back(std::stoi(csv.substr(field)));
+  if (fs::exists(here / "conditions.json")) {
+    if (auto classes = finishedClasses(done)) {
+      out.classes = std::move(*classes);
+      out.reused = true;
+      return out;
     }
-    out.reused = true;
-    return out;
   }
   if (fs::exists(here / "skipped.txt")) {
     out.skipped = core::readFile(here / "skipped.txt");
