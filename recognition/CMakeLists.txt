@@ -55,7 +55,11 @@ add_library(pipescan_network MODULE src/network/TorchModule.cpp)
 target_link_libraries(pipescan_network PRIVATE torch)
 set_target_properties(pipescan_network PROPERTIES OUTPUT_NAME pipescan-network
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-target_link_options(pipescan_network PRIVATE -Wl,-z,defs)
+# Every symbol resolved at link time, except under the sanitizers, whose runtime the
+# executable that loads the module carries.
+if(NOT PIPESCAN_SANITIZE AND NOT PIPESCAN_FUZZ)
+  target_link_options(pipescan_network PRIVATE -Wl,-z,defs)
+endif()
 pipescan_target_options(pipescan_network)
 install(TARGETS pipescan_network LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/pipescan)
 target_compile_definitions(pipescan_recognition PRIVATE
